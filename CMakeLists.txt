@@ -1,0 +1,87 @@
+cmake_minimum_required(VERSION 3.18...4.5)
+project(gco VERSION 0.1.0 DESCRIPTION "Generalized cylinders with orientation for overhead construction robots"
+        LANGUAGES CXX)
+
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(GCO_TOP_LEVEL ON)
+else()
+  set(GCO_TOP_LEVEL OFF)
+endif()
+
+option(GCO_BUILD_TESTS "Build the GoogleTest suite" ${GCO_TOP_LEVEL})
+option(GCO_BUILD_PYTHON "Build the pybind11 module gco._core" ${SKBUILD})
+option(GCO_SANITIZE "Build gco and its C++ tests with AddressSanitizer and UBSan" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(cmake/gcoDependencies.cmake)
+
+# Warnings on our own targets only, never on dependencies.
+add_library(gco_warnings INTERFACE)
+target_compile_options(gco_warnings INTERFACE
+  $<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-Wall -Wextra -Wpedantic>)
+
+add_library(gco_sanitize INTERFACE)
+if(GCO_SANITIZE)
+  target_compile_options(gco_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                -fno-sanitize-recover=undefined)
+  target_link_options(gco_sanitize INTERFACE -fsanitize=address,undefined)
+endif()
+
+# ---------------------------------------------------------------- the library
+file(GLOB GCO_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/*.cpp)
+file(GLOB GCO_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/include/gco/*.hpp)
+add_library(gco STATIC ${GCO_SOURCES} ${GCO_HEADERS})
+add_library(gco::gco ALIAS gco)
+set_target_properties(gco PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME gco)
+target_compile_features(gco PUBLIC cxx_std_17)
+target_include_directories(gco PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Only Eigen is public; KDL, FCL and urdfdom stay behind pimpl.
+target_link_libraries(gco
+  PUBLIC Eigen3::Eigen
+  PRIVATE gco::orocos_kdl fcl ccd urdfdom::urdfdom_model
+          $<BUILD_INTERFACE:gco_warnings> $<BUILD_INTERFACE:gco_sanitize>)
+
+# ---------------------------------------------------------------- install / export
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(GCO_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/gco)
+install(TARGETS gco EXPORT gcoTargets COMPONENT cpp
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY cpp/include/gco DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT cpp)
+install(EXPORT gcoTargets NAMESPACE gco:: DESTINATION ${GCO_CMAKE_DIR} COMPONENT cpp)
+configure_package_config_file(cmake/gcoConfig.cmake.in ${PROJECT_BINARY_DIR}/gcoConfig.cmake
+                              INSTALL_DESTINATION ${GCO_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/gcoConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/gcoConfig.cmake ${PROJECT_BINARY_DIR}/gcoConfigVersion.cmake
+              cmake/gcoDependencies.cmake
+        DESTINATION ${GCO_CMAKE_DIR} COMPONENT cpp)
+install(DIRECTORY assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gco COMPONENT cpp)
+
+# ---------------------------------------------------------------- python module
+if(GCO_BUILD_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.12 CONFIG REQUIRED)
+  file(GLOB GCO_BINDINGS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bindings/*.cpp)
+  pybind11_add_module(_core MODULE ${GCO_BINDINGS})
+  target_link_libraries(_core PRIVATE gco gco_warnings)
+  install(TARGETS _core LIBRARY DESTINATION gco COMPONENT python)
+  if(NOT SKBUILD)
+    # Plain CMake builds drop the module next to the sources, so PYTHONPATH=python works.
+    set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_SOURCE_DIR}/python/gco)
+  endif()
+endif()
+
+# ---------------------------------------------------------------- tests
+if(GCO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()

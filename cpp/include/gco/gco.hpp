@@ -1,0 +1,4 @@
+#pragma once
+/// Umbrella header: everything a robot integrator links against.
+
+#include "gco/types.hpp"

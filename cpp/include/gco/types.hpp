@@ -1,0 +1,51 @@
+#pragma once
+/// Value types shared by every stage: poses, point sets and demonstrations.
+/// Quaternions are stored as rows (x, y, z, w), Eigen's coefficient order.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstddef>
+
+namespace gco {
+
+using Positions = Eigen::Matrix<double, Eigen::Dynamic, 3>;    ///< n × 3, one point per row
+using Quaternions = Eigen::Matrix<double, Eigen::Dynamic, 4>;  ///< n × 4, rows (x, y, z, w)
+
+/// A 6-DOF pose: position in metres, unit quaternion.
+struct Pose {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+
+  Eigen::Isometry3d isometry() const {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = orientation.toRotationMatrix();
+    T.translation() = position;
+    return T;
+  }
+};
+
+/// Row i of an n × 4 quaternion matrix as an Eigen quaternion.
+inline Eigen::Quaterniond quaternion_at(const Quaternions& q, Eigen::Index i) {
+  return Eigen::Quaterniond(q(i, 3), q(i, 0), q(i, 1), q(i, 2));
+}
+
+/// Writes a quaternion into row i of an n × 4 quaternion matrix.
+inline void set_quaternion(Quaternions& q, Eigen::Index i, const Eigen::Quaterniond& value) {
+  q.row(i) << value.x(), value.y(), value.z(), value.w();
+}
+
+/// A demonstration: timed tool poses in the world frame, as recorded.
+struct Demonstration {
+  Eigen::VectorXd time;      ///< seconds, strictly increasing
+  Positions positions;       ///< metres
+  Quaternions orientations;  ///< unit quaternions (x, y, z, w)
+
+  Eigen::Index size() const { return positions.rows(); }
+
+  /// Throws std::invalid_argument naming the first problem: fewer than 2 samples, mismatched
+  /// lengths, a non-finite value, a quaternion far from unit norm, or time that does not increase.
+  void validate() const;
+};
+
+}  // namespace gco
