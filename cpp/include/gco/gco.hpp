@@ -2,3 +2,4 @@
 /// Umbrella header: everything a robot integrator links against.
 
 #include "gco/types.hpp"
+#include "gco/shapes.hpp"

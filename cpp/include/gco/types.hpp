@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 
 #include <cstddef>
+#include <vector>
 
 namespace gco {
 
@@ -46,6 +47,15 @@ struct Demonstration {
   /// Throws std::invalid_argument naming the first problem: fewer than 2 samples, mismatched
   /// lengths, a non-finite value, a quaternion far from unit norm, or time that does not increase.
   void validate() const;
+};
+
+/// m demonstrations aligned to a common length n: row s of every member is the same phase.
+struct AlignedSet {
+  std::vector<Positions> positions;       ///< m matrices, each n × 3
+  std::vector<Quaternions> orientations;  ///< m matrices, each n × 4, following the positions
+
+  std::size_t demonstrations() const { return positions.size(); }
+  Eigen::Index samples() const { return positions.empty() ? 0 : positions.front().rows(); }
 };
 
 }  // namespace gco
