@@ -9,7 +9,12 @@ else()
 endif()
 
 option(GCO_BUILD_TESTS "Build the GoogleTest suite" ${GCO_TOP_LEVEL})
-option(GCO_BUILD_PYTHON "Build the pybind11 module gco._core" ${SKBUILD})
+if(DEFINED SKBUILD)
+  set(GCO_PYTHON_DEFAULT ON)
+else()
+  set(GCO_PYTHON_DEFAULT OFF)
+endif()
+option(GCO_BUILD_PYTHON "Build the pybind11 module gco._core" ${GCO_PYTHON_DEFAULT})
 option(GCO_SANITIZE "Build gco and its C++ tests with AddressSanitizer and UBSan" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
