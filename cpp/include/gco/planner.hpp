@@ -1,0 +1,124 @@
+#pragma once
+/// The GCO planner: from aligned demonstrations, a start and a target to a validated joint path
+/// (the paper's Figs. 9, 13, 14 and 16 in one call).
+
+#include "gco/generalized_cylinder.hpp"
+#include "gco/orientation.hpp"
+#include "gco/robot.hpp"
+#include "gco/scene.hpp"
+#include "gco/types.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gco {
+
+enum class Method {
+  GC,    ///< positions from the cylinder, position-only IK (the paper's baseline)
+  GCO,   ///< GC with the critical-orientation constraint
+  GCT,   ///< GC with trajectory adaptation to a new start and target
+  GCOT,  ///< GCO with trajectory adaptation
+};
+const char* to_string(Method method);
+
+/// How the start relates to the (adapted) cylinder, as the paper's Fig. 15.
+enum class StartCase {
+  InsideCylinder,  ///< start on a section of the GC: reproduce from that section (Fig. 15a)
+  Coplanar,        ///< outside, on the plane of section 0: connect, then follow the GC (Fig. 15b)
+  Outside,         ///< outside and off that plane: lines to every demo start, re-encode (Fig. 15c)
+};
+const char* to_string(StartCase start_case);
+
+enum class PlanStatus {
+  Ok,         ///< every waypoint solved and the sweep is collision free
+  IkFailed,   ///< some waypoint has no IK solution (see Plan::ik_status)
+  Collision,  ///< the sweep through the scene hit something (see Plan::collision)
+};
+const char* to_string(PlanStatus status);
+
+struct PlannerOptions {
+  Method method = Method::GCO;
+  CriticalOptions critical;  ///< policy, k, installation plane, component half diagonal
+  CylinderOptions cylinder;
+  IkOptions ik;
+  /// Start within this distance (m) of section 0's plane counts as coplanar with it.
+  double coplanar_tolerance = 0.01;
+  /// Spacing (m) of the straight connecting lines of the adaptation; 0 = the demos' mean spacing.
+  double connection_spacing = 0.0;
+  /// Human-in-the-loop refinement (Fig. 17): index of the corrective demonstration in the set,
+  /// −1 for none. The first waypoint is then taken on the line from Γ to that demonstration at
+  /// the shift ratio below, instead of at random (Outside) or at the start (other cases).
+  int guide = -1;
+  /// ρ of Eq. 10, read as the fraction of the way from Γ(s) to the corrective demonstration's
+  /// sample D''(s): 0 is the axis, 1 the demonstration itself.
+  double shift_ratio = 0.9;
+  bool validate = true;     ///< sweep the joint path through the scene
+  bool continuous = true;   ///< also check between waypoints
+  std::uint64_t seed = 0;   ///< first waypoint on section 1 in the Outside case; IK restarts
+};
+
+/// Milliseconds spent per stage; plan_ms() is the paper's computation time (encoding to IK).
+struct StageTimes {
+  double encode_ms = 0, reproduce_ms = 0, orientation_ms = 0, ik_ms = 0, validation_ms = 0;
+  double plan_ms() const { return encode_ms + reproduce_ms + orientation_ms + ik_ms; }
+};
+
+struct Plan {
+  PlanStatus status = PlanStatus::Ok;
+  Method method = Method::GCO;
+  StartCase start_case = StartCase::InsideCylinder;
+  std::vector<Pose> poses;                ///< tool0 waypoints, world frame
+  Eigen::MatrixXd joints;                 ///< waypoints × dof
+  std::vector<IkStatus> ik_status;        ///< per waypoint
+  Eigen::Index first_ik_failure = -1;
+  Eigen::Index insertion = -1;            ///< waypoint index of the insertion point ŝ (−1: none)
+  std::vector<Eigen::Index> critical_indices;  ///< waypoint indices given a critical orientation
+  double similarity_ratio = 0;            ///< η of the reproduction
+  Eigen::Index first_section = 0;         ///< GC section of the first reproduced waypoint
+  Eigen::Index connection = 0;            ///< waypoints of the connecting line before the GC part
+  SweepReport collision;                  ///< validation result (collision_free when not run)
+  StageTimes times;
+  std::optional<GeneralizedCylinder> cylinder;  ///< the (adapted) GC the plan was sampled from
+};
+
+/// Plans for one robot in one scene. Stateless between calls; const calls may run concurrently.
+class Planner {
+ public:
+  Planner(Robot robot, Scene scene);
+
+  const Robot& robot() const { return robot_; }
+  const Scene& scene() const { return scene_; }
+
+  /// Plans from a start tool pose (world frame) to a target tool pose. GC and GCO use the
+  /// demonstrations where they are (the target gives the final orientation); GCT and GCOT first
+  /// translate them so each ends at the target and adapt to the start (StartCase). `seed_q` seeds
+  /// the IK of the first waypoint (empty: the robot's nominal configuration). Throws
+  /// std::invalid_argument on fewer than 3 demos, non-finite input or a wrong seed size.
+  Plan plan(const AlignedSet& demonstrations, const Pose& start, const Pose& target,
+            const PlannerOptions& options = {},
+            const Eigen::VectorXd& seed_q = Eigen::VectorXd()) const;
+
+  /// As above from a joint configuration: the start pose is its forward kinematics and the
+  /// first waypoint's IK is seeded from it.
+  Plan plan_from_joints(const AlignedSet& demonstrations, const Eigen::VectorXd& start_q,
+                        const Pose& target, const PlannerOptions& options = {}) const;
+
+ private:
+  Robot robot_;
+  Scene scene_;
+};
+
+/// The paper's trajectory adaptation, step 1: every demonstration translated so that its last
+/// position is `target` (orientations unchanged).
+AlignedSet translate_to_target(const AlignedSet& demonstrations, const Eigen::Vector3d& target);
+
+/// Step 2, Fig. 15c: a straight line from `start` to each demonstration's first sample,
+/// prepended to it (the same number of line samples for all, so the set stays aligned).
+/// Orientations slerp from `start`'s to each demonstration's first.
+AlignedSet connect_start(const AlignedSet& demonstrations, const Pose& start, double spacing);
+
+}  // namespace gco

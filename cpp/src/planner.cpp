@@ -1,0 +1,290 @@
+#include "gco/planner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace gco {
+
+const char* to_string(Method method) {
+  switch (method) {
+    case Method::GC: return "GC";
+    case Method::GCO: return "GCO";
+    case Method::GCT: return "GCT";
+    case Method::GCOT: return "GCOT";
+  }
+  return "?";
+}
+
+const char* to_string(StartCase start_case) {
+  switch (start_case) {
+    case StartCase::InsideCylinder: return "inside";
+    case StartCase::Coplanar: return "coplanar";
+    case StartCase::Outside: return "outside";
+  }
+  return "?";
+}
+
+const char* to_string(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::Ok: return "ok";
+    case PlanStatus::IkFailed: return "ik_failed";
+    case PlanStatus::Collision: return "collision";
+  }
+  return "?";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double elapsed_ms(Clock::time_point since) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - since).count();
+}
+
+void check_pose(const Pose& pose, const char* what) {
+  if (!pose.position.allFinite() || !pose.orientation.coeffs().allFinite()) {
+    throw std::invalid_argument(std::string(what) + " pose has a non-finite value");
+  }
+  if (std::abs(pose.orientation.norm() - 1.0) > 1e-6) {
+    throw std::invalid_argument(std::string(what) + " orientation is not a unit quaternion");
+  }
+}
+
+void check_set(const AlignedSet& set) {
+  if (set.demonstrations() < 3) {
+    throw std::invalid_argument("the planner needs at least 3 aligned demonstrations, got " +
+                                std::to_string(set.demonstrations()));
+  }
+  if (set.orientations.size() != set.positions.size()) {
+    throw std::invalid_argument("aligned set has " + std::to_string(set.positions.size()) +
+                                " position tracks but " + std::to_string(set.orientations.size()) +
+                                " orientation tracks");
+  }
+}
+
+/// Mean distance between consecutive samples of all demonstrations.
+double mean_spacing(const AlignedSet& set) {
+  double total = 0;
+  Eigen::Index count = 0;
+  for (const auto& p : set.positions) {
+    for (Eigen::Index i = 1; i < p.rows(); ++i) total += (p.row(i) - p.row(i - 1)).norm();
+    count += std::max<Eigen::Index>(p.rows() - 1, 0);
+  }
+  return count > 0 ? total / static_cast<double>(count) : 0.0;
+}
+
+/// `count` points from a towards b, a included, b excluded.
+Positions line(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Index count) {
+  Positions out(count, 3);
+  for (Eigen::Index i = 0; i < count; ++i) {
+    const double u = static_cast<double>(i) / static_cast<double>(count);
+    out.row(i) = ((1 - u) * a + u * b).transpose();
+  }
+  return out;
+}
+
+Eigen::Index line_samples(double length, double spacing) {
+  return std::max<Eigen::Index>(2, static_cast<Eigen::Index>(std::ceil(length / spacing)));
+}
+
+}  // namespace
+
+AlignedSet translate_to_target(const AlignedSet& demonstrations, const Eigen::Vector3d& target) {
+  check_set(demonstrations);
+  if (!target.allFinite()) throw std::invalid_argument("target position has a non-finite value");
+  AlignedSet out = demonstrations;
+  for (auto& p : out.positions) {
+    if (p.rows() == 0) throw std::invalid_argument("aligned set has an empty demonstration");
+    const Eigen::RowVector3d shift = target.transpose() - p.row(p.rows() - 1);
+    p.rowwise() += shift;
+  }
+  return out;
+}
+
+AlignedSet connect_start(const AlignedSet& demonstrations, const Pose& start, double spacing) {
+  check_set(demonstrations);
+  check_pose(start, "start");
+  if (!(spacing > 0)) throw std::invalid_argument("connection spacing must be positive");
+  // One line length for all, set by the farthest demo start, keeps the set aligned by index.
+  double longest = 0;
+  for (const auto& p : demonstrations.positions) {
+    longest = std::max(longest, (p.row(0).transpose() - start.position).norm());
+  }
+  const Eigen::Index count = line_samples(longest, spacing);
+  AlignedSet out;
+  for (std::size_t i = 0; i < demonstrations.demonstrations(); ++i) {
+    const Positions& p = demonstrations.positions[i];
+    const Quaternions& q = demonstrations.orientations[i];
+    Positions joined(count + p.rows(), 3);
+    joined.topRows(count) = line(start.position, p.row(0).transpose(), count);
+    joined.bottomRows(p.rows()) = p;
+    out.positions.push_back(std::move(joined));
+    if (q.rows() == 0) {
+      out.orientations.emplace_back();
+      continue;
+    }
+    Quaternions joined_q(count + q.rows(), 4);
+    const Eigen::Quaterniond first = quaternion_at(q, 0);
+    for (Eigen::Index k = 0; k < count; ++k) {
+      const double u = static_cast<double>(k) / static_cast<double>(count);
+      set_quaternion(joined_q, k, start.orientation.slerp(u, first));
+    }
+    joined_q.bottomRows(q.rows()) = q;
+    out.orientations.push_back(std::move(joined_q));
+  }
+  return out;
+}
+
+Planner::Planner(Robot robot, Scene scene) : robot_(std::move(robot)), scene_(std::move(scene)) {}
+
+Plan Planner::plan_from_joints(const AlignedSet& demonstrations, const Eigen::VectorXd& start_q,
+                               const Pose& target, const PlannerOptions& options) const {
+  return plan(demonstrations, robot_.forward_kinematics(start_q), target, options, start_q);
+}
+
+Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Pose& target,
+                   const PlannerOptions& options, const Eigen::VectorXd& seed_q) const {
+  check_set(demonstrations);
+  check_pose(start, "start");
+  check_pose(target, "target");
+  if (seed_q.size() != 0 && seed_q.size() != robot_.dof()) {
+    throw std::invalid_argument("IK seed has " + std::to_string(seed_q.size()) +
+                                " joints, the robot has " + std::to_string(robot_.dof()));
+  }
+  if (!(options.coplanar_tolerance >= 0)) {
+    throw std::invalid_argument("coplanar_tolerance must be >= 0");
+  }
+  if (options.guide >= static_cast<int>(demonstrations.demonstrations())) {
+    throw std::invalid_argument("guide demonstration " + std::to_string(options.guide) +
+                                " does not exist (the set has " +
+                                std::to_string(demonstrations.demonstrations()) + ")");
+  }
+  if (!(options.shift_ratio >= 0 && options.shift_ratio <= 1)) {
+    throw std::invalid_argument("shift_ratio must be in [0, 1]");
+  }
+  const bool adapt = options.method == Method::GCT || options.method == Method::GCOT;
+  const bool oriented = options.method == Method::GCO || options.method == Method::GCOT;
+
+  Plan plan;
+  plan.method = options.method;
+
+  // Encode (Fig. 9), with the adaptation of Fig. 16 for the T methods.
+  auto t = Clock::now();
+  AlignedSet set = adapt ? translate_to_target(demonstrations, target.position) : demonstrations;
+  GeneralizedCylinder gc = GeneralizedCylinder::encode(set, options.cylinder);
+  const Eigen::Vector3d p0 = start.position;
+  const Eigen::Vector3d tangent0 = gc.frame(0).col(0);
+  const double off_plane = std::abs(tangent0.dot(p0 - gc.axis().row(0).transpose()));
+  const std::optional<Eigen::Index> inside = gc.section_of(p0);
+
+  // Γ(s) + ρ (D''(s) − Γ(s)): the shift toward the corrective demonstration (Eq. 10).
+  const auto guided = [&](const GeneralizedCylinder& cylinder, Eigen::Index s) {
+    const Eigen::Vector3d axis = cylinder.axis().row(s).transpose();
+    const Eigen::Vector3d demo =
+        cylinder.demonstrations().positions[static_cast<std::size_t>(options.guide)].row(s).transpose();
+    return Eigen::Vector3d(axis + options.shift_ratio * (demo - axis));
+  };
+  std::optional<Eigen::Vector3d> first_waypoint;
+  Eigen::Vector3d reproduce_from = p0;
+  Eigen::Index start_section = 0;
+  if (inside) {
+    plan.start_case = StartCase::InsideCylinder;
+    start_section = *inside;
+  } else if (!adapt || off_plane <= options.coplanar_tolerance) {
+    // GC/GCO reproduce from section 0 as the paper's phase 1 does; GCT/GCOT connect the start
+    // to the boundary point of section 0 in its direction, then follow the GC (Fig. 15b).
+    plan.start_case = StartCase::Coplanar;
+    if (adapt) {
+      const Eigen::Vector2d local = gc.local(0, p0);
+      reproduce_from = gc.boundary_point(0, std::atan2(local.y(), local.x()));
+    }
+  } else {
+    // Fig. 15c: lines from the start to every demo start, re-encoded; section 0 is then the
+    // vertex p0 and η is taken from a waypoint sampled on section 1.
+    plan.start_case = StartCase::Outside;
+    const double spacing =
+        options.connection_spacing > 0 ? options.connection_spacing : mean_spacing(set);
+    set = connect_start(set, start, spacing > 0 ? spacing : 1e-2);
+    gc = GeneralizedCylinder::encode(set, options.cylinder);
+    first_waypoint = options.guide >= 0 ? guided(gc, 1) : gc.sample(1, options.seed);
+  }
+  if (options.guide >= 0 && plan.start_case != StartCase::Outside) {
+    // Fig. 17 at the start section: begin near the corrective demonstration; the start is
+    // connected to it below.
+    reproduce_from = guided(gc, start_section);
+  }
+  plan.times.encode_ms = elapsed_ms(t);
+
+  // Reproduce (Eq. 3-5).
+  t = Clock::now();
+  const Reproduction reproduction = reproduce(gc, reproduce_from, start_section, first_waypoint);
+  plan.similarity_ratio = reproduction.similarity_ratio;
+  plan.first_section = reproduction.start_section;
+  Positions positions = reproduction.positions;
+  const bool connect = (adapt && plan.start_case == StartCase::Coplanar) ||
+                       (options.guide >= 0 && plan.start_case != StartCase::Outside);
+  if (connect && (positions.row(0).transpose() - p0).norm() > 1e-9) {
+    const double spacing =
+        options.connection_spacing > 0 ? options.connection_spacing : mean_spacing(set);
+    const Eigen::Vector3d joint = positions.row(0).transpose();
+    const Eigen::Index count = line_samples((joint - p0).norm(), spacing > 0 ? spacing : 1e-2);
+    Positions joined(count + positions.rows(), 3);
+    joined.topRows(count) = line(p0, joint, count);
+    joined.bottomRows(positions.rows()) = positions;
+    positions = std::move(joined);
+    plan.connection = count;
+  }
+  plan.times.reproduce_ms = elapsed_ms(t);
+
+  // Orientation constraint (Fig. 13): critical orientations and the slerp profile.
+  t = Clock::now();
+  const Eigen::Index n = positions.rows();
+  Quaternions orientations(n, 4);
+  CriticalOrientations critical =
+      critical_orientations(gc, options.critical, &reproduction.positions);
+  plan.insertion = critical.insertion >= 0 ? critical.insertion + plan.connection : -1;
+  if (oriented) {
+    for (auto& index : critical.indices) index += plan.connection;
+    plan.critical_indices = critical.indices;
+    orientations = orientation_profile(n, start.orientation, critical, target.orientation);
+  } else {
+    // Position-only IK ignores these; they keep the poses well formed.
+    for (Eigen::Index i = 0; i < n; ++i) set_quaternion(orientations, i, start.orientation);
+  }
+  plan.times.orientation_ms = elapsed_ms(t);
+
+  // Inverse kinematics along the path.
+  t = Clock::now();
+  plan.poses.resize(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    auto& pose = plan.poses[static_cast<std::size_t>(i)];
+    pose.position = positions.row(i).transpose();
+    pose.orientation = quaternion_at(orientations, i);
+  }
+  IkOptions ik = options.ik;
+  ik.seed = options.seed;
+  if (!oriented) ik.orientation_weight = 0.0;
+  const Eigen::VectorXd seed = seed_q.size() ? seed_q : robot_.nominal_configuration();
+  PathIkResult path = robot_.inverse_kinematics_path(plan.poses, seed, ik);
+  plan.joints = std::move(path.q);
+  plan.ik_status = std::move(path.status);
+  plan.first_ik_failure = path.first_failure;
+  plan.times.ik_ms = elapsed_ms(t);
+
+  // Validation (Fig. 14, step 3) in the FCL scene.
+  if (plan.first_ik_failure >= 0) {
+    plan.status = PlanStatus::IkFailed;
+  } else if (options.validate) {
+    t = Clock::now();
+    plan.collision = scene_.sweep_joints(plan.joints, options.continuous);
+    plan.times.validation_ms = elapsed_ms(t);
+    plan.status = plan.collision.collision_free ? PlanStatus::Ok : PlanStatus::Collision;
+  }
+  plan.cylinder = std::move(gc);
+  return plan;
+}
+
+}  // namespace gco

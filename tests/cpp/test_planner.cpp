@@ -1,0 +1,228 @@
+#include <gco/planner.hpp>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+gco::Robot kr120() {
+  return gco::Robot::from_urdf_file(std::string(GCO_ASSETS_DIR) + "/urdf/kuka_kr120r2500pro.urdf");
+}
+
+/// Four demos on a circle around a vertical axis in front of the robot, its radius shrinking from
+/// r to 0 at the shared end (as demos to one target do), the tool tilting from level to `tilt`
+/// about x on the way up.
+gco::AlignedSet tube(double r, Eigen::Index n, double tilt) {
+  gco::AlignedSet set;
+  for (int i = 0; i < 4; ++i) {
+    const double a = kPi / 2 * i;
+    gco::Positions p(n, 3);
+    gco::Quaternions q(n, 4);
+    for (Eigen::Index s = 0; s < n; ++s) {
+      const double u = static_cast<double>(s) / static_cast<double>(n - 1);
+      const double radius = r * (1.0 - u);
+      p.row(s) << 1.3 + radius * std::cos(a), radius * std::sin(a), 1.2 + 0.5 * u;
+      gco::set_quaternion(q, s, Eigen::Quaterniond(Eigen::AngleAxisd(tilt * u, Eigen::Vector3d::UnitX())));
+    }
+    set.positions.push_back(p);
+    set.orientations.push_back(q);
+  }
+  return set;
+}
+
+gco::Pose pose(const Eigen::Vector3d& p, const Eigen::Quaterniond& q = Eigen::Quaterniond::Identity()) {
+  gco::Pose out;
+  out.position = p;
+  out.orientation = q;
+  return out;
+}
+
+gco::Planner planner() { return gco::Planner(kr120(), gco::Scene()); }
+
+}  // namespace
+
+TEST(Adaptation, TranslateMovesEveryDemoEndOntoTheTarget) {
+  const auto set = tube(0.05, 50, 0.3);
+  const Eigen::Vector3d target(0.9, -0.4, 1.5);
+  const auto moved = gco::translate_to_target(set, target);
+  ASSERT_EQ(moved.demonstrations(), set.demonstrations());
+  for (std::size_t i = 0; i < set.demonstrations(); ++i) {
+    EXPECT_LT((moved.positions[i].row(49).transpose() - target).norm(), 1e-12);
+    // A rigid translation: every step of the demo is unchanged.
+    const gco::Positions d0 = set.positions[i].bottomRows(49) - set.positions[i].topRows(49);
+    const gco::Positions d1 = moved.positions[i].bottomRows(49) - moved.positions[i].topRows(49);
+    EXPECT_LT((d0 - d1).norm(), 1e-12);
+    EXPECT_EQ(moved.orientations[i], set.orientations[i]);
+  }
+}
+
+TEST(Adaptation, ConnectStartPrependsStraightLinesFromTheStart) {
+  const auto set = tube(0.05, 40, 0.3);
+  const auto start = pose({1.0, 0.3, 0.9});
+  const auto joined = gco::connect_start(set, start, 0.02);
+  const Eigen::Index extra = joined.samples() - set.samples();
+  ASSERT_GT(extra, 1);
+  for (std::size_t i = 0; i < set.demonstrations(); ++i) {
+    const auto& p = joined.positions[i];
+    EXPECT_LT((p.row(0).transpose() - start.position).norm(), 1e-12);
+    EXPECT_EQ(p.bottomRows(set.samples()), set.positions[i]);
+    // Points of the line are collinear with the start and the demo's first sample.
+    const Eigen::Vector3d dir = (set.positions[i].row(0).transpose() - start.position).normalized();
+    for (Eigen::Index k = 1; k < extra; ++k) {
+      const Eigen::Vector3d v = p.row(k).transpose() - start.position;
+      EXPECT_LT(v.cross(dir).norm(), 1e-9);
+    }
+    EXPECT_EQ(joined.orientations[i].rows(), p.rows());
+  }
+}
+
+TEST(Adaptation, RejectsTooFewDemonstrations) {
+  auto set = tube(0.05, 20, 0.3);
+  set.positions.resize(2);
+  set.orientations.resize(2);
+  EXPECT_THROW(gco::translate_to_target(set, Eigen::Vector3d::Zero()), std::invalid_argument);
+  EXPECT_THROW(planner().plan(set, pose({1.3, 0, 1.2}), pose({1.3, 0, 1.7})), std::invalid_argument);
+}
+
+TEST(Planner, StartInsideTheCylinderStartsFromItsSection) {
+  const auto set = tube(0.06, 200, 0.4);
+  gco::PlannerOptions o;
+  o.method = gco::Method::GCOT;
+  o.validate = false;
+  const Eigen::Vector3d p0(1.3 + 0.02, 0.01, 1.2 + 0.5 * 0.25);  // a quarter of the way up
+  const auto target = pose({1.3, 0.0, 1.7}, quaternion_at(set.orientations[0], 199));
+  const auto plan = planner().plan(set, pose(p0), target, o);
+  EXPECT_EQ(plan.start_case, gco::StartCase::InsideCylinder);
+  EXPECT_NEAR(static_cast<double>(plan.first_section), 0.25 * 199, 2.0);
+  EXPECT_EQ(plan.connection, 0);
+  EXPECT_LT((plan.poses.front().position - p0).norm(), 2e-3);
+  EXPECT_LT((plan.poses.back().position - target.position).norm(), 2e-3);
+}
+
+TEST(Planner, CoplanarStartIsConnectedToSectionZero) {
+  const auto set = tube(0.05, 150, 0.4);
+  gco::PlannerOptions o;
+  o.method = gco::Method::GCOT;
+  o.validate = false;
+  const Eigen::Vector3d target(1.2, 0.1, 1.75);
+  const auto moved = gco::translate_to_target(set, target);
+  // On section 0's plane (z of the translated start), 0.3 m off the axis.
+  const Eigen::Vector3d p0(1.2 + 0.3, 0.1, moved.positions[0](0, 2));
+  const auto plan = planner().plan(set, pose(p0), pose(target, quaternion_at(set.orientations[0], 149)), o);
+  EXPECT_EQ(plan.start_case, gco::StartCase::Coplanar);
+  EXPECT_GT(plan.connection, 1);
+  EXPECT_LT((plan.poses.front().position - p0).norm(), 1e-9);
+  // After the connection the path is on section 0's boundary, 0.05 m from the axis.
+  const Eigen::Vector3d joint = plan.poses[static_cast<std::size_t>(plan.connection)].position;
+  EXPECT_NEAR((joint - Eigen::Vector3d(1.2, 0.1, p0.z())).norm(), 0.05, 2e-3);
+  EXPECT_NEAR(plan.similarity_ratio, 1.0, 1e-6);
+}
+
+TEST(Planner, OutsideStartReencodesWithTheStartAsVertex) {
+  const auto set = tube(0.05, 150, 0.4);
+  gco::PlannerOptions o;
+  o.method = gco::Method::GCOT;
+  o.validate = false;
+  const Eigen::Vector3d target(1.2, 0.1, 1.75);
+  const Eigen::Vector3d p0(1.0, -0.3, 0.95);  // below and beside: not on section 0's plane
+  const auto plan = planner().plan(set, pose(p0), pose(target, quaternion_at(set.orientations[0], 149)), o);
+  EXPECT_EQ(plan.start_case, gco::StartCase::Outside);
+  ASSERT_TRUE(plan.cylinder.has_value());
+  EXPECT_GT(plan.cylinder->sections(), 150);
+  EXPECT_LT((plan.poses.front().position - p0).norm(), 1e-9);
+  EXPECT_LT((plan.poses.back().position - target).norm(), 2e-3);
+  // Inside the re-encoded cylinder all the way (the vertex excepted).
+  for (std::size_t i = 2; i + 1 < plan.poses.size(); i += 7) {
+    EXPECT_TRUE(plan.cylinder->contains(plan.poses[i].position)) << "waypoint " << i;
+  }
+}
+
+TEST(Planner, GcoFollowsTheCriticalOrientationsAndIkReproducesThePoses) {
+  const auto set = tube(0.05, 300, 0.5);
+  gco::PlannerOptions o;
+  o.method = gco::Method::GCO;
+  o.validate = false;
+  o.critical.policy = gco::CriticalPolicy::EverySection;
+  const auto target = pose(Eigen::Vector3d(1.3, 0, 1.7), quaternion_at(set.orientations[0], 299));
+  auto robot = kr120();
+  const auto plan = gco::Planner(robot, gco::Scene()).plan(set, pose({1.33, 0.01, 1.2}), target, o);
+  ASSERT_EQ(plan.status, gco::PlanStatus::Ok) << gco::to_string(plan.status);
+  ASSERT_EQ(plan.critical_indices.size(), plan.poses.size());
+  for (std::size_t i = 0; i < plan.poses.size(); i += 13) {
+    // Every demo has the same orientation at a section: the critical one is exactly it.
+    const Eigen::Quaterniond want = quaternion_at(set.orientations[0], static_cast<Eigen::Index>(i));
+    EXPECT_LT(plan.poses[i].orientation.angularDistance(want), 1e-6);
+    const gco::Pose fk = robot.forward_kinematics(Eigen::VectorXd(plan.joints.row(static_cast<Eigen::Index>(i)).transpose()));
+    EXPECT_LT((fk.position - plan.poses[i].position).norm(), 1e-5);
+    EXPECT_LT(fk.orientation.angularDistance(plan.poses[i].orientation), 1e-4);
+  }
+}
+
+TEST(Planner, GcSolvesPositionsOnly) {
+  const auto set = tube(0.05, 200, 0.5);
+  gco::PlannerOptions o;
+  o.method = gco::Method::GC;
+  o.validate = false;
+  auto robot = kr120();
+  const auto target = pose(Eigen::Vector3d(1.3, 0, 1.7), quaternion_at(set.orientations[0], 199));
+  const auto plan = gco::Planner(robot, gco::Scene()).plan(set, pose({1.31, -0.01, 1.2}), target, o);
+  ASSERT_EQ(plan.status, gco::PlanStatus::Ok);
+  EXPECT_TRUE(plan.critical_indices.empty());
+  for (std::size_t i = 0; i < plan.poses.size(); i += 17) {
+    const gco::Pose fk = robot.forward_kinematics(Eigen::VectorXd(plan.joints.row(static_cast<Eigen::Index>(i)).transpose()));
+    EXPECT_LT((fk.position - plan.poses[i].position).norm(), 1e-5);
+  }
+}
+
+TEST(Planner, ValidationReportsTheObstacleOnThePath) {
+  const auto set = tube(0.05, 200, 0.3);
+  gco::Scene scene;
+  gco::OrientedBox wall;
+  wall.name = "duct";
+  wall.size = Eigen::Vector3d(0.5, 0.5, 0.05);
+  wall.pose = pose({1.3, 0.0, 1.45});
+  scene.add_obstacle(wall);
+  gco::OrientedBox tile;
+  tile.name = "tile";
+  tile.size = Eigen::Vector3d(0.2, 0.2, 0.01);
+  tile.pose = pose({0, 0, 0.005});
+  scene.set_carried(tile);
+  gco::PlannerOptions o;
+  o.method = gco::Method::GCO;
+  const auto target = pose(Eigen::Vector3d(1.3, 0, 1.7), quaternion_at(set.orientations[0], 199));
+  const auto plan = gco::Planner(kr120(), scene).plan(set, pose({1.3, 0.0, 1.2}), target, o);
+  ASSERT_EQ(plan.status, gco::PlanStatus::Collision);
+  EXPECT_EQ(plan.collision.first.obstacle, "duct");
+  // The tile reaches the duct's underside (z = 1.425 − 0.01) near 45% of the way up.
+  const double z = plan.poses[static_cast<std::size_t>(plan.collision.first.waypoint)].position.z();
+  EXPECT_NEAR(z, 1.425 - 0.01, 0.02);
+  EXPECT_GT(plan.times.validation_ms, 0.0);
+}
+
+TEST(Refinement, GuideShiftsTheFirstWaypointTowardTheCorrectiveDemonstration) {
+  const auto set = tube(0.05, 150, 0.4);
+  gco::PlannerOptions o;
+  o.method = gco::Method::GCOT;
+  o.validate = false;
+  o.guide = 2;
+  o.shift_ratio = 0.8;
+  const Eigen::Vector3d target(1.2, 0.1, 1.75);
+  const Eigen::Vector3d p0(1.0, -0.3, 0.95);
+  const auto plan = planner().plan(set, pose(p0), pose(target, quaternion_at(set.orientations[0], 149)), o);
+  ASSERT_EQ(plan.start_case, gco::StartCase::Outside);
+  const auto& gc = *plan.cylinder;
+  const Eigen::Vector3d axis = gc.axis().row(1).transpose();
+  const Eigen::Vector3d demo = gc.demonstrations().positions[2].row(1).transpose();
+  // In the section plane the first waypoint is 0.8 of the way from Γ(1) to the guide.
+  const Eigen::Vector2d want = 0.8 * gc.local(1, demo);
+  EXPECT_LT((gc.local(1, plan.poses[1].position) - want).norm(), 1e-6);
+  EXPECT_LT((gc.local(1, axis)).norm(), 1e-9);
+  o.shift_ratio = 1.5;
+  EXPECT_THROW(planner().plan(set, pose(p0), pose(target), o), std::invalid_argument);
+  o.shift_ratio = 0.5;
+  o.guide = 7;
+  EXPECT_THROW(planner().plan(set, pose(p0), pose(target), o), std::invalid_argument);
+}
