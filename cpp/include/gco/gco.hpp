@@ -4,3 +4,4 @@
 #include "gco/types.hpp"
 #include "gco/shapes.hpp"
 #include "gco/volume.hpp"
+#include "gco/scene.hpp"

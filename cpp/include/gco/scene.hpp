@@ -1,0 +1,119 @@
+#pragma once
+/// The collision scene the planner validates with: static world boxes (grid tees, slab, ducts,
+/// pipes), the carried component (the tile, held at the tool) and the robot's link shapes.
+/// FCL 0.7 does the geometry; it stays behind the pimpl.
+///
+/// Contact tolerance. A tile seated on the flanges touches them, and a robot base stands on its
+/// platform; touching is not a collision. Every body (tile and link shapes) is tested eroded by
+/// `contact_tolerance()` (default 0.5 mm) on every face: a box shrinks by 2·tol per side, a
+/// cylinder by tol in radius and 2·tol in length, a sphere by tol in radius (never below half
+/// of the original size). So a contact is reported only when an obstacle reaches the eroded
+/// body: a penetration deeper than the tolerance across a face (up to √2 × tolerance at an edge,
+/// √3 × at a corner). `distance()` measures the real, uneroded shapes.
+///
+/// Continuous sweeps (what is checked between waypoints).
+/// - Pose paths: the tool moves linearly in position and by slerp in orientation between
+///   waypoints. A segment is cleared when the body, grown on every face by a bound M on how far
+///   any of its points moves over the segment (|Δp| + ρ·Δθ, ρ the body's farthest point from
+///   the tool origin), is collision free at the segment start: the swept volume lies inside
+///   it. Otherwise the segment is bisected (midpoint checked) until M ≤ resolution(). This is a
+///   conservative test: it finds every penetration deeper than tolerance + resolution.
+/// - Joint paths: the joints move linearly between waypoints. The same bisection, with M taken
+///   from forward kinematics at the sub-segment ends (× 1.1) and trusted only once no joint moves
+///   more than 0.05 rad in the sub-segment (the chord-to-arc error is then < 0.02 %). This is
+///   conservative sub-sampling, not a formal bound on the arm's motion.
+/// Not checked: the robot against itself, the robot against the carried tile (it holds it).
+
+#include "gco/shapes.hpp"
+#include "gco/types.hpp"
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gco {
+
+class Robot;
+
+/// What collided, and where along a path.
+struct Collision {
+  Eigen::Index waypoint = -1;  ///< the waypoint, or the start of the segment that collides
+  double fraction = 0.0;       ///< 0 at the waypoint itself; in (0, 1) between waypoint and the next
+  std::string body;            ///< the carried component's name ("tile" when unnamed) or a robot link
+  std::string obstacle;        ///< OrientedBox::name of the obstacle
+};
+
+/// The result of checking a whole path.
+struct SweepReport {
+  bool collision_free = true;
+  Collision first;  ///< the earliest collision along the path (waypoint −1 when collision free)
+  /// Sorted waypoints i whose pose collides or (continuous sweeps) whose motion to i + 1 does.
+  std::vector<Eigen::Index> colliding_waypoints;
+  /// Smallest distance over the waypoints between any body and any obstacle (m, uneroded
+  /// shapes, negative = penetration depth, as distance()); +inf with no obstacles.
+  double min_distance = 0.0;
+};
+
+class Scene {
+ public:
+  Scene();
+  ~Scene();
+  Scene(const Scene& other);
+  Scene& operator=(const Scene& other);
+  Scene(Scene&&) noexcept;
+  Scene& operator=(Scene&&) noexcept;
+
+  /// Adds a static world box. Throws std::invalid_argument for an empty or duplicate name, a
+  /// non-positive or non-finite size, a non-finite pose or a non-unit quaternion.
+  void add_obstacle(const OrientedBox& box);
+  void add_obstacles(const std::vector<OrientedBox>& boxes);
+  const std::vector<OrientedBox>& obstacles() const;
+
+  /// The carried component (the tile) with its pose relative to the tool frame (tool0).
+  void set_carried(const OrientedBox& component_in_tool_frame);
+  const std::optional<OrientedBox>& carried() const;
+  void clear_carried();
+
+  /// Takes the robot's collision shapes (box, cylinder, sphere from the URDF) and keeps a copy of
+  /// the robot for forward kinematics (copies share the model; the base pose is taken as is).
+  void set_robot(const Robot& robot);
+  bool has_robot() const;
+  void clear_robot();
+
+  /// Contacts shallower than this are not collisions (m, default 5e-4). Throws for a negative or
+  /// non-finite value.
+  void set_contact_tolerance(double tolerance);
+  double contact_tolerance() const;
+  /// Motion resolution of continuous sweeps (m, default 1e-4). Throws unless positive and finite.
+  void set_resolution(double resolution);
+  double resolution() const;
+
+  /// The carried component at this tool pose (world frame). Throws std::runtime_error without a
+  /// carried component, std::invalid_argument for a non-finite pose or non-unit quaternion.
+  std::optional<Collision> check_pose(const Pose& tool_pose) const;
+  /// The robot's links and the carried component (if any) at joint values q. Throws
+  /// std::runtime_error without a robot, std::invalid_argument for a wrong size or NaN.
+  std::optional<Collision> check_configuration(const Eigen::VectorXd& q) const;
+
+  /// The carried component along a tool path; continuous also checks between waypoints.
+  SweepReport sweep_poses(const std::vector<Pose>& tool_path, bool continuous = true) const;
+  /// Robot links and carried component along a joint path (N × dof).
+  SweepReport sweep_joints(const Eigen::MatrixXd& q_path, bool continuous = true) const;
+
+  /// Minimum distance between the carried component and the obstacles at this tool pose (m):
+  /// > 0 clearance; 0 when just touching; < 0 when they overlap, minus the deepest penetration
+  /// depth. +inf with no obstacles.
+  double distance(const Pose& tool_pose) const;
+  /// The same over the robot's links and the carried component at joint values q.
+  double distance_configuration(const Eigen::VectorXd& q) const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gco

@@ -1,0 +1,648 @@
+#include "gco/scene.hpp"
+
+#include "gco/volume.hpp"
+#if __has_include("gco/robot.hpp")
+#include "gco/robot.hpp"
+#define GCO_SCENE_HAS_ROBOT 1
+#endif
+
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <unordered_set>
+#include <utility>
+
+namespace gco {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kJointTrust = 0.05;   // rad: joint sub-segments shorter than this use the chord bound
+constexpr double kJointMargin = 1.1;   // chord-to-arc safety factor on joint sub-segments
+constexpr int kMaxDepth = 64;          // bisection depth cap (2⁻⁶⁴ of a segment)
+
+using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
+
+/// One moving collision primitive: the carried component or a robot link shape.
+struct Body {
+  std::string name;
+  int frame = -1;                    ///< −1: tool frame; k ≥ 0: k-th entry of Robot::link_poses
+  Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();  ///< primitive in its frame
+  LinkShape::Kind kind = LinkShape::Kind::Box;
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();    ///< real: box sides / (r, l, 0) / (r, 0, 0)
+  Eigen::Vector3d eroded = Eigen::Vector3d::Zero();  ///< the same, eroded by the contact tolerance
+  double radius = 0.0;   ///< farthest point of the eroded primitive from its own centre
+  double reach = 0.0;    ///< farthest point of the eroded primitive from its frame's origin
+  Geometry real_geometry, eroded_geometry;
+};
+
+Geometry make_geometry(LinkShape::Kind kind, const Eigen::Vector3d& dims, double grow) {
+  switch (kind) {
+    case LinkShape::Kind::Box:
+      return std::make_shared<fcl::Boxd>(dims.x() + 2 * grow, dims.y() + 2 * grow,
+                                         dims.z() + 2 * grow);
+    case LinkShape::Kind::Cylinder:
+      return std::make_shared<fcl::Cylinderd>(dims.x() + grow, dims.y() + 2 * grow);
+    case LinkShape::Kind::Sphere:
+      return std::make_shared<fcl::Sphered>(dims.x() + grow);
+  }
+  throw std::logic_error("unknown shape kind");
+}
+
+/// Erodes by `tol` on every face, never below half the original size.
+Eigen::Vector3d erode(LinkShape::Kind kind, const Eigen::Vector3d& size, double tol) {
+  Eigen::Vector3d e = size;
+  auto side = [&](double s) { return std::max(s - 2 * tol, s / 2); };
+  auto radius = [&](double r) { return std::max(r - tol, r / 2); };
+  switch (kind) {
+    case LinkShape::Kind::Box:
+      e = Eigen::Vector3d(side(size.x()), side(size.y()), side(size.z()));
+      break;
+    case LinkShape::Kind::Cylinder:
+      e = Eigen::Vector3d(radius(size.x()), side(size.y()), 0.0);
+      break;
+    case LinkShape::Kind::Sphere:
+      e = Eigen::Vector3d(radius(size.x()), 0.0, 0.0);
+      break;
+  }
+  return e;
+}
+
+double bounding_radius(LinkShape::Kind kind, const Eigen::Vector3d& dims) {
+  switch (kind) {
+    case LinkShape::Kind::Box:
+      return dims.norm() / 2;
+    case LinkShape::Kind::Cylinder:
+      return std::hypot(dims.x(), dims.y() / 2);
+    case LinkShape::Kind::Sphere:
+      return dims.x();
+  }
+  return 0.0;
+}
+
+void finish_body(Body& b, double tol) {
+  b.eroded = erode(b.kind, b.size, tol);
+  b.radius = bounding_radius(b.kind, b.eroded);
+  b.reach = b.offset.translation().norm() + b.radius;
+  if (b.kind == LinkShape::Kind::Box) {  // tighter: the farthest corner
+    b.reach = 0.0;
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner((c & 1 ? 0.5 : -0.5) * b.eroded.x(),
+                                   (c & 2 ? 0.5 : -0.5) * b.eroded.y(),
+                                   (c & 4 ? 0.5 : -0.5) * b.eroded.z());
+      b.reach = std::max(b.reach, (b.offset * corner).norm());
+    }
+  }
+  b.real_geometry = make_geometry(b.kind, b.size, 0.0);
+  b.eroded_geometry = make_geometry(b.kind, b.eroded, 0.0);
+}
+
+void validate_pose(const Pose& pose, const std::string& what) {
+  if (!pose.position.allFinite()) throw std::invalid_argument(what + ": position is not finite");
+  const double norm = pose.orientation.coeffs().norm();
+  if (!std::isfinite(norm) || std::abs(norm - 1.0) > 1e-5) {
+    throw std::invalid_argument(what + ": orientation must be a unit quaternion, norm is " +
+                                std::to_string(norm));
+  }
+}
+
+Eigen::Isometry3d to_isometry(const Pose& p) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = p.orientation.normalized().toRotationMatrix();
+  T.translation() = p.position;
+  return T;
+}
+
+double rotation_angle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  const double c = std::clamp(((a.transpose() * b).trace() - 1.0) / 2.0, -1.0, 1.0);
+  return std::acos(c);
+}
+
+/// Obstacles carry their index + 1 as user data; moving probes carry none.
+int obstacle_of(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b) {
+  void* data = a->getUserData() ? a->getUserData() : b->getUserData();
+  return static_cast<int>(reinterpret_cast<std::intptr_t>(data)) - 1;
+}
+
+struct CollideData {
+  int obstacle = -1;
+};
+
+bool collide_callback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* raw) {
+  auto* data = static_cast<CollideData*>(raw);
+  if (data->obstacle >= 0) return true;
+  fcl::CollisionRequestd request;
+  fcl::CollisionResultd result;
+  fcl::collide(a, b, request, result);
+  if (result.isCollision()) {
+    data->obstacle = obstacle_of(a, b);
+    return true;
+  }
+  return false;
+}
+
+struct PenetrationData {
+  double depth = -1.0;  ///< deepest penetration; −1 when nothing touches
+};
+
+bool penetration_callback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* raw) {
+  auto* data = static_cast<PenetrationData*>(raw);
+  fcl::CollisionRequestd request(8, true);
+  fcl::CollisionResultd result;
+  fcl::collide(a, b, request, result);
+  for (std::size_t i = 0; i < result.numContacts(); ++i) {
+    data->depth = std::max(data->depth, std::max(result.getContact(i).penetration_depth, 0.0));
+  }
+  if (result.isCollision()) data->depth = std::max(data->depth, 0.0);
+  return false;  // visit every overlapping obstacle: we want the deepest
+}
+
+struct DistanceData {
+  double min = kInf;
+};
+
+bool distance_callback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* raw,
+                       double& dist) {
+  auto* data = static_cast<DistanceData*>(raw);
+  fcl::DistanceRequestd request;
+  fcl::DistanceResultd result;
+  fcl::distance(a, b, request, result);
+  data->min = std::min(data->min, std::max(result.min_distance, 0.0));
+  dist = data->min;
+  return data->min <= 0.0;
+}
+
+struct Hit {
+  int body = -1;
+  int obstacle = -1;
+};
+
+}  // namespace
+
+struct Scene::Impl {
+  std::vector<OrientedBox> boxes;
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
+  fcl::DynamicAABBTreeCollisionManagerd manager;
+  std::unordered_set<std::string> names;
+  std::optional<OrientedBox> carried;
+  std::vector<LinkShape> link_shapes;
+  std::vector<std::string> link_names;
+#ifdef GCO_SCENE_HAS_ROBOT
+  std::optional<Robot> robot;
+#endif
+  double tolerance = 5e-4;
+  double resolution = 1e-4;
+  // Derived from the above by rebuild_bodies(): carried first (if any), then link shapes.
+  std::vector<Body> bodies;
+  int carried_body = -1;
+
+  void add(const OrientedBox& box) {
+    if (box.name.empty()) throw std::invalid_argument("Scene.add_obstacle: the box needs a name");
+    validate_box(box, "Scene.add_obstacle: obstacle");
+    if (names.count(box.name)) {
+      throw std::invalid_argument("Scene.add_obstacle: duplicate obstacle name '" + box.name + "'");
+    }
+    names.insert(box.name);
+    boxes.push_back(box);
+    auto geometry = std::make_shared<fcl::Boxd>(box.size.x(), box.size.y(), box.size.z());
+    auto object = std::make_unique<fcl::CollisionObjectd>(geometry, to_isometry(box.pose));
+    object->setUserData(reinterpret_cast<void*>(static_cast<std::intptr_t>(boxes.size())));
+    object->computeAABB();
+    manager.registerObject(object.get());
+    objects.push_back(std::move(object));
+  }
+
+  void rebuild_bodies() {
+    bodies.clear();
+    carried_body = -1;
+    if (carried) {
+      Body b;
+      b.name = carried->name.empty() ? "tile" : carried->name;
+      b.frame = -1;
+      b.offset = to_isometry(carried->pose);
+      b.kind = LinkShape::Kind::Box;
+      b.size = carried->size;
+      finish_body(b, tolerance);
+      carried_body = 0;
+      bodies.push_back(std::move(b));
+    }
+    for (const LinkShape& s : link_shapes) {
+      Body b;
+      b.name = s.link;
+      const auto it = std::find(link_names.begin(), link_names.end(), s.link);
+      b.frame = static_cast<int>(it - link_names.begin());
+      b.offset = to_isometry(s.origin);
+      b.kind = s.kind;
+      b.size = s.size;
+      finish_body(b, tolerance);
+      bodies.push_back(std::move(b));
+    }
+  }
+
+  bool has_robot() const {
+#ifdef GCO_SCENE_HAS_ROBOT
+    return robot.has_value();
+#else
+    return false;
+#endif
+  }
+
+  /// First obstacle hit by `geometry` at `pose`, or −1.
+  int collide(const Geometry& geometry, const Eigen::Isometry3d& pose) const {
+    if (objects.empty()) return -1;
+    fcl::CollisionObjectd probe(geometry, pose);
+    probe.computeAABB();
+    CollideData data;
+    manager.collide(&probe, &data, collide_callback);
+    return data.obstacle;
+  }
+
+  /// Signed distance of one real body: clearance, or minus the deepest penetration.
+  double signed_distance(const Geometry& geometry, const Eigen::Isometry3d& pose) const {
+    if (objects.empty()) return kInf;
+    fcl::CollisionObjectd probe(geometry, pose);
+    probe.computeAABB();
+    PenetrationData pen;
+    manager.collide(&probe, &pen, penetration_callback);
+    if (pen.depth >= 0.0) return -pen.depth;
+    DistanceData dist;
+    manager.distance(&probe, &dist, distance_callback);
+    return dist.min;
+  }
+
+  /// World pose of every body's primitive. `tool` is used by the carried body, `links` (one per
+  /// collision link) by the link shapes; links may be empty when only the carried body is used.
+  void frames(const Eigen::Isometry3d& tool, const std::vector<Pose>& links,
+              std::vector<Eigen::Isometry3d>& out, bool carried_only) const {
+    out.resize(bodies.size());
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      const Body& b = bodies[i];
+      if (b.frame < 0) {
+        out[i] = tool * b.offset;
+      } else if (!carried_only) {
+        out[i] = to_isometry(links[static_cast<std::size_t>(b.frame)]) * b.offset;
+      }
+    }
+  }
+
+  /// Checks the eroded bodies, each grown by grow[i] (empty: not grown). First hit or none.
+  std::optional<Hit> check(const std::vector<Eigen::Isometry3d>& world, bool carried_only,
+                           const std::vector<double>& grow = {}) const {
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      if (carried_only && bodies[i].frame >= 0) continue;
+      const double g = grow.empty() ? 0.0 : grow[i];
+      const Geometry geometry =
+          g > 0.0 ? make_geometry(bodies[i].kind, bodies[i].eroded, g) : bodies[i].eroded_geometry;
+      const int o = collide(geometry, world[i]);
+      if (o >= 0) return Hit{static_cast<int>(i), o};
+    }
+    return std::nullopt;
+  }
+
+  double min_distance(const std::vector<Eigen::Isometry3d>& world, bool carried_only) const {
+    double d = kInf;
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      if (carried_only && bodies[i].frame >= 0) continue;
+      d = std::min(d, signed_distance(bodies[i].real_geometry, world[i]));
+    }
+    return d;
+  }
+
+  Collision collision(const Hit& hit, Eigen::Index waypoint, double fraction) const {
+    Collision c;
+    c.waypoint = waypoint;
+    c.fraction = fraction;
+    c.body = bodies[static_cast<std::size_t>(hit.body)].name;
+    c.obstacle = boxes[static_cast<std::size_t>(hit.obstacle)].name;
+    return c;
+  }
+
+  /// A state along a path: the body frames at parameter t, plus what the bound needs.
+  struct State {
+    double t = 0.0;
+    std::vector<Eigen::Isometry3d> world;
+    Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
+    Eigen::VectorXd q;
+  };
+
+  /// First collision strictly inside (a.t, b.t), `a` known free: conservative bisection.
+  /// `eval` makes a state, `bound` the per-body growth between two states (empty: not trusted).
+  std::optional<std::pair<double, Hit>> bisect(
+      const State& a, const State& b, int depth, bool carried_only,
+      const std::function<State(double)>& eval,
+      const std::function<std::vector<double>(const State&, const State&)>& bound) const {
+    const std::vector<double> grow = bound(a, b);
+    if (!grow.empty()) {
+      const double largest = *std::max_element(grow.begin(), grow.end());
+      if (largest <= resolution) return std::nullopt;
+      if (!check(a.world, carried_only, grow)) return std::nullopt;
+    }
+    if (depth >= kMaxDepth) return std::nullopt;
+    const State m = eval((a.t + b.t) / 2);
+    if (auto left = bisect(a, m, depth + 1, carried_only, eval, bound)) return left;
+    if (auto hit = check(m.world, carried_only)) return std::make_pair(m.t, *hit);
+    return bisect(m, b, depth + 1, carried_only, eval, bound);
+  }
+
+  /// Runs a sweep over n waypoints. `at(i, t)` gives the state between waypoint i and i + 1.
+  SweepReport sweep(Eigen::Index n, bool continuous, bool carried_only,
+                    const std::function<State(Eigen::Index, double)>& at,
+                    const std::function<std::vector<double>(const State&, const State&)>& bound) const {
+    SweepReport report;
+    report.min_distance = kInf;
+    std::set<Eigen::Index> colliding;
+    auto note = [&](Eigen::Index i, double fraction, const Hit& hit) {
+      colliding.insert(i);
+      if (report.collision_free) {
+        report.collision_free = false;
+        report.first = collision(hit, i, fraction);
+      }
+    };
+    State previous;
+    bool previous_free = false;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      State s = at(i, 0.0);
+      report.min_distance = std::min(report.min_distance, min_distance(s.world, carried_only));
+      const auto hit = check(s.world, carried_only);
+      // The segment (i − 1, i), now that both of its ends are known.
+      // Checked even when waypoint i collides: the first contact may lie before it.
+      if (continuous && i > 0 && previous_free) {
+        const Eigen::Index seg = i - 1;
+        State start = previous;
+        start.t = 0.0;
+        State end = s;
+        end.t = 1.0;
+        auto eval = [&](double t) { return at(seg, t); };
+        if (auto inner = bisect(start, end, 0, carried_only, eval, bound)) {
+          note(seg, inner->first, inner->second);
+        }
+      }
+      // Noticed in path order: waypoint i − 1, then segment (i − 1, i), then waypoint i.
+      if (hit) note(i, 0.0, *hit);
+      previous = std::move(s);
+      previous_free = !hit;
+    }
+    report.colliding_waypoints.assign(colliding.begin(), colliding.end());
+    return report;
+  }
+};
+
+Scene::Scene() : impl_(std::make_unique<Impl>()) {}
+Scene::~Scene() = default;
+Scene::Scene(Scene&&) noexcept = default;
+Scene& Scene::operator=(Scene&&) noexcept = default;
+
+Scene::Scene(const Scene& other) : impl_(std::make_unique<Impl>()) {
+  for (const OrientedBox& b : other.impl_->boxes) impl_->add(b);
+  impl_->manager.setup();
+  impl_->carried = other.impl_->carried;
+  impl_->link_shapes = other.impl_->link_shapes;
+  impl_->link_names = other.impl_->link_names;
+#ifdef GCO_SCENE_HAS_ROBOT
+  impl_->robot = other.impl_->robot;
+#endif
+  impl_->tolerance = other.impl_->tolerance;
+  impl_->resolution = other.impl_->resolution;
+  impl_->rebuild_bodies();
+}
+
+Scene& Scene::operator=(const Scene& other) {
+  if (this != &other) *this = Scene(other);
+  return *this;
+}
+
+void Scene::add_obstacle(const OrientedBox& box) {
+  impl_->add(box);
+  impl_->manager.setup();
+}
+
+void Scene::add_obstacles(const std::vector<OrientedBox>& boxes) {
+  // Validate all first, so a bad box leaves the scene unchanged.
+  std::unordered_set<std::string> seen = impl_->names;
+  for (const OrientedBox& b : boxes) {
+    if (b.name.empty()) throw std::invalid_argument("Scene.add_obstacles: every box needs a name");
+    validate_box(b, "Scene.add_obstacles: obstacle");
+    if (!seen.insert(b.name).second) {
+      throw std::invalid_argument("Scene.add_obstacles: duplicate obstacle name '" + b.name + "'");
+    }
+  }
+  for (const OrientedBox& b : boxes) impl_->add(b);
+  impl_->manager.setup();
+}
+
+const std::vector<OrientedBox>& Scene::obstacles() const { return impl_->boxes; }
+
+void Scene::set_carried(const OrientedBox& component_in_tool_frame) {
+  validate_box(component_in_tool_frame, "Scene.set_carried: component");
+  impl_->carried = component_in_tool_frame;
+  impl_->carried->pose.orientation.normalize();
+  impl_->rebuild_bodies();
+}
+
+const std::optional<OrientedBox>& Scene::carried() const { return impl_->carried; }
+
+void Scene::clear_carried() {
+  impl_->carried.reset();
+  impl_->rebuild_bodies();
+}
+
+void Scene::set_contact_tolerance(double tolerance) {
+  if (!std::isfinite(tolerance) || tolerance < 0.0) {
+    throw std::invalid_argument("Scene.set_contact_tolerance: tolerance must be >= 0 and finite, got " +
+                                std::to_string(tolerance));
+  }
+  impl_->tolerance = tolerance;
+  impl_->rebuild_bodies();
+}
+
+double Scene::contact_tolerance() const { return impl_->tolerance; }
+
+void Scene::set_resolution(double resolution) {
+  if (!std::isfinite(resolution) || resolution <= 0.0) {
+    throw std::invalid_argument("Scene.set_resolution: resolution must be > 0 and finite, got " +
+                                std::to_string(resolution));
+  }
+  impl_->resolution = resolution;
+}
+
+double Scene::resolution() const { return impl_->resolution; }
+
+std::optional<Collision> Scene::check_pose(const Pose& tool_pose) const {
+  if (!impl_->carried) throw std::runtime_error("Scene.check_pose: no carried component (call set_carried)");
+  validate_pose(tool_pose, "Scene.check_pose: tool_pose");
+  std::vector<Eigen::Isometry3d> world;
+  impl_->frames(to_isometry(tool_pose), {}, world, true);
+  if (auto hit = impl_->check(world, true)) return impl_->collision(*hit, 0, 0.0);
+  return std::nullopt;
+}
+
+double Scene::distance(const Pose& tool_pose) const {
+  if (!impl_->carried) throw std::runtime_error("Scene.distance: no carried component (call set_carried)");
+  validate_pose(tool_pose, "Scene.distance: tool_pose");
+  std::vector<Eigen::Isometry3d> world;
+  impl_->frames(to_isometry(tool_pose), {}, world, true);
+  return impl_->min_distance(world, true);
+}
+
+SweepReport Scene::sweep_poses(const std::vector<Pose>& tool_path, bool continuous) const {
+  if (!impl_->carried) throw std::runtime_error("Scene.sweep_poses: no carried component (call set_carried)");
+  if (tool_path.empty()) throw std::invalid_argument("Scene.sweep_poses: tool_path is empty");
+  for (std::size_t i = 0; i < tool_path.size(); ++i) {
+    validate_pose(tool_path[i], "Scene.sweep_poses: tool_path waypoint " + std::to_string(i));
+  }
+  const Impl& impl = *impl_;
+  const Body& tile = impl.bodies[static_cast<std::size_t>(impl.carried_body)];
+  auto at = [&](Eigen::Index i, double t) {
+    Impl::State s;
+    s.t = t;
+    const Pose& a = tool_path[static_cast<std::size_t>(i)];
+    Pose p = a;
+    if (t > 0.0) {
+      const Pose& b = tool_path[static_cast<std::size_t>(i + 1)];
+      p.position = a.position + t * (b.position - a.position);
+      p.orientation = a.orientation.normalized().slerp(t, b.orientation.normalized());
+    }
+    s.tool = to_isometry(p);
+    impl.frames(s.tool, {}, s.world, true);
+    return s;
+  };
+  // Tool origin moves linearly, the frame turns by the slerp angle: no point of the carried
+  // body moves more than |Δp| + reach·Δθ.
+  auto bound = [&](const Impl::State& a, const Impl::State& b) {
+    std::vector<double> grow(impl.bodies.size(), 0.0);
+    grow[static_cast<std::size_t>(impl.carried_body)] =
+        (b.tool.translation() - a.tool.translation()).norm() +
+        tile.reach * rotation_angle(a.tool.linear(), b.tool.linear());
+    return grow;
+  };
+  return impl.sweep(static_cast<Eigen::Index>(tool_path.size()), continuous, true, at, bound);
+}
+
+#ifdef GCO_SCENE_HAS_ROBOT
+
+void Scene::set_robot(const Robot& robot) {
+  impl_->robot = robot;
+  impl_->link_shapes = robot.collision_shapes();
+  impl_->link_names = robot.collision_links();
+  for (const LinkShape& s : impl_->link_shapes) {
+    if (std::find(impl_->link_names.begin(), impl_->link_names.end(), s.link) ==
+        impl_->link_names.end()) {
+      throw std::invalid_argument("Scene.set_robot: shape of link '" + s.link +
+                                  "' is not among the robot's collision links");
+    }
+  }
+  impl_->rebuild_bodies();
+}
+
+bool Scene::has_robot() const { return impl_->robot.has_value(); }
+
+void Scene::clear_robot() {
+  impl_->robot.reset();
+  impl_->link_shapes.clear();
+  impl_->link_names.clear();
+  impl_->rebuild_bodies();
+}
+
+namespace {
+
+void check_q(const Robot& robot, const Eigen::VectorXd& q, const std::string& what) {
+  if (q.size() != robot.dof()) {
+    throw std::invalid_argument(what + ": q has " + std::to_string(q.size()) +
+                                " values, the robot has " + std::to_string(robot.dof()) + " joints");
+  }
+  if (!q.allFinite()) throw std::invalid_argument(what + ": q is not finite");
+}
+
+}  // namespace
+
+std::optional<Collision> Scene::check_configuration(const Eigen::VectorXd& q) const {
+  if (!impl_->robot) throw std::runtime_error("Scene.check_configuration: no robot (call set_robot)");
+  check_q(*impl_->robot, q, "Scene.check_configuration");
+  std::vector<Eigen::Isometry3d> world;
+  impl_->frames(to_isometry(impl_->robot->forward_kinematics(q)), impl_->robot->link_poses(q),
+                world, false);
+  if (auto hit = impl_->check(world, false)) return impl_->collision(*hit, 0, 0.0);
+  return std::nullopt;
+}
+
+double Scene::distance_configuration(const Eigen::VectorXd& q) const {
+  if (!impl_->robot) throw std::runtime_error("Scene.distance_configuration: no robot (call set_robot)");
+  check_q(*impl_->robot, q, "Scene.distance_configuration");
+  std::vector<Eigen::Isometry3d> world;
+  impl_->frames(to_isometry(impl_->robot->forward_kinematics(q)), impl_->robot->link_poses(q),
+                world, false);
+  return impl_->min_distance(world, false);
+}
+
+SweepReport Scene::sweep_joints(const Eigen::MatrixXd& q_path, bool continuous) const {
+  if (!impl_->robot) throw std::runtime_error("Scene.sweep_joints: no robot (call set_robot)");
+  const Robot& robot = *impl_->robot;
+  if (q_path.rows() == 0) throw std::invalid_argument("Scene.sweep_joints: q_path is empty");
+  if (q_path.cols() != robot.dof()) {
+    throw std::invalid_argument("Scene.sweep_joints: q_path has " + std::to_string(q_path.cols()) +
+                                " columns, the robot has " + std::to_string(robot.dof()) + " joints");
+  }
+  for (Eigen::Index i = 0; i < q_path.rows(); ++i) {
+    if (!q_path.row(i).allFinite()) {
+      throw std::invalid_argument("Scene.sweep_joints: q_path row " + std::to_string(i) +
+                                  " is not finite");
+    }
+  }
+  const Impl& impl = *impl_;
+  auto at = [&](Eigen::Index i, double t) {
+    Impl::State s;
+    s.t = t;
+    s.q = q_path.row(i).transpose();
+    if (t > 0.0) s.q += t * (q_path.row(i + 1).transpose() - s.q);
+    s.tool = to_isometry(robot.forward_kinematics(s.q));
+    impl.frames(s.tool, robot.link_poses(s.q), s.world, false);
+    return s;
+  };
+  // Chord bound per body from its primitive's centre and rotation, trusted only on short
+  // joint sub-segments (see scene.hpp).
+  auto bound = [&](const Impl::State& a, const Impl::State& b) {
+    std::vector<double> grow;
+    if ((b.q - a.q).cwiseAbs().maxCoeff() > kJointTrust) return grow;
+    grow.resize(impl.bodies.size());
+    for (std::size_t k = 0; k < impl.bodies.size(); ++k) {
+      grow[k] = kJointMargin * ((b.world[k].translation() - a.world[k].translation()).norm() +
+                                impl.bodies[k].radius *
+                                    rotation_angle(a.world[k].linear(), b.world[k].linear()));
+    }
+    return grow;
+  };
+  return impl.sweep(q_path.rows(), continuous, false, at, bound);
+}
+
+#else
+
+void Scene::set_robot(const Robot&) {
+  throw std::runtime_error("Scene.set_robot: gco was built without gco::Robot");
+}
+bool Scene::has_robot() const { return false; }
+void Scene::clear_robot() {}
+std::optional<Collision> Scene::check_configuration(const Eigen::VectorXd&) const {
+  throw std::runtime_error("Scene.check_configuration: no robot (call set_robot)");
+}
+double Scene::distance_configuration(const Eigen::VectorXd&) const {
+  throw std::runtime_error("Scene.distance_configuration: no robot (call set_robot)");
+}
+SweepReport Scene::sweep_joints(const Eigen::MatrixXd&, bool) const {
+  throw std::runtime_error("Scene.sweep_joints: no robot (call set_robot)");
+}
+
+#endif
+
+}  // namespace gco
