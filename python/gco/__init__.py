@@ -5,5 +5,24 @@ the PyBullet worksite, human-in-the-loop steps and the experiments.
 """
 
 from ._core import Demonstration, __version__
+from ._core import (  # scene: FCL collision checking and the placement metric
+    Collision,
+    OrientedBox,
+    Scene,
+    SweepReport,
+    intersection_volume,
+    volumetric_difference,
+    volumetric_threshold,
+)
 
-__all__ = ["Demonstration", "__version__"]
+__all__ = [
+    "Collision",
+    "Demonstration",
+    "OrientedBox",
+    "Scene",
+    "SweepReport",
+    "__version__",
+    "intersection_volume",
+    "volumetric_difference",
+    "volumetric_threshold",
+]

@@ -1,0 +1,199 @@
+"""gco.Scene and the placement metric from Python, against truths computed here in numpy: a
+separating-axis box test and a Monte Carlo volume."""
+
+import pickle
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+import gco
+
+TILE = np.array([0.595, 0.595, 0.015])
+IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
+
+
+def pose(p, q=IDENTITY):
+    return np.concatenate([np.asarray(p, float), np.asarray(q, float)])
+
+
+def tile_in_tool():
+    return gco.OrientedBox("tile", TILE, pose([0, 0, TILE[2] / 2]))
+
+
+def grid(n=3, flange=0.002, web=0.004, z=2.80, top=2.838):
+    """n × n T-grid, cell (r, c) centred at (0.6 c, 0.6 r)."""
+    boxes, length, mid = [], n * 0.6 + 0.024, (n - 1) * 0.3
+    for k in range(n + 1):
+        line = (k - 0.5) * 0.6
+        fz, wz, wh = z + flange / 2, (z + flange + top) / 2, top - z - flange
+        boxes += [
+            gco.OrientedBox(f"flange_x{k}", [0.024, length, flange], pose([line, mid, fz])),
+            gco.OrientedBox(f"web_x{k}", [web, length, wh], pose([line, mid, wz])),
+            gco.OrientedBox(f"flange_y{k}", [length, 0.024, flange], pose([mid, line, fz])),
+            gco.OrientedBox(f"web_y{k}", [length, web, wh], pose([mid, line, wz])),
+        ]
+    return boxes
+
+
+def separated(a_centre, a_rot, a_half, b_centre, b_rot, b_half):
+    """Separating-axis test for two oriented boxes: the 15 candidate axes. Returns the largest
+    separation found along any axis (> 0: disjoint, < 0: overlapping)."""
+    axes = [a_rot[:, i] for i in range(3)] + [b_rot[:, i] for i in range(3)]
+    axes += [np.cross(a_rot[:, i], b_rot[:, j]) for i in range(3) for j in range(3)]
+    d = b_centre - a_centre
+    best = -np.inf
+    for axis in axes:
+        norm = np.linalg.norm(axis)
+        if norm < 1e-9:
+            continue
+        axis = axis / norm
+        ra = np.sum(a_half * np.abs(a_rot.T @ axis))
+        rb = np.sum(b_half * np.abs(b_rot.T @ axis))
+        best = max(best, abs(d @ axis) - ra - rb)
+    return best
+
+
+def test_fcl_agrees_with_separating_axes_on_random_tile_poses():
+    boxes = grid()
+    scene = gco.Scene()
+    scene.add_obstacles(boxes)
+    scene.set_carried(tile_in_tool())
+    tol = scene.contact_tolerance
+    rng = np.random.default_rng(0)
+    disagreements, collisions = 0, 0
+    for _ in range(400):
+        centre = np.array([0.6, 0.6, 2.80]) + rng.uniform([-0.35, -0.35, -0.25], [0.35, 0.35, 0.25])
+        rot = Rotation.random(random_state=rng)
+        q = rot.as_quat()  # (x, y, z, w)
+        R = rot.as_matrix()
+        tool = pose(centre - R @ np.array([0, 0, TILE[2] / 2]), q)
+        # The scene tests the tile eroded by the contact tolerance on every face.
+        seps = [separated(centre, R, TILE / 2 - tol, b.pose[:3],
+                          Rotation.from_quat(b.pose[3:]).as_matrix(), b.size / 2) for b in boxes]
+        truth = min(seps) < 0
+        hit = scene.check_pose(tool)
+        collisions += truth
+        if (hit is not None) != truth and min(abs(s) for s in seps) > 1e-9:
+            disagreements += 1
+        if hit is not None:
+            assert hit.body == "tile"
+            assert seps[[b.name for b in boxes].index(hit.obstacle)] < 1e-9
+    assert disagreements == 0
+    assert 40 < collisions < 360  # both outcomes well represented
+
+
+def test_sweep_reports_first_waypoint_obstacle_and_numpy_fields():
+    scene = gco.Scene()
+    scene.add_obstacle(gco.OrientedBox("pipe", [0.1, 1.0, 0.2], pose([1.0, 0.0, 2.0])))
+    scene.set_carried(tile_in_tool())
+    path = np.zeros((301, 7))
+    path[:, 0] = np.linspace(0.0, 3.0, 301)
+    path[:, 2] = 2.0
+    path[:, 6] = 1.0
+    report = scene.sweep_poses(path, continuous=False)
+    assert not report.collision_free and not report
+    x = path[:, 0]
+    expected = np.flatnonzero(np.abs(x - 1.0) < 0.05 + TILE[0] / 2 - scene.contact_tolerance)
+    np.testing.assert_array_equal(report.colliding_waypoints, expected)
+    assert report.colliding_waypoints.dtype == np.int64
+    assert report.first.waypoint == expected[0] and report.first.obstacle == "pipe"
+    assert report.first.fraction == 0.0
+    cont = scene.sweep_poses(path)
+    assert cont.first.waypoint == expected[0] - 1 and 0 < cont.first.fraction < 1
+    clear = scene.sweep_poses(path[:20])
+    assert clear.collision_free and clear.first is None
+    assert clear.min_distance == pytest.approx(1.0 - 0.05 - (0.19 + TILE[0] / 2), abs=1e-6)
+
+
+def test_seated_tile_touches_without_colliding_and_distance_is_signed():
+    scene = gco.Scene()
+    scene.add_obstacles(grid())
+    scene.set_carried(tile_in_tool())
+    seated = pose([0.6, 0.6, 2.802])
+    assert scene.check_pose(seated) is None
+    assert scene.distance(seated) == pytest.approx(0.0, abs=1e-6)
+    assert scene.distance(pose([0.6, 0.6, 2.70])) == pytest.approx(0.085, abs=1e-6)
+    pressed = pose([0.6, 0.6, 2.802 - 0.002])
+    assert scene.check_pose(pressed) is not None
+    assert scene.distance(pressed) == pytest.approx(-0.002, abs=1e-6)
+    scene.contact_tolerance = 0.0
+    assert scene.check_pose(pose([0.6, 0.6, 2.802 - 1e-4])) is not None
+
+
+def test_bad_input_raises_value_error_naming_the_problem():
+    with pytest.raises(ValueError, match="size"):
+        gco.OrientedBox("b", [1.0, 0.0, 1.0], pose([0, 0, 0]))
+    with pytest.raises(ValueError, match="pose"):
+        gco.OrientedBox("b", [1.0, 1.0, 1.0], [0, 0, 0, 0, 0, 0, 2.0])
+    with pytest.raises(ValueError, match="size"):
+        gco.OrientedBox("b", [1.0, 1.0], pose([0, 0, 0]))
+    scene = gco.Scene()
+    with pytest.raises(RuntimeError, match="carried"):
+        scene.check_pose(pose([0, 0, 0]))
+    with pytest.raises(RuntimeError, match="robot"):
+        scene.check_configuration(np.zeros(6))
+    scene.add_obstacle(gco.OrientedBox("a", [1, 1, 1], pose([0, 0, 0])))
+    with pytest.raises(ValueError, match="duplicate"):
+        scene.add_obstacle(gco.OrientedBox("a", [1, 1, 1], pose([3, 0, 0])))
+    scene.set_carried(tile_in_tool())
+    bad = np.tile(pose([5, 0, 0]), (3, 1))
+    bad[2, 0] = np.nan
+    with pytest.raises(ValueError, match="tool_path"):
+        scene.sweep_poses(bad)
+    with pytest.raises(ValueError, match="tool_path"):
+        scene.sweep_poses(np.zeros((3, 6)))
+    with pytest.raises(ValueError):
+        scene.contact_tolerance = -1.0
+    with pytest.raises(ValueError, match="tile_size"):
+        gco.volumetric_threshold([0.6, 0.6])
+
+
+def random_box(rng, name, spread):
+    return gco.OrientedBox(name, rng.uniform(0.1, 0.4, 3),
+                           np.concatenate([rng.uniform(-spread, spread, 3),
+                                           Rotation.random(random_state=rng).as_quat()]))
+
+
+def monte_carlo_overlap(a, b, n, rng):
+    """Volume of a ∩ b: uniform points in a, the fraction inside b."""
+    local = (rng.random((n, 3)) - 0.5) * a.size
+    world = Rotation.from_quat(a.pose[3:]).apply(local) + a.pose[:3]
+    in_b = Rotation.from_quat(b.pose[3:]).inv().apply(world - b.pose[:3])
+    fraction = np.mean(np.all(np.abs(in_b) <= b.size / 2, axis=1))
+    return fraction * a.volume(), fraction
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_volumetric_difference_matches_numpy_monte_carlo(seed):
+    rng = np.random.default_rng(seed)
+    checked = 0
+    while checked < 4:
+        desired, placed = random_box(rng, "desired", 0.0), random_box(rng, "placed", 0.08)
+        estimate, fraction = monte_carlo_overlap(desired, placed, 400_000, rng)
+        if fraction < 0.15:
+            continue
+        assert gco.intersection_volume(desired, placed) == pytest.approx(estimate, rel=0.01)
+        assert gco.volumetric_difference(desired, placed) == pytest.approx(
+            desired.volume() - gco.intersection_volume(desired, placed), abs=1e-15)
+        checked += 1
+
+
+def test_threshold_is_a_five_millimetre_shift():
+    desired = gco.OrientedBox("desired", TILE, pose([0.6, 0.6, 2.8095]))
+    placed = gco.OrientedBox("placed", TILE, pose([0.605, 0.6, 2.8095]))
+    assert gco.volumetric_difference(desired, placed) == pytest.approx(0.595 * 0.015 * 0.005, rel=1e-9)
+    assert gco.volumetric_threshold(TILE) == pytest.approx(0.595 * 0.015 * 0.005, rel=1e-12)
+    assert gco.volumetric_difference(desired, desired) == pytest.approx(0.0, abs=1e-15)
+
+
+def test_boxes_pickle_and_scene_lists_them():
+    box = gco.OrientedBox("duct", [0.3, 2.0, 0.3], pose([1, 1, 3.2], Rotation.from_euler("z", 0.3).as_quat()))
+    again = pickle.loads(pickle.dumps(box))
+    assert again.name == "duct"
+    np.testing.assert_allclose(again.size, box.size)
+    np.testing.assert_allclose(again.pose, box.pose)
+    scene = gco.Scene()
+    scene.add_obstacles(grid(5))
+    assert len(scene.obstacles) == 24
+    assert scene.carried is None
