@@ -57,7 +57,8 @@ colliding_waypoints : (K,) int64 array
     Sorted waypoints whose pose collides or (continuous sweeps) whose motion to the next does.
 min_distance : float
     Smallest signed distance over the waypoints between any body and any obstacle (m, real
-    shapes; negative = penetration depth); inf with no obstacles.
+    shapes; negative = penetration depth); inf with no obstacles; nan when the sweep was
+    called with measure_distance=False.
 )doc")
       .def_readonly("collision_free", &SweepReport::collision_free)
       .def_property_readonly("first",
@@ -140,13 +141,15 @@ Collision or None
 )doc")
       .def(
           "sweep_poses",
-          [](const Scene& s, const py::handle& path, bool continuous) {
+          [](const Scene& s, const py::handle& path, bool continuous, bool measure_distance) {
             const std::vector<Pose> poses = poses_arg(path, "tool_path");
             py::gil_scoped_release release;
-            return s.sweep_poses(poses, continuous);
+            return s.sweep_poses(poses, continuous, measure_distance);
           },
-          py::arg("tool_path"), py::arg("continuous") = true, R"doc(
+          py::arg("tool_path"), py::arg("continuous") = true, py::arg("measure_distance") = true,
+          R"doc(
 Checks the carried component along a tool path (N, 7); continuous also between waypoints.
+measure_distance=False skips min_distance (then nan), several times faster.
 
 Returns
 -------
@@ -154,12 +157,13 @@ SweepReport
 )doc")
       .def(
           "sweep_joints",
-          [](const Scene& s, const py::handle& q_path, bool continuous) {
-            const Eigen::MatrixXd q = matrix_arg(q_path, "q_path", -1);
+          [](const Scene& s, const py::handle& q_path, bool continuous, bool measure_distance) {
+            const Eigen::MatrixXd q = matrix_arg(q_path, "q_path", -1, true);
             py::gil_scoped_release release;
-            return s.sweep_joints(q, continuous);
+            return s.sweep_joints(q, continuous, measure_distance);
           },
-          py::arg("q_path"), py::arg("continuous") = true, R"doc(
+          py::arg("q_path"), py::arg("continuous") = true, py::arg("measure_distance") = true,
+          R"doc(
 Checks the robot's links and the carried component along a joint path (N, dof).
 
 Returns

@@ -176,6 +176,8 @@ struct DistanceData {
 bool distance_callback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* raw,
                        double& dist) {
   auto* data = static_cast<DistanceData*>(raw);
+  dist = data->min;  // lets the tree prune everything farther than what we already have
+  if (a->getAABB().distance(b->getAABB()) >= data->min) return false;
   fcl::DistanceRequestd request;
   fcl::DistanceResultd result;
   fcl::distance(a, b, request, result);
@@ -269,17 +271,21 @@ struct Scene::Impl {
     return data.obstacle;
   }
 
-  /// Signed distance of one real body: clearance, or minus the deepest penetration.
-  double signed_distance(const Geometry& geometry, const Eigen::Isometry3d& pose) const {
+  /// Signed distance of one real body: clearance, or minus the deepest penetration. Exact
+  /// when below `bound`; otherwise some value ≥ bound (obstacles farther are not measured).
+  double signed_distance(const Geometry& geometry, const Eigen::Isometry3d& pose,
+                         double bound = kInf) const {
     if (objects.empty()) return kInf;
     fcl::CollisionObjectd probe(geometry, pose);
     probe.computeAABB();
+    DistanceData dist;
+    dist.min = bound > 0.0 ? bound : 0.0;
+    manager.distance(&probe, &dist, distance_callback);
+    if (dist.min > 0.0) return dist.min;
+    // Touching or overlapping (FCL's distance is then 0 or −1): measure the penetration.
     PenetrationData pen;
     manager.collide(&probe, &pen, penetration_callback);
-    if (pen.depth >= 0.0) return -pen.depth;
-    DistanceData dist;
-    manager.distance(&probe, &dist, distance_callback);
-    return dist.min;
+    return pen.depth >= 0.0 ? -pen.depth : 0.0;
   }
 
   /// World pose of every body's primitive. `tool` is used by the carried body, `links` (one per
@@ -311,11 +317,13 @@ struct Scene::Impl {
     return std::nullopt;
   }
 
-  double min_distance(const std::vector<Eigen::Isometry3d>& world, bool carried_only) const {
-    double d = kInf;
+  /// min(bound, smallest signed distance of the bodies): exact when below `bound`.
+  double min_distance(const std::vector<Eigen::Isometry3d>& world, bool carried_only,
+                      double bound = kInf) const {
+    double d = bound;
     for (std::size_t i = 0; i < bodies.size(); ++i) {
       if (carried_only && bodies[i].frame >= 0) continue;
-      d = std::min(d, signed_distance(bodies[i].real_geometry, world[i]));
+      d = std::min(d, signed_distance(bodies[i].real_geometry, world[i], d));
     }
     return d;
   }
@@ -357,11 +365,11 @@ struct Scene::Impl {
   }
 
   /// Runs a sweep over n waypoints. `at(i, t)` gives the state between waypoint i and i + 1.
-  SweepReport sweep(Eigen::Index n, bool continuous, bool carried_only,
+  SweepReport sweep(Eigen::Index n, bool continuous, bool measure_distance, bool carried_only,
                     const std::function<State(Eigen::Index, double)>& at,
                     const std::function<std::vector<double>(const State&, const State&)>& bound) const {
     SweepReport report;
-    report.min_distance = kInf;
+    report.min_distance = measure_distance ? kInf : std::numeric_limits<double>::quiet_NaN();
     std::set<Eigen::Index> colliding;
     auto note = [&](Eigen::Index i, double fraction, const Hit& hit) {
       colliding.insert(i);
@@ -374,7 +382,10 @@ struct Scene::Impl {
     bool previous_free = false;
     for (Eigen::Index i = 0; i < n; ++i) {
       State s = at(i, 0.0);
-      report.min_distance = std::min(report.min_distance, min_distance(s.world, carried_only));
+      // Only a distance below the path's minimum so far matters: the rest is pruned.
+      if (measure_distance) {
+        report.min_distance = min_distance(s.world, carried_only, report.min_distance);
+      }
       const auto hit = check(s.world, carried_only);
       // The segment (i − 1, i), now that both of its ends are known.
       // Checked even when waypoint i collides: the first contact may lie before it.
@@ -496,7 +507,8 @@ double Scene::distance(const Pose& tool_pose) const {
   return impl_->min_distance(world, true);
 }
 
-SweepReport Scene::sweep_poses(const std::vector<Pose>& tool_path, bool continuous) const {
+SweepReport Scene::sweep_poses(const std::vector<Pose>& tool_path, bool continuous,
+                               bool measure_distance) const {
   if (!impl_->carried) throw std::runtime_error("Scene.sweep_poses: no carried component (call set_carried)");
   if (tool_path.empty()) throw std::invalid_argument("Scene.sweep_poses: tool_path is empty");
   for (std::size_t i = 0; i < tool_path.size(); ++i) {
@@ -527,7 +539,8 @@ SweepReport Scene::sweep_poses(const std::vector<Pose>& tool_path, bool continuo
         tile.reach * rotation_angle(a.tool.linear(), b.tool.linear());
     return grow;
   };
-  return impl.sweep(static_cast<Eigen::Index>(tool_path.size()), continuous, true, at, bound);
+  return impl.sweep(static_cast<Eigen::Index>(tool_path.size()), continuous, measure_distance, true,
+                    at, bound);
 }
 
 #ifdef GCO_SCENE_HAS_ROBOT
@@ -586,7 +599,8 @@ double Scene::distance_configuration(const Eigen::VectorXd& q) const {
   return impl_->min_distance(world, false);
 }
 
-SweepReport Scene::sweep_joints(const Eigen::MatrixXd& q_path, bool continuous) const {
+SweepReport Scene::sweep_joints(const Eigen::MatrixXd& q_path, bool continuous,
+                                bool measure_distance) const {
   if (!impl_->robot) throw std::runtime_error("Scene.sweep_joints: no robot (call set_robot)");
   const Robot& robot = *impl_->robot;
   if (q_path.rows() == 0) throw std::invalid_argument("Scene.sweep_joints: q_path is empty");
@@ -623,7 +637,7 @@ SweepReport Scene::sweep_joints(const Eigen::MatrixXd& q_path, bool continuous) 
     }
     return grow;
   };
-  return impl.sweep(q_path.rows(), continuous, false, at, bound);
+  return impl.sweep(q_path.rows(), continuous, measure_distance, false, at, bound);
 }
 
 #else
@@ -639,7 +653,7 @@ std::optional<Collision> Scene::check_configuration(const Eigen::VectorXd&) cons
 double Scene::distance_configuration(const Eigen::VectorXd&) const {
   throw std::runtime_error("Scene.distance_configuration: no robot (call set_robot)");
 }
-SweepReport Scene::sweep_joints(const Eigen::MatrixXd&, bool) const {
+SweepReport Scene::sweep_joints(const Eigen::MatrixXd&, bool, bool) const {
   throw std::runtime_error("Scene.sweep_joints: no robot (call set_robot)");
 }
 

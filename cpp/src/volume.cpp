@@ -146,7 +146,7 @@ void validate_box(const OrientedBox& box, const char* what) {
     throw std::invalid_argument(describe(what, box) + ": position is not finite");
   }
   const double norm = box.pose.orientation.coeffs().norm();
-  if (!std::isfinite(norm) || std::abs(norm - 1.0) > 1e-6) {
+  if (!std::isfinite(norm) || std::abs(norm - 1.0) > 1e-5) {
     throw std::invalid_argument(describe(what, box) +
                                 ": orientation must be a unit quaternion, norm is " +
                                 std::to_string(norm));

@@ -297,6 +297,26 @@ TEST(Scene, DistanceMatchesTheGapAndPenetration) {
   EXPECT_TRUE(strict.check_pose(pose({0.6, 0.6, kGridZ + kFlangeThick - 1e-4})).has_value());
 }
 
+TEST(Scene, SweepMinimumDistanceIsTheMinimumOverWaypoints) {
+  // The sweep prunes obstacles farther than its running minimum; it must still agree with
+  // one distance() per waypoint, on paths near and through the grid.
+  const Scene s = grid_scene();
+  for (int k = 0; k < 4; ++k) {
+    std::vector<Pose> path;
+    double expected = INFINITY;
+    for (int i = 0; i < 60; ++i) {
+      const double t = i / 59.0;
+      const Eigen::Vector3d c(0.3 + 0.6 * t + 0.05 * k, 0.6 + 0.1 * std::sin(6 * t + k),
+                              2.55 + 0.04 * k + 0.2 * t);
+      path.push_back(tile_centre_at(c, tilt((10 + 10 * k) * kDeg * t, 0.3 * k)));
+      expected = std::min(expected, s.distance(path.back()));
+    }
+    EXPECT_NEAR(s.sweep_poses(path, false).min_distance, expected, 1e-9) << "path " << k;
+    EXPECT_NEAR(s.sweep_poses(path, true).min_distance, expected, 1e-9) << "path " << k;
+    EXPECT_TRUE(std::isnan(s.sweep_poses(path, true, false).min_distance));
+  }
+}
+
 TEST(Scene, FiveByFiveGridHasTheExpectedBoxesAndCopiesAreIndependent) {
   Scene s = grid_scene(5);
   EXPECT_EQ(s.obstacles().size(), 6u * 4u + 1u);

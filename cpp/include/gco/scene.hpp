@@ -53,7 +53,8 @@ struct SweepReport {
   /// Sorted waypoints i whose pose collides or (continuous sweeps) whose motion to i + 1 does.
   std::vector<Eigen::Index> colliding_waypoints;
   /// Smallest distance over the waypoints between any body and any obstacle (m, uneroded
-  /// shapes, negative = penetration depth, as distance()); +inf with no obstacles.
+  /// shapes, negative = penetration depth, as distance()); +inf with no obstacles, NaN when the
+  /// sweep was asked not to measure it.
   double min_distance = 0.0;
 };
 
@@ -99,9 +100,13 @@ class Scene {
   std::optional<Collision> check_configuration(const Eigen::VectorXd& q) const;
 
   /// The carried component along a tool path; continuous also checks between waypoints.
-  SweepReport sweep_poses(const std::vector<Pose>& tool_path, bool continuous = true) const;
+  /// measure_distance = false skips SweepReport::min_distance (then NaN): the distance queries
+  /// cost several times the collision checks (see bench/scene.py).
+  SweepReport sweep_poses(const std::vector<Pose>& tool_path, bool continuous = true,
+                          bool measure_distance = true) const;
   /// Robot links and carried component along a joint path (N × dof).
-  SweepReport sweep_joints(const Eigen::MatrixXd& q_path, bool continuous = true) const;
+  SweepReport sweep_joints(const Eigen::MatrixXd& q_path, bool continuous = true,
+                           bool measure_distance = true) const;
 
   /// Minimum distance between the carried component and the obstacles at this tool pose (m):
   /// > 0 clearance; 0 when just touching; < 0 when they overlap, minus the deepest penetration

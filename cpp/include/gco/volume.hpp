@@ -11,7 +11,7 @@ namespace gco {
 /// closes the polyhedron with a cap polygon on the cutting plane); the volume of the result
 /// follows from the divergence theorem, V = 1/3 Σ_f area_f · (n_f · (p_f − c)). Touching boxes
 /// (shared face, edge or corner) give 0. Throws std::invalid_argument for a non-positive or
-/// non-finite size, a non-finite pose or a quaternion far from unit norm (|‖q‖ − 1| > 1e-6).
+/// non-finite size, a non-finite pose or a quaternion far from unit norm (|‖q‖ − 1| > 1e-5).
 double intersection_volume(const OrientedBox& a, const OrientedBox& b);
 
 /// The paper's metric: volume(desired) − volume(desired ∩ placed), in m³ (0 for a perfect
