@@ -1,0 +1,180 @@
+// The scene with the robot's link shapes: FK places them, the scene reports which link hit
+// what, and joint sweeps check between waypoints. Built only once gco::Robot is present.
+#include <gtest/gtest.h>
+
+#if __has_include(<gco/robot.hpp>)
+#include <gco/robot.hpp>
+#include <gco/scene.hpp>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+namespace {
+
+using gco::OrientedBox;
+using gco::Pose;
+using gco::Robot;
+using gco::Scene;
+
+OrientedBox make_box(const std::string& name, Eigen::Vector3d size, Eigen::Vector3d centre,
+                     Eigen::Quaterniond q = Eigen::Quaterniond::Identity()) {
+  OrientedBox b;
+  b.name = name;
+  b.size = size;
+  b.pose.position = centre;
+  b.pose.orientation = q;
+  return b;
+}
+
+Robot kr120() {
+  return Robot::from_urdf_file(std::string(GCO_ASSETS_DIR) + "/urdf/kuka_kr120r2500pro.urdf",
+                               "base_link", "tool0");
+}
+
+OrientedBox tile_in_tool() { return make_box("tile", {0.595, 0.595, 0.015}, {0, 0, 0.0075}); }
+
+Eigen::Vector3d shape_centre(const Robot& robot, const Eigen::VectorXd& q, const gco::LinkShape& s) {
+  const auto links = robot.collision_links();
+  const auto poses = robot.link_poses(q);
+  const auto k = static_cast<std::size_t>(std::find(links.begin(), links.end(), s.link) - links.begin());
+  return poses[k].isometry() * s.origin.position;
+}
+
+TEST(SceneRobot, EveryLinkShapeIsPlacedByForwardKinematics) {
+  const Robot robot = kr120();
+  const Eigen::VectorXd q = robot.nominal_configuration();
+  const auto shapes = robot.collision_shapes();
+  ASSERT_FALSE(shapes.empty());
+  const auto links = robot.collision_links();
+  for (const auto& s : shapes) {
+    Scene scene;
+    scene.set_robot(robot);
+    scene.add_obstacle(make_box("probe", {0.01, 0.01, 0.01}, shape_centre(robot, q, s)));
+    const auto hit = scene.check_configuration(q);
+    ASSERT_TRUE(hit.has_value()) << s.link;
+    EXPECT_EQ(hit->obstacle, "probe");
+    EXPECT_NE(std::find(links.begin(), links.end(), hit->body), links.end()) << hit->body;
+    EXPECT_LT(scene.distance_configuration(q), 0.0) << s.link;
+  }
+  // Far above anything the arm reaches at this pose: clear, with positive clearance.
+  Scene clear;
+  clear.set_robot(robot);
+  clear.add_obstacle(make_box("probe", {0.01, 0.01, 0.01}, {0, 0, 6.0}));
+  EXPECT_FALSE(clear.check_configuration(q).has_value());
+  EXPECT_GT(clear.distance_configuration(q), 1.0);
+}
+
+TEST(SceneRobot, CarriedTileFollowsTheToolAndAgreesWithPoseChecks) {
+  const Robot robot = kr120();
+  std::mt19937_64 rng(4);
+  const Eigen::VectorXd lo = robot.lower_limits(), hi = robot.upper_limits();
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  // A tiny probe inside the tile, away from the suction cup: only the tile can hit it.
+  for (int i = 0; i < 20; ++i) {
+    Eigen::VectorXd q(robot.dof());
+    for (int j = 0; j < robot.dof(); ++j) q[j] = lo[j] + u(rng) * (hi[j] - lo[j]);
+    const Pose tool = robot.forward_kinematics(q);
+    Scene scene;
+    scene.set_robot(robot);
+    scene.set_carried(tile_in_tool());
+    scene.add_obstacle(make_box("probe", {0.005, 0.005, 0.005},
+                                tool.isometry() * Eigen::Vector3d(0.25, -0.25, 0.0075)));
+    const auto hit = scene.check_configuration(q);
+    if (hit && hit->body != "tile") continue;  // a link got there first: legal, not this test
+    ASSERT_TRUE(hit.has_value()) << "sample " << i;
+    EXPECT_TRUE(scene.check_pose(tool).has_value());
+  }
+  // Against a grid overhead, the tile part of check_configuration is check_pose at FK(q).
+  Scene grid;
+  for (int k = 0; k <= 4; ++k) {
+    grid.add_obstacle(make_box("flange_x" + std::to_string(k), {0.024, 2.4, 0.002},
+                               {0.6 * k - 1.2, 0.0, 2.801}));
+    grid.add_obstacle(make_box("flange_y" + std::to_string(k), {2.4, 0.024, 0.002},
+                               {0.0, 0.6 * k - 1.2, 2.801}));
+  }
+  grid.set_carried(tile_in_tool());
+  Scene with_robot = grid;
+  with_robot.set_robot(robot);
+  int tile_hits = 0;
+  for (int i = 0; i < 300; ++i) {
+    Eigen::VectorXd q(robot.dof());
+    for (int j = 0; j < robot.dof(); ++j) q[j] = lo[j] + u(rng) * (hi[j] - lo[j]);
+    const bool tile_hit = grid.check_pose(robot.forward_kinematics(q)).has_value();
+    const auto full = with_robot.check_configuration(q);
+    if (tile_hit) {
+      EXPECT_TRUE(full.has_value());
+      ++tile_hits;
+    }
+    if (full && full->body == "tile") {
+      EXPECT_TRUE(tile_hit);
+    }
+  }
+  EXPECT_GT(tile_hits, 0);
+}
+
+TEST(SceneRobot, ContinuousJointSweepCatchesAPlateBetweenWaypoints) {
+  const Robot robot = kr120();
+  Eigen::VectorXd q0 = robot.nominal_configuration();
+  Eigen::VectorXd q1 = q0;
+  q1[0] += M_PI / 3;  // a1 swings the arm through 60°
+  const Eigen::VectorXd mid = (q0 + q1) / 2;
+  // A thin radial plate where the arm passes half-way (the elbow's azimuth at the midpoint).
+  const Eigen::Vector3d elbow = robot.link_poses(mid)[3].position;
+  const double azimuth = std::atan2(elbow.y(), elbow.x());
+  const double r = std::hypot(elbow.x(), elbow.y());
+  const Eigen::Quaterniond q_plate(Eigen::AngleAxisd(azimuth, Eigen::Vector3d::UnitZ()));
+  Scene scene;
+  scene.set_robot(robot);
+  scene.add_obstacle(make_box("plate", {0.4, 0.002, 4.0},
+                              Eigen::Vector3d(r * std::cos(azimuth), r * std::sin(azimuth), 2.0),
+                              q_plate));
+  Eigen::MatrixXd path(2, robot.dof());
+  path.row(0) = q0.transpose();
+  path.row(1) = q1.transpose();
+  ASSERT_TRUE(scene.sweep_joints(path, false).collision_free) << "the ends must be clear";
+  const auto report = scene.sweep_joints(path, true);
+  ASSERT_FALSE(report.collision_free);
+  EXPECT_EQ(report.first.obstacle, "plate");
+  EXPECT_EQ(report.first.waypoint, 0);
+  EXPECT_GT(report.first.fraction, 0.1);
+  EXPECT_LT(report.first.fraction, 0.6);
+  // Densely sampled discrete sweep agrees that the motion collides.
+  Eigen::MatrixXd dense(201, robot.dof());
+  for (int i = 0; i <= 200; ++i) dense.row(i) = (q0 + (q1 - q0) * (i / 200.0)).transpose();
+  EXPECT_FALSE(scene.sweep_joints(dense, false).collision_free);
+  // Without the plate the same motion is clear.
+  Scene empty;
+  empty.set_robot(robot);
+  empty.add_obstacle(make_box("far", {0.1, 0.1, 0.1}, {0, 0, 8.0}));
+  const auto clear = empty.sweep_joints(path, true);
+  EXPECT_TRUE(clear.collision_free);
+  EXPECT_TRUE(clear.colliding_waypoints.empty());
+  EXPECT_GT(clear.min_distance, 1.0);
+}
+
+TEST(SceneRobot, RejectsWrongJointVectors) {
+  Scene scene;
+  scene.set_robot(kr120());
+  EXPECT_TRUE(scene.has_robot());
+  try {
+    scene.check_configuration(Eigen::VectorXd::Zero(5));
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("6 joints"), std::string::npos) << e.what();
+  }
+  Eigen::VectorXd nan = Eigen::VectorXd::Zero(6);
+  nan[2] = std::nan("");
+  EXPECT_THROW(scene.check_configuration(nan), std::invalid_argument);
+  EXPECT_THROW(scene.sweep_joints(Eigen::MatrixXd::Zero(3, 7)), std::invalid_argument);
+  EXPECT_THROW(scene.sweep_joints(Eigen::MatrixXd::Zero(0, 6)), std::invalid_argument);
+  scene.clear_robot();
+  EXPECT_THROW(scene.check_configuration(Eigen::VectorXd::Zero(6)), std::runtime_error);
+}
+
+}  // namespace
+
+#else
+TEST(SceneRobot, NeedsGcoRobot) { GTEST_SKIP() << "gco/robot.hpp is not in this tree yet"; }
+#endif
