@@ -299,6 +299,8 @@ struct Scene::Impl {
         out[i] = tool * b.offset;
       } else if (!carried_only) {
         out[i] = to_isometry(links[static_cast<std::size_t>(b.frame)]) * b.offset;
+      } else {
+        out[i] = Eigen::Isometry3d::Identity();  // not checked in pose sweeps
       }
     }
   }

@@ -39,23 +39,18 @@ def grid(n=3, flange=0.002, web=0.004, z=2.80, top=2.838):
 def separated(a_centre, a_rot, a_half, b_centre, b_rot, b_half):
     """Separating-axis test for two oriented boxes: the 15 candidate axes. Returns the largest
     separation found along any axis (> 0: disjoint, < 0: overlapping)."""
-    axes = [a_rot[:, i] for i in range(3)] + [b_rot[:, i] for i in range(3)]
-    axes += [np.cross(a_rot[:, i], b_rot[:, j]) for i in range(3) for j in range(3)]
-    d = b_centre - a_centre
-    best = -np.inf
-    for axis in axes:
-        norm = np.linalg.norm(axis)
-        if norm < 1e-9:
-            continue
-        axis = axis / norm
-        ra = np.sum(a_half * np.abs(a_rot.T @ axis))
-        rb = np.sum(b_half * np.abs(b_rot.T @ axis))
-        best = max(best, abs(d @ axis) - ra - rb)
-    return best
+    cross = np.cross(a_rot.T[:, None, :], b_rot.T[None, :, :]).reshape(9, 3)
+    axes = np.vstack([a_rot.T, b_rot.T, cross])
+    norms = np.linalg.norm(axes, axis=1)
+    axes = axes[norms > 1e-9] / norms[norms > 1e-9, None]
+    ra = np.abs(axes @ a_rot) @ a_half
+    rb = np.abs(axes @ b_rot) @ b_half
+    return float(np.max(np.abs(axes @ (b_centre - a_centre)) - ra - rb))
 
 
 def test_fcl_agrees_with_separating_axes_on_random_tile_poses():
     boxes = grid()
+    frames = [(b.pose[:3], Rotation.from_quat(b.pose[3:]).as_matrix(), b.size / 2) for b in boxes]
     scene = gco.Scene()
     scene.add_obstacles(boxes)
     scene.set_carried(tile_in_tool())
@@ -69,8 +64,11 @@ def test_fcl_agrees_with_separating_axes_on_random_tile_poses():
         R = rot.as_matrix()
         tool = pose(centre - R @ np.array([0, 0, TILE[2] / 2]), q)
         # The scene tests the tile eroded by the contact tolerance on every face.
-        seps = [separated(centre, R, TILE / 2 - tol, b.pose[:3],
-                          Rotation.from_quat(b.pose[3:]).as_matrix(), b.size / 2) for b in boxes]
+        # (boxes whose bounding spheres are apart are separated: skip the 15 axes for them)
+        reach = np.linalg.norm(TILE / 2)
+        seps = [separated(centre, R, TILE / 2 - tol, c, Rb, h)
+                if np.linalg.norm(c - centre) < reach + np.linalg.norm(h) else 1.0
+                for c, Rb, h in frames]
         truth = min(seps) < 0
         hit = scene.check_pose(tool)
         collisions += truth
@@ -197,3 +195,70 @@ def test_boxes_pickle_and_scene_lists_them():
     scene.add_obstacles(grid(5))
     assert len(scene.obstacles) == 24
     assert scene.carried is None
+
+
+def _robot_class():
+    return getattr(gco, "Robot", None) or getattr(gco._core, "Robot", None)
+
+
+@pytest.fixture
+def kr120():
+    Robot = _robot_class()
+    if Robot is None or not hasattr(gco.Scene, "set_robot"):
+        pytest.skip("gco.Robot is not in this build yet")
+    import pathlib
+
+    urdf = pathlib.Path(__file__).resolve().parents[2] / "assets" / "urdf" / "kuka_kr120r2500pro.urdf"
+    return Robot.from_urdf_file(str(urdf))
+
+
+def test_robot_links_collide_and_joint_sweeps_check_between_waypoints(kr120):
+    q0 = np.asarray(kr120.nominal_configuration(), float)
+    q1 = q0.copy()
+    q1[0] += np.pi / 3
+    mid = (q0 + q1) / 2
+    # A thin radial plate at the elbow's azimuth half-way through a 60° swing of a1.
+    elbow = np.asarray(kr120.link_poses(mid))[3][:3]
+    azimuth, r = np.arctan2(elbow[1], elbow[0]), np.hypot(elbow[0], elbow[1])
+    plate = gco.OrientedBox("plate", [0.4, 0.002, 4.0],
+                            pose([r * np.cos(azimuth), r * np.sin(azimuth), 2.0],
+                                 Rotation.from_euler("z", azimuth).as_quat()))
+    scene = gco.Scene()
+    scene.add_obstacle(plate)
+    scene.set_robot(kr120)
+    assert scene.has_robot
+    path = np.vstack([q0, q1])
+    assert scene.sweep_joints(path, continuous=False).collision_free
+    report = scene.sweep_joints(path)
+    assert not report.collision_free
+    assert report.first.obstacle == "plate" and report.first.waypoint == 0
+    assert report.first.body in list(kr120.collision_links())
+    hit = scene.check_configuration(q0 + (q1 - q0) * report.first.fraction)
+    assert hit is not None and hit.obstacle == "plate"
+    assert scene.distance_configuration(q0) > 0
+    with pytest.raises(ValueError, match="joints"):
+        scene.check_configuration(q0[:5])
+    with pytest.raises(ValueError):
+        scene.sweep_joints(np.zeros((3, 7)))
+
+
+def test_sweeps_run_in_threads_without_the_gil():
+    from concurrent.futures import ThreadPoolExecutor
+
+    scene = gco.Scene()
+    scene.add_obstacles(grid(5))
+    scene.set_carried(tile_in_tool())
+    rng = np.random.default_rng(3)
+    paths = []
+    for _ in range(8):
+        p = np.zeros((400, 7))
+        p[:, :3] = np.array([1.2, 1.2, 2.5]) + np.cumsum(rng.normal(0, 0.004, (400, 3)), axis=0)
+        p[:, 3:] = Rotation.from_rotvec(np.cumsum(rng.normal(0, 0.01, (400, 3)), axis=0)).as_quat()
+        paths.append(p)
+    serial = [scene.sweep_poses(p) for p in paths]
+    with ThreadPoolExecutor(4) as pool:
+        parallel = list(pool.map(scene.sweep_poses, paths))
+    for a, b in zip(serial, parallel):
+        assert a.collision_free == b.collision_free
+        np.testing.assert_array_equal(a.colliding_waypoints, b.colliding_waypoints)
+        assert a.min_distance == b.min_distance
