@@ -27,6 +27,11 @@ void check_sequence(const Positions& p, const char* name) {
   if (!p.allFinite()) {
     throw std::invalid_argument(std::string("dtw: ") + name + " has a non-finite value");
   }
+  // Keeps squared distances and the summed cost finite.
+  if (p.cwiseAbs().maxCoeff() > 1e12) {
+    throw std::invalid_argument(std::string("dtw: ") + name +
+                                " has a coordinate beyond 1e12 m in magnitude");
+  }
 }
 
 }  // namespace

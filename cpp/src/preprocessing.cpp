@@ -22,6 +22,22 @@ void check_tolerance(double value, const char* function, const char* name) {
   }
 }
 
+// Demonstration::validate accepts any finite value; squared distances and time spans must also
+// stay finite, so coordinates are bounded far beyond any worksite (and epoch times in seconds).
+constexpr double kMaxCoordinate = 1e12;  // metres
+constexpr double kMaxTime = 1e15;        // seconds
+
+void check_demo(const Demonstration& demo, const std::string& function) {
+  demo.validate();
+  const std::string prefix = function.empty() ? std::string() : function + ": ";
+  if (demo.positions.cwiseAbs().maxCoeff() > kMaxCoordinate) {
+    throw std::invalid_argument(prefix + "a position coordinate exceeds 1e12 m in magnitude");
+  }
+  if (demo.time.cwiseAbs().maxCoeff() > kMaxTime) {
+    throw std::invalid_argument(prefix + "a time exceeds 1e15 s in magnitude");
+  }
+}
+
 // d / eps with d / 0 = inf for d > 0 (a zero tolerance keeps every departure).
 double ratio(double d, double eps) {
   if (eps > 0.0) return d / eps;
@@ -64,7 +80,7 @@ double rotation_angle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) 
 // ------------------------------------------------------------------------------------- RDP
 std::vector<Eigen::Index> rdp_keypoints(const Demonstration& demo, double eps_position,
                                         double eps_angle) {
-  demo.validate();
+  check_demo(demo, "rdp_keypoints");
   check_tolerance(eps_position, "rdp_keypoints", "eps_position");
   check_tolerance(eps_angle, "rdp_keypoints", "eps_angle");
   const Eigen::Index n = demo.size();
@@ -114,7 +130,7 @@ std::vector<Eigen::Index> rdp_keypoints(const Demonstration& demo, double eps_po
 
 // ------------------------------------------------------------------------------ idle runs
 Demonstration remove_idle(const Demonstration& demo, double idle_position, double idle_angle) {
-  demo.validate();
+  check_demo(demo, "remove_idle");
   check_tolerance(idle_position, "remove_idle", "idle_position");
   check_tolerance(idle_angle, "remove_idle", "idle_angle");
   const Eigen::Index n = demo.size();
@@ -145,7 +161,7 @@ Demonstration remove_idle(const Demonstration& demo, double idle_position, doubl
 // ----------------------------------------------------------------------------- resampling
 Demonstration resample(const Demonstration& demo, Eigen::Index n,
                        const std::vector<Eigen::Index>& keypoints, double angle_scale) {
-  demo.validate();
+  check_demo(demo, "resample");
   if (n < 2) throw std::invalid_argument("resample: n must be >= 2, got " + std::to_string(n));
   if (!std::isfinite(angle_scale) || angle_scale < 0.0) {
     throw std::invalid_argument("resample: angle_scale must be finite and >= 0, got " +
@@ -175,6 +191,9 @@ Demonstration resample(const Demonstration& demo, Eigen::Index n,
     s(i) = s(i - 1) + (demo.positions.row(i) - demo.positions.row(i - 1)).norm() +
            angle_scale * rotation_angle(quat(demo.orientations, i),
                                         quat(demo.orientations, i - 1));
+  }
+  if (!std::isfinite(s(raw - 1))) {
+    throw std::invalid_argument("resample: arc length overflows (angle_scale too large)");
   }
   // A segment of zero arc length (pure stillness, or rotation with angle_scale 0) is
   // parameterised by time instead, so its samples stay distinct and ordered.
@@ -344,7 +363,7 @@ Preprocessed preprocess(const std::vector<Demonstration>& demos, const Preproces
   }
   for (std::size_t k = 0; k < demos.size(); ++k) {
     try {
-      demos[k].validate();
+      check_demo(demos[k], "");
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("preprocess: demonstration " + std::to_string(k) + ": " +
                                   e.what());

@@ -6,4 +6,34 @@ the PyBullet worksite, human-in-the-loop steps and the experiments.
 
 from ._core import Demonstration, __version__
 
-__all__ = ["Demonstration", "__version__"]
+# Step 1, preprocessing: RDP, idle removal, resampling, DTW alignment.
+from ._core import (
+    AlignedSet,
+    AlignmentReference,
+    Preprocessed,
+    PreprocessOptions,
+    PreprocessReport,
+    align,
+    dtw,
+    preprocess,
+    rdp_keypoints,
+    remove_idle,
+    resample,
+)
+
+__all__ = [
+    "Demonstration",
+    "__version__",
+    # preprocessing
+    "AlignedSet",
+    "AlignmentReference",
+    "Preprocessed",
+    "PreprocessOptions",
+    "PreprocessReport",
+    "align",
+    "dtw",
+    "preprocess",
+    "rdp_keypoints",
+    "remove_idle",
+    "resample",
+]
