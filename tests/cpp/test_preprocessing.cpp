@@ -401,6 +401,38 @@ TEST(Resample, PureRotationIsNotCollapsed) {
   EXPECT_LE(flat_tilt, 4);
 }
 
+TEST(Preprocess, PureInPlaceRotationSpreadsSamplesEvenlyInAngle) {
+  // The position never moves; the tool turns 0 -> 2 rad about z, accelerating (angle = 2 u^2).
+  const Index raw = 400, n = 101;
+  Demonstration d;
+  d.time = Eigen::VectorXd::LinSpaced(raw, 0, 4);
+  d.positions = Positions::Constant(raw, 3, 0.3);
+  d.orientations.resize(raw, 4);
+  for (Index i = 0; i < raw; ++i) {
+    const double u = static_cast<double>(i) / (raw - 1);
+    gco::set_quaternion(d.orientations, i, Eigen::Quaterniond(Eigen::AngleAxisd(2 * u * u, Eigen::Vector3d::UnitZ())));
+  }
+  gco::PreprocessOptions opt;
+  opt.samples = n;
+  const auto r = gco::preprocess({d, d, d}, opt);
+  EXPECT_GT(r.report.keypoints[0], 2);  // the accelerating turn departs from a time-slerp
+  const auto& q = r.aligned.orientations[0];
+  // Spread over the whole turn, monotone, and evenly: no gap longer than the ideal spacing
+  // h = 2 / (n - 1) inflated by the intervals the K pinned key points take, (n - 1) / (n - K).
+  const double h = 2.0 / (n - 1);
+  const auto k = static_cast<double>(r.report.keypoints[0]);
+  EXPECT_NEAR(angle_between(gco::quaternion_at(q, 0), Eigen::Quaterniond::Identity()), 0.0, 1e-12);
+  EXPECT_NEAR(angle_between(gco::quaternion_at(q, n - 1), Eigen::Quaterniond::Identity()), 2.0, 1e-12);
+  int near = 0;
+  for (Index j = 1; j < n; ++j) {
+    const double gap = angle_between(gco::quaternion_at(q, j), gco::quaternion_at(q, j - 1));
+    EXPECT_GT(gap, 0.0) << j;
+    EXPECT_LE(gap, h * (n - 1) / (n - k) * 1.001) << j;
+    near += std::abs(gap - h) < 0.25 * h;
+  }
+  EXPECT_GE(near, (n - 1) * 3 / 4);
+}
+
 TEST(Resample, RejectsBadArguments) {
   const auto d = random_walk(20, 1);
   EXPECT_THROW(gco::resample(d, 1), std::invalid_argument);
