@@ -280,7 +280,13 @@ reference : AlignmentReference, default Medoid
           [](const PreprocessReport& r) { return vector_to_array(r.eps_angle_used); },
           "(m,) RDP angle tolerance used")
       .def_readonly("reference", &PreprocessReport::reference,
-                    "index of the reference demonstration");
+                    "index of the reference demonstration")
+      .def("__repr__", [](const PreprocessReport& r) {
+        std::string keys;
+        for (const auto k : r.keypoints) keys += (keys.empty() ? "" : ", ") + std::to_string(k);
+        return "<gco.PreprocessReport " + std::to_string(r.raw_samples.size()) +
+               " demos, key points [" + keys + "], reference " + std::to_string(r.reference) + ">";
+      });
 
   py::class_<Preprocessed>(m, "Preprocessed", "Result of gco.preprocess: aligned set + report.")
       .def_readonly("aligned", &Preprocessed::aligned, "the gco.AlignedSet (m x n poses)")
@@ -291,7 +297,12 @@ reference : AlignmentReference, default Medoid
       .def_property_readonly(
           "orientations",
           [](const Preprocessed& p) { return stack_to_array(p.aligned.orientations, 4); },
-          "(m, n, 4) aligned quaternions (x, y, z, w)");
+          "(m, n, 4) aligned quaternions (x, y, z, w)")
+      .def("__repr__", [](const Preprocessed& p) {
+        return "<gco.Preprocessed " + std::to_string(p.aligned.demonstrations()) + " x " +
+               std::to_string(p.aligned.samples()) + ", reference " +
+               std::to_string(p.report.reference) + ">";
+      });
 
   m.def(
       "rdp_keypoints",
