@@ -17,7 +17,7 @@ HALF_PI = math.pi / 2
 
 
 def fmt(v):
-    return " ".join(f"{x:.6g}" for x in v)
+    return " ".join(repr(float(x)) if float(x) != int(x) else str(int(x)) for x in v)
 
 
 def box_inertia(m, size):

@@ -77,12 +77,12 @@
       <geometry><box size="0.42 0.36 0.36"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.4 0 -0.02" rpy="0 1.5708 0"/>
+      <origin xyz="0.4 0 -0.02" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.13" length="0.55"/></geometry>
       <material name="kuka_orange"/>
     </visual>
     <collision>
-      <origin xyz="0.4 0 -0.02" rpy="0 1.5708 0"/>
+      <origin xyz="0.4 0 -0.02" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.13" length="0.55"/></geometry>
     </collision>
   </link>
@@ -93,12 +93,12 @@
       <inertia ixx="0.363" ixy="0" ixz="0" iyy="0.519" iyz="0" izz="0.519"/>
     </inertial>
     <visual>
-      <origin xyz="-0.18 0 0" rpy="0 1.5708 0"/>
+      <origin xyz="-0.18 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.11" length="0.3"/></geometry>
       <material name="kuka_orange"/>
     </visual>
     <collision>
-      <origin xyz="-0.18 0 0" rpy="0 1.5708 0"/>
+      <origin xyz="-0.18 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.11" length="0.3"/></geometry>
     </collision>
   </link>
@@ -125,12 +125,12 @@
       <inertia ixx="0.0216" ixy="0" ixz="0" iyy="0.0148333" iyz="0" izz="0.0148333"/>
     </inertial>
     <visual>
-      <origin xyz="0.1625 0 0" rpy="0 1.5708 0"/>
+      <origin xyz="0.1625 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.09" length="0.105"/></geometry>
       <material name="kuka_black"/>
     </visual>
     <collision>
-      <origin xyz="0.1625 0 0" rpy="0 1.5708 0"/>
+      <origin xyz="0.1625 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.09" length="0.105"/></geometry>
     </collision>
   </link>
@@ -148,21 +148,21 @@
       <inertia ixx="0.0768" ixy="0" ixz="0" iyy="0.0650667" iyz="0" izz="0.0650667"/>
     </inertial>
     <visual>
-      <origin xyz="0.085 0 0" rpy="0 1.5708 0"/>
+      <origin xyz="0.085 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.045" length="0.17"/></geometry>
       <material name="tool_grey"/>
     </visual>
     <collision>
-      <origin xyz="0.085 0 0" rpy="0 1.5708 0"/>
+      <origin xyz="0.085 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.045" length="0.17"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.185 0 0" rpy="0 1.5708 0"/>
+      <origin xyz="0.185 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.12" length="0.03"/></geometry>
       <material name="tool_grey"/>
     </visual>
     <collision>
-      <origin xyz="0.185 0 0" rpy="0 1.5708 0"/>
+      <origin xyz="0.185 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.12" length="0.03"/></geometry>
     </collision>
   </link>
@@ -226,7 +226,7 @@
     <child link="tool_body"/>
   </joint>
   <joint name="tool_body-tool0" type="fixed">
-    <origin xyz="0.2 0 0" rpy="0 1.5708 0"/>
+    <origin xyz="0.2 0 0" rpy="0 1.5707963267948966 0"/>
     <parent link="tool_body"/>
     <child link="tool0"/>
   </joint>

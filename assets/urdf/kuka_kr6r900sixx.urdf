@@ -75,12 +75,12 @@
       <inertia ixx="0.005" ixy="0" ixz="0" iyy="0.0386" iyz="0" izz="0.0386"/>
     </inertial>
     <visual>
-      <origin xyz="0.21 0 0" rpy="0 1.5708 0"/>
+      <origin xyz="0.21 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.05" length="0.36"/></geometry>
       <material name="kuka_orange"/>
     </visual>
     <collision>
-      <origin xyz="0.21 0 0" rpy="0 1.5708 0"/>
+      <origin xyz="0.21 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.05" length="0.36"/></geometry>
     </collision>
   </link>
@@ -107,12 +107,12 @@
       <inertia ixx="0.00019845" ixy="0" ixz="0" iyy="0.000109225" iyz="0" izz="0.000109225"/>
     </inertial>
     <visual>
-      <origin xyz="-0.01 0 0" rpy="0 1.5708 0"/>
+      <origin xyz="-0.01 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.0315" length="0.02"/></geometry>
       <material name="kuka_black"/>
     </visual>
     <collision>
-      <origin xyz="-0.01 0 0" rpy="0 1.5708 0"/>
+      <origin xyz="-0.01 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.0315" length="0.02"/></geometry>
     </collision>
   </link>
@@ -178,7 +178,7 @@
     <child link="flange"/>
   </joint>
   <joint name="flange-tool0" type="fixed">
-    <origin xyz="0 0 0" rpy="0 1.5708 0"/>
+    <origin xyz="0 0 0" rpy="0 1.5707963267948966 0"/>
     <parent link="flange"/>
     <child link="tool0"/>
   </joint>

@@ -3,3 +3,4 @@
 
 #include "gco/types.hpp"
 #include "gco/shapes.hpp"
+#include "gco/robot.hpp"

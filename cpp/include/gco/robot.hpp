@@ -1,0 +1,140 @@
+#pragma once
+/// A serial robot arm read from a URDF: forward and inverse kinematics (KDL underneath), joint
+/// limits, the collision primitives of its links, and time-parameterization of joint paths.
+/// All poses are in the WORLD frame: world_T_tool = base_pose() * base_T_tool(q).
+
+#include "gco/shapes.hpp"
+#include "gco/types.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace gco {
+
+/// Outcome of one inverse-kinematics solve. Only `Converged` is a usable answer.
+enum class IkStatus {
+  Converged,      ///< within both tolerances (position only when orientation_weight == 0), within limits
+  MaxIterations,  ///< iterations and restarts used up without reaching the tolerances
+  JointLimits,    ///< not converged, and the best attempt is pinned against a joint limit
+  Unreachable,    ///< the target is farther from the first joint than the arm can stretch
+  Discontinuity,  ///< path mode: converged, but some joint moved more than max_joint_step (a flip)
+  SolverError,    ///< KDL's FK or Jacobian solver returned an error code
+};
+
+/// Name of a status, e.g. "Converged".
+const char* to_string(IkStatus status);
+
+/// Options of the damped-least-squares (Levenberg–Marquardt) solver.
+struct IkOptions {
+  double position_tolerance = 1e-7;     ///< m, |p_target − p(q)|
+  double orientation_tolerance = 1e-6;  ///< rad, angle of R_target R(q)ᵀ
+  int max_iterations = 200;             ///< per attempt (the warm start and each restart)
+  int restarts = 20;                    ///< random restarts, uniform within limits, after the warm start fails
+  /// Weight of the orientation rows against the position rows (rad counted as m). 0 means
+  /// position-only: orientation free, as the paper's GC baseline; convergence then ignores it.
+  double orientation_weight = 1.0;
+  double max_joint_step = 0.35;         ///< rad, path mode: larger joint steps between waypoints are flips
+  std::uint64_t seed = 0;               ///< seeds the restarts (std::mt19937_64): results are reproducible
+};
+
+/// One solve: the best joint vector found (always within limits), its status and residuals.
+struct IkResult {
+  Eigen::VectorXd q;                       ///< dof joint values, within limits
+  IkStatus status = IkStatus::MaxIterations;
+  double position_error = 0.0;             ///< m
+  double orientation_error = 0.0;          ///< rad (reported even in position-only mode)
+  int iterations = 0;                      ///< over all attempts
+  bool ok() const { return status == IkStatus::Converged; }
+};
+
+/// A path solve: waypoint i is seeded from the solution of waypoint i − 1.
+struct PathIkResult {
+  Eigen::MatrixXd q;                    ///< N × dof, one row per waypoint
+  std::vector<IkStatus> status;         ///< per waypoint
+  Eigen::VectorXd position_error;       ///< per waypoint, m
+  Eigen::VectorXd orientation_error;    ///< per waypoint, rad
+  Eigen::Index first_failure = -1;      ///< first waypoint whose status is not Converged, −1 if none
+  double max_joint_step = 0.0;          ///< largest |Δq_j| between consecutive waypoints, rad
+  bool ok() const { return first_failure < 0; }
+};
+
+/// A serial chain from `base_link` to `tip_link` of a URDF. Copies share the immutable model
+/// (cheap, thread-safe); the base pose is per copy. Const calls may run concurrently.
+class Robot {
+ public:
+  /// Throws std::invalid_argument for a missing file, a malformed URDF, an unknown link, a tip
+  /// that does not descend from the base, an unsupported joint type, or a chain without
+  /// movable joints.
+  static Robot from_urdf_file(const std::string& path, const std::string& base_link = "base_link",
+                              const std::string& tip_link = "tool0");
+  static Robot from_urdf_string(const std::string& xml, const std::string& base_link = "base_link",
+                                const std::string& tip_link = "tool0");
+
+  int dof() const;
+  std::string name() const;                 ///< the URDF robot name
+  std::string base_link() const;
+  std::string tip_link() const;
+  std::vector<std::string> joint_names() const;  ///< movable joints, base to tip
+  Eigen::VectorXd lower_limits() const;     ///< rad (m for prismatic); −inf for continuous joints
+  Eigen::VectorXd upper_limits() const;
+  Eigen::VectorXd velocity_limits() const;  ///< rad/s from the URDF; +inf when absent
+  /// The default IK seed: the middle of each joint's limits (0 for continuous joints), except
+  /// that a joint whose middle is 0 with a symmetric range is set to −1/8 of its half range.
+  /// For a KUKA wrist this moves a5 off the a4/a6 alignment singularity, where a seed is weak.
+  Eigen::VectorXd nominal_configuration() const;
+  /// Largest distance from the first movable joint's origin the tip can reach (inf with
+  /// prismatic joints): targets beyond it are reported Unreachable without restarts.
+  double reach() const;
+
+  Pose base_pose() const;
+  void set_base_pose(const Pose& world_T_base);  ///< throws on non-finite values / non-unit quaternion
+
+  /// Tool (tip link) pose in the world. Throws std::invalid_argument on wrong size or NaN;
+  /// q outside the limits is computed as given (FK is geometry).
+  Pose forward_kinematics(const Eigen::VectorXd& q) const;
+  /// One pose per row of q (N × dof).
+  std::vector<Pose> forward_kinematics(const Eigen::MatrixXd& q) const;
+
+  /// Solves for the tip pose `target` (world frame) from `seed` (clamped into the limits).
+  /// Never returns a silent wrong answer: anything but Converged says why.
+  IkResult inverse_kinematics(const Pose& target, const Eigen::VectorXd& seed,
+                              const IkOptions& options = {}) const;
+  /// Solves every waypoint, each seeded from the previous solution (the first from `seed`).
+  /// A converged waypoint whose joints moved more than options.max_joint_step from the
+  /// previous waypoint is reported Discontinuity (the first waypoint is not compared to seed).
+  PathIkResult inverse_kinematics_path(const std::vector<Pose>& waypoints,
+                                       const Eigen::VectorXd& seed,
+                                       const IkOptions& options = {}) const;
+
+  /// Every box/cylinder/sphere collision primitive of the chain's links and of the links
+  /// fixed to them outside the chain (e.g. a tool when tip_link is the flange). Mesh
+  /// geometry is not supported and skipped.
+  std::vector<LinkShape> collision_shapes() const;
+  /// The distinct link names of collision_shapes(), in order (base to tip).
+  std::vector<std::string> collision_links() const;
+  /// World pose of each collision_links() entry at q.
+  std::vector<Pose> link_poses(const Eigen::VectorXd& q) const;
+
+  struct Model;  ///< KDL chain + urdfdom facts, private to robot.cpp
+
+ private:
+  explicit Robot(std::shared_ptr<const Model> model);
+  std::shared_ptr<const Model> model_;
+  Pose base_;
+};
+
+/// Time-parameterization for execution: a time per waypoint (t₀ = 0, non-decreasing) such that
+/// no joint exceeds its velocity limit on any segment (constant velocity between waypoints) and
+/// the velocity change at every waypoint, starting and ending at rest, stays within the
+/// acceleration limit. velocity_scale in (0, 1] slows the whole motion uniformly in time
+/// (velocities × s, accelerations × s²). Throws std::invalid_argument on bad sizes, NaN or
+/// non-positive limits.
+Eigen::VectorXd time_parameterize(const Eigen::MatrixXd& q, const Eigen::VectorXd& velocity_limits,
+                                  const Eigen::VectorXd& acceleration_limits,
+                                  double velocity_scale = 1.0);
+
+}  // namespace gco
