@@ -1,7 +1,309 @@
+// gco.Robot: kinematics of a URDF arm. Poses cross the boundary as 7 numbers
+// (x, y, z, qx, qy, qz, qw); joint vectors as (dof,) and batches as (N, dof) arrays.
 #include "common.hpp"
+
+#include <gco/robot.hpp>
 
 namespace gco::bindings {
 
-void bind_robot(py::module_& /*m*/) {}
+namespace {
+
+Eigen::VectorXd joints_arg(const Robot& r, const py::handle& obj, const std::string& name) {
+  return vector_arg(obj, name, r.dof());
+}
+
+Eigen::VectorXd seed_arg(const Robot& r, const py::handle& obj) {
+  if (obj.is_none()) return r.nominal_configuration();
+  return joints_arg(r, obj, "seed");
+}
+
+IkOptions make_options(double position_tolerance, double orientation_tolerance,
+                       int max_iterations, int restarts, double orientation_weight,
+                       double max_joint_step, std::uint64_t rng_seed) {
+  IkOptions o;
+  o.position_tolerance = position_tolerance;
+  o.orientation_tolerance = orientation_tolerance;
+  o.max_iterations = max_iterations;
+  o.restarts = restarts;
+  o.orientation_weight = orientation_weight;
+  o.max_joint_step = max_joint_step;
+  o.seed = rng_seed;
+  return o;
+}
+
+const char* kind_name(LinkShape::Kind k) {
+  switch (k) {
+    case LinkShape::Kind::Box: return "box";
+    case LinkShape::Kind::Cylinder: return "cylinder";
+    case LinkShape::Kind::Sphere: return "sphere";
+  }
+  return "unknown";
+}
+
+constexpr const char* kIkOptionsDoc = R"doc(
+Keyword options (all optional)
+------------------------------
+position_tolerance : float, m (default 1e-7)
+orientation_tolerance : float, rad (default 1e-6)
+max_iterations : int, per attempt (default 200)
+restarts : int, random restarts within limits after the warm start fails (default 20)
+orientation_weight : float, weight of the orientation rows (default 1.0); 0 = position-only
+    (orientation free, the paper's GC baseline)
+max_joint_step : float, rad, path mode: larger joint steps are reported Discontinuity (default 0.35)
+rng_seed : int, seeds the random restarts (default 0), results are reproducible)doc";
+
+}  // namespace
+
+void bind_robot(py::module_& m) {
+  // Docstrings built once; pybind11 keeps the pointers.
+  static const std::string ik_doc = std::string(R"doc(
+Joint values reaching the tool pose `target`, from `seed` (default: nominal_configuration()).
+
+Parameters
+----------
+target : (7,) pose (x, y, z, qx, qy, qz, qw), unit quaternion
+seed : (dof,) warm start, clamped into the limits
+)doc") + kIkOptionsDoc + R"doc(
+
+Returns
+-------
+IkResult; check result.ok() or result.status, never a silent wrong answer.
+)doc";
+  static const std::string path_doc = std::string(R"doc(
+IK along a path: waypoint i is seeded from the solution of waypoint i-1 (the first from `seed`).
+
+Parameters
+----------
+waypoints : (N, 7) poses
+seed : (dof,) joint values for the first waypoint (default: nominal_configuration())
+)doc") + kIkOptionsDoc + R"doc(
+
+Returns
+-------
+PathIkResult with q (N, dof), status per waypoint, residuals, first_failure, max_joint_step.
+)doc";
+
+  py::enum_<IkStatus>(m, "IkStatus", "Outcome of an inverse-kinematics solve; only Converged is usable.")
+      .value("Converged", IkStatus::Converged, "within both tolerances and within limits")
+      .value("MaxIterations", IkStatus::MaxIterations, "iterations and restarts used up")
+      .value("JointLimits", IkStatus::JointLimits, "not converged; best attempt pinned at a limit")
+      .value("Unreachable", IkStatus::Unreachable, "target beyond the arm's reach")
+      .value("Discontinuity", IkStatus::Discontinuity,
+             "path mode: converged but a joint jumped more than max_joint_step")
+      .value("SolverError", IkStatus::SolverError, "KDL returned an error code");
+
+  py::class_<IkResult>(m, "IkResult", "Result of one IK solve.")
+      .def_readonly("q", &IkResult::q, "(dof,) joint values, always within limits")
+      .def_readonly("status", &IkResult::status, "IkStatus")
+      .def_readonly("position_error", &IkResult::position_error, "m")
+      .def_readonly("orientation_error", &IkResult::orientation_error, "rad")
+      .def_readonly("iterations", &IkResult::iterations, "over all attempts")
+      .def("ok", &IkResult::ok, "True when status is Converged.")
+      .def("__bool__", &IkResult::ok)
+      .def("__repr__", [](const IkResult& r) {
+        return std::string("<gco.IkResult ") + to_string(r.status) +
+               " position_error=" + std::to_string(r.position_error) +
+               " orientation_error=" + std::to_string(r.orientation_error) + ">";
+      });
+
+  py::class_<PathIkResult>(m, "PathIkResult", "Result of a path IK solve, one row per waypoint.")
+      .def_readonly("q", &PathIkResult::q, "(N, dof) joint values")
+      .def_readonly("status", &PathIkResult::status, "list of IkStatus, per waypoint")
+      .def_property_readonly(
+          "converged",
+          [](const PathIkResult& r) {
+            py::array_t<bool> out(static_cast<py::ssize_t>(r.status.size()));
+            auto v = out.mutable_unchecked<1>();
+            for (std::size_t i = 0; i < r.status.size(); ++i)
+              v(static_cast<py::ssize_t>(i)) = r.status[i] == IkStatus::Converged;
+            return out;
+          },
+          "(N,) bool, status == Converged")
+      .def_readonly("position_error", &PathIkResult::position_error, "(N,) m")
+      .def_readonly("orientation_error", &PathIkResult::orientation_error, "(N,) rad")
+      .def_readonly("first_failure", &PathIkResult::first_failure,
+                    "index of the first waypoint not Converged, -1 if none")
+      .def_readonly("max_joint_step", &PathIkResult::max_joint_step,
+                    "largest |dq_j| between consecutive waypoints, rad")
+      .def("ok", &PathIkResult::ok, "True when every waypoint converged without a jump.")
+      .def("__bool__", &PathIkResult::ok)
+      .def("__len__", [](const PathIkResult& r) { return r.status.size(); })
+      .def("__repr__", [](const PathIkResult& r) {
+        return "<gco.PathIkResult " + std::to_string(r.status.size()) + " waypoints, first_failure=" +
+               std::to_string(r.first_failure) + ", max_joint_step=" +
+               std::to_string(r.max_joint_step) + ">";
+      });
+
+  py::class_<Robot>(m, "Robot", R"doc(
+A serial arm read from a URDF (urdfdom), kinematics by KDL, IK by damped least squares.
+
+Poses are 7 numbers (x, y, z, qx, qy, qz, qw) in the WORLD frame: world_T_tool =
+base_pose * base_T_tool(q). Copies (copy.copy) share the model and have their own base pose.
+)doc")
+      .def_static("from_urdf_file", &Robot::from_urdf_file, py::arg("path"),
+                  py::arg("base_link") = "base_link", py::arg("tip_link") = "tool0", R"doc(
+Load the chain base_link → tip_link from a URDF file.
+
+Raises
+------
+ValueError
+    missing file, malformed URDF, unknown link, tip not below base, no movable joints.
+)doc")
+      .def_static("from_urdf_string", &Robot::from_urdf_string, py::arg("xml"),
+                  py::arg("base_link") = "base_link", py::arg("tip_link") = "tool0",
+                  "Load the chain base_link → tip_link from URDF text (errors as from_urdf_file).")
+      .def("__copy__", [](const Robot& r) { return Robot(r); })
+      .def("__deepcopy__", [](const Robot& r, const py::dict&) { return Robot(r); }, py::arg("memo"))
+      .def_property_readonly("dof", &Robot::dof, "number of movable joints")
+      .def_property_readonly("name", &Robot::name, "URDF robot name")
+      .def_property_readonly("base_link", &Robot::base_link, "chain base link")
+      .def_property_readonly("tip_link", &Robot::tip_link, "chain tip link (the tool frame)")
+      .def_property_readonly("joint_names", &Robot::joint_names, "movable joints, base to tip")
+      .def_property_readonly("lower_limits", &Robot::lower_limits, "(dof,) rad (m if prismatic)")
+      .def_property_readonly("upper_limits", &Robot::upper_limits, "(dof,) rad (m if prismatic)")
+      .def_property_readonly("velocity_limits", &Robot::velocity_limits, "(dof,) rad/s")
+      .def_property_readonly("reach", &Robot::reach,
+                             "largest distance from the first joint the tip can reach, m")
+      .def("nominal_configuration", &Robot::nominal_configuration, R"doc(
+The default IK seed, (dof,): the middle of each joint's limits, except that a joint whose middle
+is 0 with a symmetric range sits at -1/8 of its half range (moves a KUKA wrist off the a4/a6
+singularity).
+)doc")
+      .def_property(
+          "base_pose", [](const Robot& r) { return pose_to_array(r.base_pose()); },
+          [](Robot& r, const py::handle& pose) { r.set_base_pose(pose_arg(pose, "base_pose")); },
+          "world pose of the base link, 7 numbers (x, y, z, qx, qy, qz, qw)")
+      .def(
+          "forward_kinematics",
+          [](const Robot& r, const py::handle& q) -> py::array_t<double> {
+            const py::array a = py::array::ensure(q);
+            if (a && a.ndim() == 2) {
+              const Eigen::MatrixXd batch = matrix_arg(q, "q", r.dof());
+              std::vector<Pose> poses;
+              {
+                py::gil_scoped_release release;
+                poses = r.forward_kinematics(batch);
+              }
+              return poses_to_array(poses);
+            }
+            const Eigen::VectorXd v = joints_arg(r, q, "q");
+            return pose_to_array(r.forward_kinematics(v));
+          },
+          py::arg("q"), R"doc(
+Tool pose(s) for joint values.
+
+Parameters
+----------
+q : (dof,) or (N, dof) array
+
+Returns
+-------
+(7,) or (N, 7) array of poses (x, y, z, qx, qy, qz, qw)
+)doc")
+      .def(
+          "inverse_kinematics",
+          [](const Robot& r, const py::handle& target, const py::handle& seed,
+             double position_tolerance, double orientation_tolerance, int max_iterations,
+             int restarts, double orientation_weight, double max_joint_step,
+             std::uint64_t rng_seed) {
+            const Pose t = pose_arg(target, "target");
+            const Eigen::VectorXd s = seed_arg(r, seed);
+            const IkOptions o = make_options(position_tolerance, orientation_tolerance,
+                                             max_iterations, restarts, orientation_weight,
+                                             max_joint_step, rng_seed);
+            py::gil_scoped_release release;
+            return r.inverse_kinematics(t, s, o);
+          },
+          py::arg("target"), py::arg("seed") = py::none(), py::kw_only(),
+          py::arg("position_tolerance") = 1e-7, py::arg("orientation_tolerance") = 1e-6,
+          py::arg("max_iterations") = 200, py::arg("restarts") = 20,
+          py::arg("orientation_weight") = 1.0, py::arg("max_joint_step") = 0.35,
+          py::arg("rng_seed") = 0,
+          ik_doc.c_str())
+      .def(
+          "inverse_kinematics_path",
+          [](const Robot& r, const py::handle& waypoints, const py::handle& seed,
+             double position_tolerance, double orientation_tolerance, int max_iterations,
+             int restarts, double orientation_weight, double max_joint_step,
+             std::uint64_t rng_seed) {
+            const std::vector<Pose> w = poses_arg(waypoints, "waypoints");
+            const Eigen::VectorXd s = seed_arg(r, seed);
+            const IkOptions o = make_options(position_tolerance, orientation_tolerance,
+                                             max_iterations, restarts, orientation_weight,
+                                             max_joint_step, rng_seed);
+            py::gil_scoped_release release;
+            return r.inverse_kinematics_path(w, s, o);
+          },
+          py::arg("waypoints"), py::arg("seed") = py::none(), py::kw_only(),
+          py::arg("position_tolerance") = 1e-7, py::arg("orientation_tolerance") = 1e-6,
+          py::arg("max_iterations") = 200, py::arg("restarts") = 20,
+          py::arg("orientation_weight") = 1.0, py::arg("max_joint_step") = 0.35,
+          py::arg("rng_seed") = 0,
+          path_doc.c_str())
+      .def(
+          "collision_shapes",
+          [](const Robot& r) {
+            py::list out;
+            for (const auto& s : r.collision_shapes()) {
+              py::dict d;
+              d["link"] = s.link;
+              d["kind"] = kind_name(s.kind);
+              d["size"] = Eigen::Vector3d(s.size);
+              d["origin"] = pose_to_array(s.origin);
+              out.append(d);
+            }
+            return out;
+          },
+          R"doc(
+Collision primitives of the chain's links (and links fixed to them, e.g. a tool).
+
+Returns
+-------
+list of dict with keys link (str), kind ("box", "cylinder", "sphere"), size ((3,): box edge
+lengths; cylinder (radius, length, 0) along local z; sphere (radius, 0, 0)) and origin ((7,) pose
+of the primitive in the link frame).
+)doc")
+      .def("collision_links", &Robot::collision_links,
+           "Distinct link names of collision_shapes(), base to tip.")
+      .def(
+          "link_poses",
+          [](const Robot& r, const py::handle& q) {
+            const Eigen::VectorXd v = joints_arg(r, q, "q");
+            return poses_to_array(r.link_poses(v));
+          },
+          py::arg("q"), "(L, 7) world poses of collision_links() at joint values q (dof,).")
+      .def("__repr__", [](const Robot& r) {
+        return "<gco.Robot " + r.name() + " " + r.base_link() + "->" + r.tip_link() + ", " +
+               std::to_string(r.dof()) + " dof>";
+      });
+
+  m.def(
+      "time_parameterize",
+      [](const py::handle& q, const py::handle& velocity_limits,
+         const py::handle& acceleration_limits, double velocity_scale) {
+        const Eigen::MatrixXd path = matrix_arg(q, "q", -1);
+        const Eigen::VectorXd v = vector_arg(velocity_limits, "velocity_limits", path.cols());
+        const Eigen::VectorXd a = vector_arg(acceleration_limits, "acceleration_limits", path.cols());
+        py::gil_scoped_release release;
+        return time_parameterize(path, v, a, velocity_scale);
+      },
+      py::arg("q"), py::arg("velocity_limits"), py::arg("acceleration_limits"),
+      py::arg("velocity_scale") = 1.0, R"doc(
+Times for a joint path so no joint exceeds its velocity or acceleration limit.
+
+Constant joint velocity between waypoints, starting and ending at rest; velocity_scale in (0, 1]
+slows the motion uniformly (velocities x s, accelerations x s^2).
+
+Parameters
+----------
+q : (N, dof) joint path
+velocity_limits, acceleration_limits : (dof,) positive
+velocity_scale : float in (0, 1]
+
+Returns
+-------
+(N,) times in seconds, t[0] = 0, non-decreasing
+)doc");
+}
 
 }  // namespace gco::bindings

@@ -20,7 +20,9 @@ py::array_t<double, py::array::c_style | py::array::forcecast> as_float_array(
     const py::handle& obj, const std::string& name) {
   if (obj.is_none()) throw py::value_error(name + " must be an array, not None");
   try {
-    return py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+    // ensure() returns a null handle (not an exception) when the conversion fails, e.g. "abc".
+    auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+    if (a) return a;
   } catch (const py::error_already_set&) {
   }
   throw py::value_error(name + " must be an array of numbers");

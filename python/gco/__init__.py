@@ -5,5 +5,7 @@ the PyBullet worksite, human-in-the-loop steps and the experiments.
 """
 
 from ._core import Demonstration, __version__
+from ._core import IkResult, IkStatus, PathIkResult, Robot, time_parameterize
 
 __all__ = ["Demonstration", "__version__"]
+__all__ += ["IkResult", "IkStatus", "PathIkResult", "Robot", "time_parameterize"]
