@@ -1,39 +1,12 @@
 """gco: generalized cylinders with orientation for overhead construction robots.
 
-The compiled core (``gco._core``) computes; this package orchestrates demonstrations,
-the PyBullet worksite, human-in-the-loop steps and the experiments.
+The compiled core (``gco._core``) computes: preprocessing, generalized cylinders, the
+orientation constraint, kinematics, collision and planning. This package orchestrates
+demonstrations, the PyBullet worksite, human-in-the-loop steps and the experiments.
 """
 
-from ._core import Demonstration, __version__
+from . import _core
+from ._core import *  # noqa: F401,F403  (the C++ API is the package's API)
 
-# Step 1, preprocessing: RDP, idle removal, resampling, DTW alignment.
-from ._core import (
-    AlignedSet,
-    AlignmentReference,
-    Preprocessed,
-    PreprocessOptions,
-    PreprocessReport,
-    align,
-    dtw,
-    preprocess,
-    rdp_keypoints,
-    remove_idle,
-    resample,
-)
-
-__all__ = [
-    "Demonstration",
-    "__version__",
-    # preprocessing
-    "AlignedSet",
-    "AlignmentReference",
-    "Preprocessed",
-    "PreprocessOptions",
-    "PreprocessReport",
-    "align",
-    "dtw",
-    "preprocess",
-    "rdp_keypoints",
-    "remove_idle",
-    "resample",
-]
+__version__ = _core.__version__
+__all__ = [name for name in dir(_core) if not name.startswith("_")]

@@ -1,8 +1,8 @@
-# Type stubs for gco._core. Each area keeps its own self-contained section.
+# Type stubs for gco._core. Each area keeps its own section so merges stay easy.
 from __future__ import annotations
 
 import enum
-from typing import Sequence
+from typing import Any, Optional, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -112,3 +112,90 @@ def preprocess(
     demos: Sequence[Demonstration], options: PreprocessOptions | None = None
 ) -> Preprocessed: ...
 # ---------------------------------------------------------------- end preprocessing
+
+
+# ---------------------------------------------------------------- robot (bind_robot.cpp)
+
+class IkStatus(enum.Enum):
+    Converged = 0
+    MaxIterations = 1
+    JointLimits = 2
+    Unreachable = 3
+    Discontinuity = 4
+    SolverError = 5
+
+class IkResult:
+    def q(self) -> FloatArray: ...  # (dof,)
+    def status(self) -> IkStatus: ...
+    def position_error(self) -> float: ...
+    def orientation_error(self) -> float: ...
+    def iterations(self) -> int: ...
+    def ok(self) -> bool: ...
+    def __bool__(self) -> bool: ...
+
+class PathIkResult:
+    def q(self) -> FloatArray: ...  # (N, dof)
+    def status(self) -> list[IkStatus]: ...
+    def converged(self) -> npt.NDArray[np.bool_]: ...  # (N,)
+    def position_error(self) -> FloatArray: ...  # (N,)
+    def orientation_error(self) -> FloatArray: ...  # (N,)
+    def first_failure(self) -> int: ...  # -1 if none
+    def max_joint_step(self) -> float: ...
+    def ok(self) -> bool: ...
+    def __bool__(self) -> bool: ...
+
+class Robot:
+    @staticmethod
+    def from_urdf_file(path: str, base_link: str = "base_link", tip_link: str = "tool0") -> Robot: ...
+    @staticmethod
+    def from_urdf_string(xml: str, base_link: str = "base_link", tip_link: str = "tool0") -> Robot: ...
+    def __copy__(self) -> Robot: ...
+    def __deepcopy__(self, memo: dict[Any, Any]) -> Robot: ...
+    def dof(self) -> int: ...
+    def name(self) -> str: ...
+    def base_link(self) -> str: ...
+    def tip_link(self) -> str: ...
+    def joint_names(self) -> list[str]: ...
+    def lower_limits(self) -> FloatArray: ...
+    def upper_limits(self) -> FloatArray: ...
+    def velocity_limits(self) -> FloatArray: ...
+    def reach(self) -> float: ...
+    def base_pose(self) -> FloatArray: ...  # (7,) x, y, z, qx, qy, qz, qw
+    @base_pose.setter
+    def base_pose(self, pose: ArrayLike) -> None: ...
+    def nominal_configuration(self) -> FloatArray: ...
+    def forward_kinematics(self, q: ArrayLike) -> FloatArray: ...  # (dof,) -> (7,); (N, dof) -> (N, 7)
+    def inverse_kinematics(
+        target: ArrayLike,
+        seed: Optional[ArrayLike] = None,
+        position_tolerance: float = 1e-7,
+        orientation_tolerance: float = 1e-6,
+        max_iterations: int = 200,
+        restarts: int = 20,
+        orientation_weight: float = 1.0,
+        max_joint_step: float = 0.35,
+        rng_seed: int = 0,
+    ) -> IkResult: ...
+    def inverse_kinematics_path(
+        waypoints: ArrayLike,
+        seed: Optional[ArrayLike] = None,
+        position_tolerance: float = 1e-7,
+        orientation_tolerance: float = 1e-6,
+        max_iterations: int = 200,
+        restarts: int = 20,
+        orientation_weight: float = 1.0,
+        max_joint_step: float = 0.35,
+        rng_seed: int = 0,
+    ) -> PathIkResult: ...
+    def collision_shapes(self) -> list[dict[str, Any]]: ...  # link, kind, size (3,), origin (7,)
+    def collision_links(self) -> list[str]: ...
+    def link_poses(self, q: ArrayLike) -> FloatArray: ...  # (L, 7)
+
+def time_parameterize(
+    q: ArrayLike,
+    velocity_limits: ArrayLike,
+    acceleration_limits: ArrayLike,
+    velocity_scale: float = 1.0,
+) -> FloatArray: ...
+
+# ---------------------------------------------------------------- end robot
