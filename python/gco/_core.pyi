@@ -7,11 +7,11 @@ from typing import Any, Optional, Sequence
 import numpy as np
 import numpy.typing as npt
 
-__version__: str
-
 ArrayLike = npt.ArrayLike
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
+
+__version__: str
 
 class Demonstration:
     def __init__(self, time: ArrayLike, positions: ArrayLike, orientations: ArrayLike) -> None: ...
@@ -113,7 +113,6 @@ def preprocess(
 ) -> Preprocessed: ...
 # ---------------------------------------------------------------- end preprocessing
 
-
 # ---------------------------------------------------------------- robot (bind_robot.cpp)
 
 class IkStatus(enum.Enum):
@@ -125,24 +124,37 @@ class IkStatus(enum.Enum):
     SolverError = 5
 
 class IkResult:
+    @property
     def q(self) -> FloatArray: ...  # (dof,)
+    @property
     def status(self) -> IkStatus: ...
+    @property
     def position_error(self) -> float: ...
+    @property
     def orientation_error(self) -> float: ...
+    @property
     def iterations(self) -> int: ...
     def ok(self) -> bool: ...
     def __bool__(self) -> bool: ...
 
 class PathIkResult:
+    @property
     def q(self) -> FloatArray: ...  # (N, dof)
+    @property
     def status(self) -> list[IkStatus]: ...
+    @property
     def converged(self) -> npt.NDArray[np.bool_]: ...  # (N,)
+    @property
     def position_error(self) -> FloatArray: ...  # (N,)
+    @property
     def orientation_error(self) -> FloatArray: ...  # (N,)
+    @property
     def first_failure(self) -> int: ...  # -1 if none
+    @property
     def max_joint_step(self) -> float: ...
     def ok(self) -> bool: ...
     def __bool__(self) -> bool: ...
+    def __len__(self) -> int: ...
 
 class Robot:
     @staticmethod
@@ -151,23 +163,35 @@ class Robot:
     def from_urdf_string(xml: str, base_link: str = "base_link", tip_link: str = "tool0") -> Robot: ...
     def __copy__(self) -> Robot: ...
     def __deepcopy__(self, memo: dict[Any, Any]) -> Robot: ...
+    @property
     def dof(self) -> int: ...
+    @property
     def name(self) -> str: ...
+    @property
     def base_link(self) -> str: ...
+    @property
     def tip_link(self) -> str: ...
+    @property
     def joint_names(self) -> list[str]: ...
+    @property
     def lower_limits(self) -> FloatArray: ...
+    @property
     def upper_limits(self) -> FloatArray: ...
+    @property
     def velocity_limits(self) -> FloatArray: ...
+    @property
     def reach(self) -> float: ...
+    @property
     def base_pose(self) -> FloatArray: ...  # (7,) x, y, z, qx, qy, qz, qw
     @base_pose.setter
     def base_pose(self, pose: ArrayLike) -> None: ...
     def nominal_configuration(self) -> FloatArray: ...
     def forward_kinematics(self, q: ArrayLike) -> FloatArray: ...  # (dof,) -> (7,); (N, dof) -> (N, 7)
     def inverse_kinematics(
+        self,
         target: ArrayLike,
         seed: Optional[ArrayLike] = None,
+        *,
         position_tolerance: float = 1e-7,
         orientation_tolerance: float = 1e-6,
         max_iterations: int = 200,
@@ -177,8 +201,10 @@ class Robot:
         rng_seed: int = 0,
     ) -> IkResult: ...
     def inverse_kinematics_path(
+        self,
         waypoints: ArrayLike,
         seed: Optional[ArrayLike] = None,
+        *,
         position_tolerance: float = 1e-7,
         orientation_tolerance: float = 1e-6,
         max_iterations: int = 200,
