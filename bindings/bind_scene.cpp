@@ -1,11 +1,8 @@
 // gco.Scene: the FCL collision scene the planner validates with.
 #include "common.hpp"
 
-#include <gco/scene.hpp>
-#if __has_include(<gco/robot.hpp>)
 #include <gco/robot.hpp>
-#define GCO_BIND_SCENE_ROBOT 1
-#endif
+#include <gco/scene.hpp>
 
 namespace gco::bindings {
 
@@ -188,11 +185,10 @@ Signed distance (m) between the carried component and the obstacles at a tool po
                (s.carried() ? ", carrying '" + s.carried()->name + "'" : std::string()) +
                (s.has_robot() ? ", with robot" : std::string()) + ">";
       });
-#ifdef GCO_BIND_SCENE_ROBOT
   scene.def("set_robot", &Scene::set_robot, py::arg("robot"), R"doc(
-Takes the robot's box/cylinder/sphere link shapes and a copy of it for forward kinematics.
+Takes the robot's box/cylinder/sphere link shapes and a copy of it for forward kinematics
+(the base pose as set on the robot at this call).
 )doc");
-#endif
 }
 
 }  // namespace gco::bindings

@@ -1,10 +1,9 @@
 // The scene with the robot's link shapes: FK places them, the scene reports which link hit
-// what, and joint sweeps check between waypoints. Built only once gco::Robot is present.
-#include <gtest/gtest.h>
-
-#if __has_include(<gco/robot.hpp>)
+// what, and joint sweeps check between waypoints.
 #include <gco/robot.hpp>
 #include <gco/scene.hpp>
+
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
@@ -174,7 +173,3 @@ TEST(SceneRobot, RejectsWrongJointVectors) {
 }
 
 }  // namespace
-
-#else
-TEST(SceneRobot, NeedsGcoRobot) { GTEST_SKIP() << "gco/robot.hpp is not in this tree yet"; }
-#endif
