@@ -130,6 +130,18 @@ def main() -> None:
                   Rotation.from_rotvec(rng.normal(0, 0.02, 3)).as_quat()) for _ in range(1000)]
     single = path[750]
 
+    # The same path for the KR 120 R2500 pro on a platform 1.2 m from the cell, through IK.
+    urdf = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "assets", "urdf",
+                        "kuka_kr120r2500pro.urdf")
+    robot = gco.Robot.from_urdf_file(urdf)
+    robot.base_pose = np.array([cell[0] - 1.2, cell[1], 0.9, 0.0, 0.0, 0.0, 1.0])
+    ik = robot.inverse_kinematics_path(path, robot.nominal_configuration())
+    arm = gco.Scene()
+    arm.add_obstacles(t_grid(args.grid))
+    arm.set_carried(box("tile", TILE, [0.0, 0.0, TILE[2] / 2]))
+    arm.set_robot(robot)
+    joints = arm.sweep_joints(ik.q) if ik.ok() else None
+
     figures = {
         "sweep_discrete_ms": median_ms(lambda: scene.sweep_poses(path, continuous=False), args.runs),
         "sweep_continuous_ms": median_ms(lambda: scene.sweep_poses(path, continuous=True), args.runs),
@@ -142,6 +154,13 @@ def main() -> None:
         "intersection_volume_us": 1e3 * median_ms(
             lambda: [gco.intersection_volume(a, p) for p in placed], args.runs) / 1000,
     }
+    if joints is not None:
+        figures.update({
+            "sweep_joints_discrete_ms": median_ms(lambda: arm.sweep_joints(ik.q, continuous=False), args.runs),
+            "sweep_joints_continuous_ms": median_ms(lambda: arm.sweep_joints(ik.q, continuous=True), args.runs),
+            "sweep_joints_continuous_no_distance_ms": median_ms(
+                lambda: arm.sweep_joints(ik.q, continuous=True, measure_distance=False), args.runs),
+        })
     sizes = {
         "waypoints": len(path),
         "grid_cells": f"{args.grid}x{args.grid}",
@@ -149,6 +168,10 @@ def main() -> None:
         "path_collision_free_discrete": discrete.collision_free,
         "path_collision_free_continuous": continuous.collision_free,
         "path_min_distance_m": continuous.min_distance,
+        "joint_path_ik_ok": bool(ik.ok()),
+        "joint_path_collision_free": None if joints is None else joints.collision_free,
+        "joint_path_first_collision": None if joints is None or joints.collision_free else repr(joints.first),
+        "robot_link_shapes": len(robot.collision_shapes()),
         "contact_tolerance_m": scene.contact_tolerance,
         "resolution_m": scene.resolution,
         "runs": args.runs,
@@ -163,7 +186,11 @@ def main() -> None:
     print(f"FCL scene benchmark: {sizes['waypoints']} waypoints, {sizes['grid_cells']} grid "
           f"({sizes['obstacles']} boxes), median of {args.runs} runs")
     print(f"  path collision free: discrete {discrete.collision_free}, continuous "
-          f"{continuous.collision_free} (min distance {continuous.min_distance * 1e3:.2f} mm)")
+          f"{continuous.collision_free} (min distance {abs(continuous.min_distance) * 1e3:.2f} mm)")
+    if joints is not None:
+        print(f"  joint path (KR 120 via IK, {len(robot.collision_shapes())} link shapes + tile): "
+              f"collision free {joints.collision_free}" +
+              ("" if joints.collision_free else f", first {joints.first!r}"))
     for key, value in figures.items():
         unit = "ms" if key.endswith("_ms") else "µs"
         print(f"  {key[:-3]:<32} {value:10.3f} {unit}")
