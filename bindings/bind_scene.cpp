@@ -93,6 +93,9 @@ paths, linear joints for joint paths) by conservative bisection down to ``resolu
 (default 0.1 mm). See gco/scene.hpp for the guarantees.
 )doc");
   scene.def(py::init<>())
+      .def("__copy__", [](const Scene& s) { return Scene(s); })
+      .def("__deepcopy__", [](const Scene& s, const py::dict&) { return Scene(s); },
+           py::arg("memo"))
       .def("add_obstacle", &Scene::add_obstacle, py::arg("box"),
            "Adds a static world box (name must be unique and non-empty).")
       .def("add_obstacles", &Scene::add_obstacles, py::arg("boxes"),

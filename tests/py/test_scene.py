@@ -195,6 +195,11 @@ def test_boxes_pickle_and_scene_lists_them():
     scene.add_obstacles(grid(5))
     assert len(scene.obstacles) == 24
     assert scene.carried is None
+    import copy
+
+    other = copy.deepcopy(scene)
+    other.add_obstacle(box)
+    assert len(scene.obstacles) == 24 and len(other.obstacles) == 25
 
 
 def _robot_class():

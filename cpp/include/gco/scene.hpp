@@ -58,6 +58,8 @@ struct SweepReport {
   double min_distance = 0.0;
 };
 
+/// Const queries may run concurrently (the Python bindings release the GIL on sweeps); do not
+/// modify a scene while another thread queries it. Copies are deep (obstacles are rebuilt).
 class Scene {
  public:
   Scene();
@@ -92,6 +94,7 @@ class Scene {
   void set_resolution(double resolution);
   double resolution() const;
 
+  /// Single-pose checks report waypoint 0.
   /// The carried component at this tool pose (world frame). Throws std::runtime_error without a
   /// carried component, std::invalid_argument for a non-finite pose or non-unit quaternion.
   std::optional<Collision> check_pose(const Pose& tool_pose) const;
