@@ -141,8 +141,12 @@ TEST(Scene, TiltAboutAnAxisParallelToATeeCollidesAtEveryAngle) {
 /// Breadth-first search for a way up through cell (1, 1) at a fixed orientation, over a lattice
 /// of tile centres (5 mm laterally, 4 mm vertically). Returns the tool path, empty if none.
 std::vector<Pose> search_passage(const Scene& s, const Eigen::Quaterniond& q) {
-  const int nxy = 49, nz = 120;  // offsets −120..120 mm, heights 2.585..3.061
-  const double z0 = 2.585;
+  // From wholly below the flanges to wholly above the webs: the tile's vertical half extent.
+  const Eigen::Matrix3d R = q.toRotationMatrix();
+  const double half = 0.5 * (kTile * (std::abs(R(2, 0)) + std::abs(R(2, 1))) + kTileThick * std::abs(R(2, 2)));
+  const double z0 = kGridZ - half - 0.004;
+  const int nxy = 49;  // offsets −120..120 mm
+  const int nz = static_cast<int>(std::ceil((kTeeTop + half + 0.004 - z0) / 0.004)) + 1;
   auto centre = [&](int ix, int iy, int iz) {
     return Eigen::Vector3d(0.6 + 0.005 * (ix - nxy / 2), 0.6 + 0.005 * (iy - nxy / 2),
                            z0 + 0.004 * iz);
@@ -186,30 +190,33 @@ TEST(Scene, TiltWithTwistPassesAndSeatsOnTheFlanges) {
   const Scene s = grid_scene();
   // Parallel to a tee: the same search finds no way up.
   EXPECT_TRUE(search_passage(s, tilt(45 * kDeg, 0.0)).empty());
-  // 45° of tilt about an axis 25° off the tees: a way up exists.
-  const Eigen::Quaterniond q = tilt(45 * kDeg, 25 * kDeg);
-  std::vector<Pose> path = search_passage(s, q);
-  ASSERT_FALSE(path.empty());
-  // Then level above the grid, centre over the cell, lower onto the flanges.
-  const Eigen::Vector3d above = path.back().position + q * Eigen::Vector3d(0, 0, kTileThick / 2);
-  for (int i = 1; i <= 20; ++i) {
-    const Eigen::Quaterniond qi = q.slerp(i / 20.0, Eigen::Quaterniond::Identity());
-    path.push_back(tile_centre_at(above, qi));
+  for (double degrees : {42.0, 45.0, 60.0}) {
+    SCOPED_TRACE(degrees);
+    // A tilt of 42° or more about an axis 25° off the tees: a way up exists.
+    const Eigen::Quaterniond q = tilt(degrees * kDeg, 25 * kDeg);
+    std::vector<Pose> path = search_passage(s, q);
+    ASSERT_FALSE(path.empty());
+    // Then level above the grid (about the tile's centre), move over the cell, lower onto the
+    // flanges.
+    const Eigen::Vector3d centre = path.back().position + q * Eigen::Vector3d(0, 0, kTileThick / 2);
+    for (int i = 1; i <= 20; ++i) {
+      path.push_back(tile_centre_at(centre, q.slerp(i / 20.0, Eigen::Quaterniond::Identity())));
+    }
+    const Eigen::Vector3d level = path.back().position;
+    const Eigen::Vector3d over(0.6, 0.6, level.z());
+    for (int i = 1; i <= 20; ++i) path.push_back(pose(level + (over - level) * (i / 20.0)));
+    const Eigen::Vector3d seated(0.6, 0.6, kGridZ + kFlangeThick);
+    for (int i = 1; i <= 40; ++i) path.push_back(pose(over + (seated - over) * (i / 40.0)));
+    const auto report = s.sweep_poses(path, true);
+    EXPECT_TRUE(report.collision_free) << "waypoint " << report.first.waypoint << " hit "
+                                       << report.first.obstacle;
+    // Seated, it touches the flanges: distance ~0, no collision within the contact tolerance.
+    EXPECT_NEAR(s.distance(path.back()), 0.0, 1e-6);
+    // On the way it may graze a flange, but never deeper than the eroded tile allows
+    // (the tolerance across a face, √3 × the tolerance at a corner).
+    EXPECT_GT(report.min_distance, -std::sqrt(3.0) * s.contact_tolerance());
+    EXPECT_LT(report.min_distance, 0.01);
   }
-  const Eigen::Vector3d over(0.6, 0.6, above.z() - kTileThick / 2);
-  for (int i = 1; i <= 20; ++i) path.push_back(pose(above - Eigen::Vector3d(0, 0, kTileThick / 2) +
-                                                    (over - above + Eigen::Vector3d(0, 0, kTileThick / 2)) * (i / 20.0)));
-  const Eigen::Vector3d seated(0.6, 0.6, kGridZ + kFlangeThick);
-  for (int i = 1; i <= 40; ++i) path.push_back(pose(over + (seated - over) * (i / 40.0)));
-  const auto report = s.sweep_poses(path, true);
-  EXPECT_TRUE(report.collision_free) << "waypoint " << report.first.waypoint << " hit "
-                                     << report.first.obstacle;
-  // Seated, it touches the flanges: distance ~0, no collision within the contact tolerance.
-  EXPECT_NEAR(s.distance(path.back()), 0.0, 1e-6);
-  // On the way it may graze a flange, but never deeper than the eroded tile allows (tolerance
-  // on a face contact, √3 × tolerance at a corner).
-  EXPECT_GT(report.min_distance, -std::sqrt(3.0) * s.contact_tolerance());
-  EXPECT_LT(report.min_distance, 0.01);
 }
 
 TEST(Scene, SweepReportsTheFirstWaypointAndWhatItHit) {
