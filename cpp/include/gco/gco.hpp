@@ -3,3 +3,5 @@
 
 #include "gco/types.hpp"
 #include "gco/shapes.hpp"
+#include "gco/generalized_cylinder.hpp"
+#include "gco/orientation.hpp"

@@ -1,0 +1,75 @@
+#pragma once
+/// The orientation constraint of the paper's "Orientations Constraint" section (Eq. 6-9,
+/// Figs. 12-13) and Table 2's multiple critical orientations.
+
+#include "gco/generalized_cylinder.hpp"
+#include "gco/types.hpp"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <vector>
+
+namespace gco {
+
+/// Markley et al. 2007 (Eq. 7-9): the unit eigenvector of the largest eigenvalue of
+/// M = Σ w_i q_i q_iᵀ. Invariant to the sign of every q_i; rows are normalised first. Returned
+/// with w >= 0. Throws std::invalid_argument on an empty set, a weight count that differs from
+/// the rows, a zero, negative or non-finite weight, or a non-finite or zero quaternion.
+Eigen::Quaterniond average_quaternion(const Quaternions& q,
+                                      const Eigen::VectorXd& weights = Eigen::VectorXd());
+
+/// Fractions of the sections searched for the insertion point: excludes the shared starts and
+/// ends where the demos coincide by construction (translated to one target, all end there).
+struct InsertionWindow {
+  double begin = 0.05;  ///< first fraction searched, in [0, 1)
+  double end = 0.95;    ///< last fraction searched, in (begin, 1]
+};
+
+/// ŝ: the section of minimum area (Eq. 6) with index in [⌊begin·(n−1)⌋, ⌈end·(n−1)⌉]; the first
+/// one on ties. Throws std::invalid_argument on a window outside [0, 1] or with begin >= end.
+Eigen::Index insertion_point(const GeneralizedCylinder& gc, const InsertionWindow& window = {});
+
+enum class CriticalPolicy {
+  Single,       ///< the paper's single critical orientation at the insertion point
+  NearPlane,    ///< Table 2: every waypoint within component_half_diagonal of the plane
+  EverySection  ///< one per section (our extension; cheap here)
+};
+
+struct CriticalOptions {
+  CriticalPolicy policy = CriticalPolicy::Single;
+  /// NearPlane: 0 = all near-plane waypoints, else k spread evenly among them (10, 100, 204).
+  Eigen::Index k = 0;
+  Eigen::Vector3d plane_point = Eigen::Vector3d::Zero();     ///< a point of the installation plane
+  Eigen::Vector3d plane_normal = Eigen::Vector3d::UnitZ();  ///< its normal (any length > 0)
+  double component_half_diagonal = 0.0;  ///< half the largest bounding-box diagonal, metres
+  InsertionWindow window;                ///< for the insertion point
+};
+
+struct CriticalOrientations {
+  /// Waypoint indices, strictly increasing: indices into `trajectory` when one was given (its r
+  /// rows cover the last r sections, as a Reproduction does), else section indices.
+  std::vector<Eigen::Index> indices;
+  Quaternions orientations;   ///< one row per index: Markley average of the aligned orientations
+  Eigen::Index insertion = -1;  ///< ŝ as a waypoint index (-1 if before the trajectory's start)
+};
+
+/// Single: the average at the insertion point. NearPlane: every waypoint of `trajectory` (or Γ)
+/// within component_half_diagonal of the plane gets the average of the aligned orientations at
+/// its section (k > 0: k of them spread evenly); the insertion point is always included.
+/// EverySection: every waypoint. Cost is one 4×4 eigenproblem per chosen index plus one O(n)
+/// scan. Throws std::invalid_argument when the GC has no orientations, on a zero plane normal,
+/// a negative k or half diagonal, or a trajectory longer than the GC.
+CriticalOrientations critical_orientations(const GeneralizedCylinder& gc,
+                                           const CriticalOptions& options,
+                                           const Positions* trajectory = nullptr);
+
+/// n orientations: slerp (shortest arc) between the start orientation at 0, the critical
+/// orientations at their indices in order, and the final orientation at n − 1. A critical index
+/// at 0 or n − 1 takes precedence over start / final. Throws std::invalid_argument on n < 1,
+/// indices out of [0, n−1] or not increasing, or a row count that differs from the indices.
+Quaternions orientation_profile(Eigen::Index n, const Eigen::Quaterniond& start,
+                                const CriticalOrientations& critical,
+                                const Eigen::Quaterniond& final);
+
+}  // namespace gco

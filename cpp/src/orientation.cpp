@@ -1,0 +1,219 @@
+#include "gco/orientation.hpp"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace gco {
+
+namespace {
+
+// Accumulates w q qᵀ for one quaternion row; rows are normalised first (Markley assumes unit).
+void accumulate(Eigen::Matrix4d& M, const Eigen::Vector4d& q, double w, Eigen::Index row) {
+  const double norm = q.norm();
+  if (!std::isfinite(norm) || norm < 1e-12) {
+    throw std::invalid_argument("quaternion " + std::to_string(row) + " is zero or not finite");
+  }
+  const Eigen::Vector4d u = q / norm;
+  M.noalias() += w * u * u.transpose();
+}
+
+Eigen::Quaterniond largest_eigenvector(const Eigen::Matrix4d& M) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(M);
+  Eigen::Vector4d v = es.eigenvectors().col(3);  // eigenvalues ascending
+  if (v(3) < 0.0) v = -v;
+  v.normalize();
+  return Eigen::Quaterniond(v(3), v(0), v(1), v(2));
+}
+
+// Average of the aligned orientations at section s, without allocation.
+Eigen::Quaterniond section_average(const AlignedSet& aligned, Eigen::Index s) {
+  Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
+  for (std::size_t i = 0; i < aligned.orientations.size(); ++i) {
+    accumulate(M, aligned.orientations[i].row(s).transpose(), 1.0, static_cast<Eigen::Index>(i));
+  }
+  return largest_eigenvector(M);
+}
+
+Eigen::Quaterniond unit_arg(const Eigen::Quaterniond& q, const char* name) {
+  const double norm = q.coeffs().norm();
+  if (!std::isfinite(norm) || norm < 1e-12) {
+    throw std::invalid_argument(std::string(name) + " quaternion is zero or not finite");
+  }
+  return Eigen::Quaterniond(q.coeffs() / norm);
+}
+
+}  // namespace
+
+Eigen::Quaterniond average_quaternion(const Quaternions& q, const Eigen::VectorXd& weights) {
+  if (q.rows() == 0) throw std::invalid_argument("average_quaternion: empty quaternion set");
+  const bool weighted = weights.size() > 0;
+  if (weighted && weights.size() != q.rows()) {
+    throw std::invalid_argument("average_quaternion: " + std::to_string(weights.size()) +
+                                " weights for " + std::to_string(q.rows()) + " quaternions");
+  }
+  Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
+  for (Eigen::Index i = 0; i < q.rows(); ++i) {
+    const double w = weighted ? weights(i) : 1.0;
+    if (!std::isfinite(w) || !(w > 0.0)) {
+      throw std::invalid_argument("average_quaternion: weight " + std::to_string(i) +
+                                  " must be positive and finite, got " + std::to_string(w));
+    }
+    accumulate(M, q.row(i).transpose(), w, i);
+  }
+  return largest_eigenvector(M);
+}
+
+Eigen::Index insertion_point(const GeneralizedCylinder& gc, const InsertionWindow& window) {
+  if (!(window.begin >= 0.0 && window.end <= 1.0 && window.begin < window.end)) {
+    throw std::invalid_argument("insertion window must satisfy 0 <= begin < end <= 1, got [" +
+                                std::to_string(window.begin) + ", " + std::to_string(window.end) +
+                                "]");
+  }
+  const Eigen::Index n = gc.sections();
+  const double last = static_cast<double>(n - 1);
+  Eigen::Index lo = static_cast<Eigen::Index>(std::floor(window.begin * last));
+  Eigen::Index hi = static_cast<Eigen::Index>(std::ceil(window.end * last));
+  lo = std::clamp<Eigen::Index>(lo, 0, n - 1);
+  hi = std::clamp<Eigen::Index>(hi, lo, n - 1);
+  const Eigen::VectorXd& a = gc.areas();
+  Eigen::Index best = lo;
+  for (Eigen::Index s = lo + 1; s <= hi; ++s) {
+    if (a(s) < a(best)) best = s;
+  }
+  return best;
+}
+
+CriticalOrientations critical_orientations(const GeneralizedCylinder& gc,
+                                           const CriticalOptions& options,
+                                           const Positions* trajectory) {
+  const AlignedSet& aligned = gc.demonstrations();
+  if (aligned.orientations.empty()) {
+    throw std::invalid_argument(
+        "critical_orientations: the generalized cylinder was encoded without orientations");
+  }
+  const Eigen::Index n = gc.sections();
+  const Eigen::Index r = trajectory ? trajectory->rows() : n;
+  if (trajectory) {
+    if (r == 0 || r > n) {
+      throw std::invalid_argument("critical_orientations: trajectory has " + std::to_string(r) +
+                                  " rows, expected 1.." + std::to_string(n) + " (the sections)");
+    }
+    if (!trajectory->allFinite()) {
+      throw std::invalid_argument("critical_orientations: trajectory has a non-finite value");
+    }
+  }
+  const Eigen::Index offset = n - r;  // waypoint i lies on section offset + i
+  CriticalOrientations out;
+  const Eigen::Index s_hat = insertion_point(gc, options.window);
+  out.insertion = s_hat >= offset ? s_hat - offset : -1;
+
+  std::vector<Eigen::Index>& idx = out.indices;
+  switch (options.policy) {
+    case CriticalPolicy::Single:
+      if (out.insertion >= 0) idx.push_back(out.insertion);
+      break;
+    case CriticalPolicy::NearPlane: {
+      const double nn = options.plane_normal.norm();
+      if (!std::isfinite(nn) || nn < 1e-12) {
+        throw std::invalid_argument("critical_orientations: plane_normal must be non-zero");
+      }
+      if (!options.plane_point.allFinite()) {
+        throw std::invalid_argument("critical_orientations: plane_point must be finite");
+      }
+      if (!(options.component_half_diagonal >= 0.0) ||
+          !std::isfinite(options.component_half_diagonal)) {
+        throw std::invalid_argument(
+            "critical_orientations: component_half_diagonal must be >= 0 and finite");
+      }
+      if (options.k < 0) throw std::invalid_argument("critical_orientations: k must be >= 0");
+      const Eigen::Vector3d u = options.plane_normal / nn;
+      std::vector<Eigen::Index> near;
+      for (Eigen::Index i = 0; i < r; ++i) {
+        const Eigen::Vector3d p = trajectory ? Eigen::Vector3d(trajectory->row(i).transpose())
+                                             : Eigen::Vector3d(gc.axis().row(i).transpose());
+        if (std::abs(u.dot(p - options.plane_point)) <= options.component_half_diagonal) {
+          near.push_back(i);
+        }
+      }
+      const Eigen::Index count = static_cast<Eigen::Index>(near.size());
+      if (options.k > 0 && options.k < count) {
+        for (Eigen::Index j = 0; j < options.k; ++j) {
+          const Eigen::Index at =
+              options.k == 1 ? count / 2
+                             : static_cast<Eigen::Index>(std::llround(
+                                   static_cast<double>(j) * (count - 1) / (options.k - 1)));
+          idx.push_back(near[static_cast<std::size_t>(at)]);
+        }
+      } else {
+        idx = near;
+      }
+      if (out.insertion >= 0) idx.push_back(out.insertion);
+      std::sort(idx.begin(), idx.end());
+      idx.erase(std::unique(idx.begin(), idx.end()), idx.end());
+      break;
+    }
+    case CriticalPolicy::EverySection:
+      idx.resize(static_cast<std::size_t>(r));
+      for (Eigen::Index i = 0; i < r; ++i) idx[static_cast<std::size_t>(i)] = i;
+      break;
+  }
+  out.orientations.resize(static_cast<Eigen::Index>(idx.size()), 4);
+  for (std::size_t j = 0; j < idx.size(); ++j) {
+    set_quaternion(out.orientations, static_cast<Eigen::Index>(j),
+                   section_average(aligned, offset + idx[j]));
+  }
+  return out;
+}
+
+Quaternions orientation_profile(Eigen::Index n, const Eigen::Quaterniond& start,
+                                const CriticalOrientations& critical,
+                                const Eigen::Quaterniond& final) {
+  if (n < 1) throw std::invalid_argument("orientation_profile: n must be >= 1");
+  const auto& idx = critical.indices;
+  if (static_cast<Eigen::Index>(idx.size()) != critical.orientations.rows()) {
+    throw std::invalid_argument("orientation_profile: " + std::to_string(idx.size()) +
+                                " indices but " + std::to_string(critical.orientations.rows()) +
+                                " orientations");
+  }
+  std::vector<Eigen::Index> key_at;
+  std::vector<Eigen::Quaterniond> key_q;
+  key_at.reserve(idx.size() + 2);
+  key_q.reserve(idx.size() + 2);
+  if (idx.empty() || idx.front() != 0) {
+    key_at.push_back(0);
+    key_q.push_back(unit_arg(start, "start"));
+  }
+  for (std::size_t j = 0; j < idx.size(); ++j) {
+    if (idx[j] < 0 || idx[j] >= n || (j > 0 && idx[j] <= idx[j - 1])) {
+      throw std::invalid_argument("orientation_profile: critical index " + std::to_string(idx[j]) +
+                                  " out of [0, " + std::to_string(n - 1) + "] or not increasing");
+    }
+    key_at.push_back(idx[j]);
+    key_q.push_back(unit_arg(quaternion_at(critical.orientations, static_cast<Eigen::Index>(j)),
+                             "critical"));
+  }
+  if (key_at.back() != n - 1) {
+    key_at.push_back(n - 1);
+    key_q.push_back(unit_arg(final, "final"));
+  }
+  Quaternions out(n, 4);
+  set_quaternion(out, 0, key_q.front());
+  for (std::size_t j = 0; j + 1 < key_at.size(); ++j) {
+    const Eigen::Index a = key_at[j], b = key_at[j + 1];
+    for (Eigen::Index i = a + 1; i <= b; ++i) {
+      const double t = static_cast<double>(i - a) / static_cast<double>(b - a);
+      set_quaternion(out, i, key_q[j].slerp(t, key_q[j + 1]));
+    }
+  }
+  // Keep consecutive rows in one hemisphere: same rotations, no sign jumps for consumers.
+  for (Eigen::Index i = 1; i < n; ++i) {
+    if (out.row(i).dot(out.row(i - 1)) < 0.0) out.row(i) = -out.row(i);
+  }
+  return out;
+}
+
+}  // namespace gco
