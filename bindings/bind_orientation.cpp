@@ -1,7 +1,189 @@
+// Python bindings of the orientation constraint (Eq. 7-9, Table 2's critical orientations).
+#include <gco/orientation.hpp>
+
 #include "common.hpp"
+
+#include <string>
 
 namespace gco::bindings {
 
-void bind_orientation(py::module_& /*m*/) {}
+namespace {
+
+Eigen::Quaterniond quat_arg(const py::handle& obj, const std::string& name) {
+  const Eigen::VectorXd v = vector_arg(obj, name, 4);
+  if (v.norm() < 1e-12) throw py::value_error(name + " must be a non-zero quaternion (x, y, z, w)");
+  const Eigen::Vector4d u = v.normalized();
+  return Eigen::Quaterniond(u(3), u(0), u(1), u(2));
+}
+
+py::array_t<double> quat_to_array(const Eigen::Quaterniond& q) {
+  py::array_t<double> out(4);
+  auto r = out.mutable_unchecked<1>();
+  r(0) = q.x();
+  r(1) = q.y();
+  r(2) = q.z();
+  r(3) = q.w();
+  return out;
+}
+
+}  // namespace
+
+void bind_orientation(py::module_& m) {
+  m.def(
+      "average_quaternion",
+      [](const py::handle& q, const py::handle& weights) {
+        const Quaternions qs = matrix_arg(q, "q", 4, true, true);
+        Eigen::VectorXd w;
+        if (!weights.is_none()) {
+          w = vector_arg(weights, "weights");
+          if (w.size() != qs.rows()) {
+            throw py::value_error("weights has " + std::to_string(w.size()) + " entries for " +
+                                  std::to_string(qs.rows()) + " quaternions");
+          }
+        }
+        return quat_to_array(average_quaternion(qs, w));
+      },
+      py::arg("q"), py::arg("weights") = py::none(), R"doc(
+Markley et al. (2007) average quaternion (paper Eq. 7-9).
+
+Parameters
+----------
+q : (N, 4) array of quaternions (x, y, z, w); rows are normalised, signs do not matter.
+weights : (N,) array of positive weights, optional (default all 1).
+
+Returns
+-------
+(4,) array
+    The unit eigenvector of the largest eigenvalue of M = Σ w_i q_i q_iᵀ, with w >= 0.
+
+Raises
+------
+ValueError
+    Empty set, zero, negative or non-finite weights, zero or non-finite quaternions.
+)doc");
+
+  m.def(
+      "insertion_point",
+      [](const GeneralizedCylinder& gc, double begin, double end) {
+        return insertion_point(gc, InsertionWindow{begin, end});
+      },
+      py::arg("gc"), py::arg("begin") = InsertionWindow{}.begin,
+      py::arg("end") = InsertionWindow{}.end, R"doc(
+Insertion point ŝ: the minimum-area section with index in [floor(begin (n-1)), ceil(end (n-1))].
+
+The window excludes the shared start and end where the demonstrations coincide by construction.
+)doc");
+
+  py::enum_<CriticalPolicy>(m, "CriticalPolicy", "Where critical orientations are placed.")
+      .value("Single", CriticalPolicy::Single, "The paper's single one, at the insertion point.")
+      .value("NearPlane", CriticalPolicy::NearPlane,
+             "Every waypoint within component_half_diagonal of the installation plane (Table 2).")
+      .value("EverySection", CriticalPolicy::EverySection, "One per waypoint.");
+
+  py::class_<CriticalOrientations>(m, "CriticalOrientations",
+                                   "Critical orientations: waypoint indices and their averages.")
+      .def(py::init([](const py::handle& indices, const py::handle& orientations,
+                       Eigen::Index insertion) {
+             CriticalOrientations c;
+             for (auto i : py::reinterpret_borrow<py::iterable>(indices)) {
+               c.indices.push_back(i.cast<Eigen::Index>());
+             }
+             c.orientations = matrix_arg(orientations, "orientations", 4, true, true);
+             if (static_cast<Eigen::Index>(c.indices.size()) != c.orientations.rows()) {
+               throw py::value_error("indices and orientations differ in length");
+             }
+             c.insertion = insertion;
+             return c;
+           }),
+           py::arg("indices"), py::arg("orientations"), py::arg("insertion") = -1)
+      .def_property_readonly(
+          "indices",
+          [](const CriticalOrientations& c) {
+            py::array_t<std::int64_t> out(static_cast<py::ssize_t>(c.indices.size()));
+            auto r = out.mutable_unchecked<1>();
+            for (std::size_t i = 0; i < c.indices.size(); ++i) r(static_cast<py::ssize_t>(i)) = c.indices[i];
+            return out;
+          },
+          "(k,) waypoint indices, increasing.")
+      .def_property_readonly(
+          "orientations", [](const CriticalOrientations& c) { return c.orientations; },
+          "(k, 4) quaternions (x, y, z, w).")
+      .def_readonly("insertion", &CriticalOrientations::insertion,
+                    "Insertion point ŝ as a waypoint index (-1 if before the trajectory).")
+      .def("__len__", [](const CriticalOrientations& c) { return c.indices.size(); })
+      .def("__repr__", [](const CriticalOrientations& c) {
+        return "<gco.CriticalOrientations " + std::to_string(c.indices.size()) +
+               " indices, insertion " + std::to_string(c.insertion) + ">";
+      });
+
+  m.def(
+      "critical_orientations",
+      [](const GeneralizedCylinder& gc, CriticalPolicy policy, Eigen::Index k,
+         const py::handle& plane_point, const py::handle& plane_normal,
+         double component_half_diagonal, double window_begin, double window_end,
+         const py::handle& trajectory) {
+        CriticalOptions o;
+        o.policy = policy;
+        o.k = k;
+        o.plane_point = vector_arg(plane_point, "plane_point", 3);
+        o.plane_normal = vector_arg(plane_normal, "plane_normal", 3);
+        o.component_half_diagonal = component_half_diagonal;
+        o.window = InsertionWindow{window_begin, window_end};
+        std::optional<Positions> traj;
+        if (!trajectory.is_none()) {
+          if (py::isinstance<Reproduction>(trajectory)) {
+            traj = trajectory.cast<const Reproduction&>().positions;
+          } else {
+            traj = positions_arg(trajectory, "trajectory");
+          }
+        }
+        py::gil_scoped_release release;
+        return critical_orientations(gc, o, traj ? &*traj : nullptr);
+      },
+      py::arg("gc"), py::arg("policy") = CriticalPolicy::Single, py::arg("k") = 0,
+      py::arg("plane_point") = Eigen::Vector3d::Zero(),
+      py::arg("plane_normal") = Eigen::Vector3d::UnitZ(),
+      py::arg("component_half_diagonal") = 0.0,
+      py::arg("window_begin") = InsertionWindow{}.begin,
+      py::arg("window_end") = InsertionWindow{}.end, py::arg("trajectory") = py::none(), R"doc(
+Critical orientations (paper Fig. 13 and Table 2).
+
+Parameters
+----------
+gc : GeneralizedCylinder (encoded with orientations)
+policy : CriticalPolicy
+    Single: the average at the insertion point. NearPlane: every waypoint within
+    ``component_half_diagonal`` of the installation plane, plus the insertion point.
+    EverySection: every waypoint.
+k : int
+    NearPlane only: 0 = all near-plane waypoints, else k spread evenly among them.
+plane_point, plane_normal : (3,) arrays
+    The installation plane.
+component_half_diagonal : float
+    Half the largest bounding-box diagonal of the carried component, metres.
+window_begin, window_end : float
+    Insertion-point search window (fractions of the sections).
+trajectory : (r, 3) array or Reproduction, optional
+    Waypoints covering the last r sections (default: the axis Γ). Indices refer to it.
+
+Returns
+-------
+CriticalOrientations
+    ``indices`` (k,), ``orientations`` (k, 4), ``insertion``.
+)doc");
+
+  m.def(
+      "orientation_profile",
+      [](Eigen::Index n, const py::handle& start, const CriticalOrientations& critical,
+         const py::handle& final) {
+        const Eigen::Quaterniond a = quat_arg(start, "start"), b = quat_arg(final, "final");
+        py::gil_scoped_release release;
+        return orientation_profile(n, a, critical, b);
+      },
+      py::arg("n"), py::arg("start"), py::arg("critical"), py::arg("final"), R"doc(
+(n, 4) orientation per waypoint: slerp between ``start`` at 0, the critical orientations at their
+indices, and ``final`` at n - 1 (quaternions x, y, z, w; consecutive rows share a hemisphere).
+)doc");
+}
 
 }  // namespace gco::bindings

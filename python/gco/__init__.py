@@ -6,4 +6,30 @@ the PyBullet worksite, human-in-the-loop steps and the experiments.
 
 from ._core import Demonstration, __version__
 
-__all__ = ["Demonstration", "__version__"]
+# Generalized cylinder and orientation constraint (paper Eq. 1-9).
+from ._core import (
+    CriticalOrientations,
+    CriticalPolicy,
+    GeneralizedCylinder,
+    Reproduction,
+    average_quaternion,
+    critical_orientations,
+    insertion_point,
+    orientation_profile,
+    reproduce,
+)
+
+__all__ = [
+    "Demonstration",
+    "__version__",
+    # cylinder / orientation
+    "CriticalOrientations",
+    "CriticalPolicy",
+    "GeneralizedCylinder",
+    "Reproduction",
+    "average_quaternion",
+    "critical_orientations",
+    "insertion_point",
+    "orientation_profile",
+    "reproduce",
+]
