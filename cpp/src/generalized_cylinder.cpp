@@ -18,8 +18,19 @@ constexpr double kTwoPi = 2.0 * kPi;
 constexpr double kTinyLength = 1e-12;  // metres: shorter axis steps give no tangent
 constexpr double kAngleMerge = 1e-9;   // radians: knots closer than this are one knot
 
+// Coordinates beyond this are no worksite, and their squares would lose all precision or
+// overflow; rejecting them keeps every query finite.
+constexpr double kMaxCoordinate = 1e6;  // metres
+
 void check_finite(const Eigen::Ref<const Eigen::MatrixXd>& a, const std::string& what) {
   if (!a.allFinite()) throw std::invalid_argument(what + " has a non-finite value");
+}
+
+void check_point(const Eigen::Ref<const Eigen::MatrixXd>& a, const std::string& what) {
+  check_finite(a, what);
+  if (a.size() > 0 && a.cwiseAbs().maxCoeff() > kMaxCoordinate) {
+    throw std::invalid_argument(what + " has a coordinate beyond 1e6 m");
+  }
 }
 
 // Periodic cubic spline second derivatives for knots θ (strictly increasing, period 2π) and
@@ -93,7 +104,7 @@ GeneralizedCylinder GeneralizedCylinder::encode(const AlignedSet& aligned,
                                   std::to_string(aligned.positions[i].rows()) +
                                   " samples, expected " + std::to_string(n));
     }
-    check_finite(aligned.positions[i], "aligned positions[" + std::to_string(i) + "]");
+    check_point(aligned.positions[i], "aligned positions[" + std::to_string(i) + "]");
   }
   if (!aligned.orientations.empty()) {
     if (aligned.orientations.size() != m) {
@@ -334,13 +345,14 @@ double GeneralizedCylinder::area(Eigen::Index s) const {
 
 Eigen::Vector2d GeneralizedCylinder::local(Eigen::Index s, const Eigen::Vector3d& p) const {
   check_section(s);
+  check_point(p, "point");
   const Eigen::Vector3d d = p - axis_.row(s).transpose();
   return {d.dot(frames_.row(s).segment<3>(3).transpose()),
           d.dot(frames_.row(s).segment<3>(6).transpose())};
 }
 
 Eigen::Index GeneralizedCylinder::nearest_section(const Eigen::Vector3d& p) const {
-  if (!p.allFinite()) throw std::invalid_argument("point must be finite");
+  check_point(p, "point");
   Eigen::Index best = 0;
   (axis_.rowwise() - p.transpose()).rowwise().squaredNorm().minCoeff(&best);
   Eigen::Index pick = best;
@@ -426,10 +438,8 @@ Reproduction reproduce(const GeneralizedCylinder& gc, const Eigen::Vector3d& p0,
     throw std::invalid_argument("start section " + std::to_string(start) + " out of range [0, " +
                                 std::to_string(n) + ")");
   }
-  if (!p0.allFinite()) throw std::invalid_argument("p0 must be finite");
-  if (first_waypoint && !first_waypoint->allFinite()) {
-    throw std::invalid_argument("first_waypoint must be finite");
-  }
+  check_point(p0, "p0");
+  if (first_waypoint) check_point(*first_waypoint, "first_waypoint");
   if (first_waypoint && start + 1 >= n) {
     throw std::invalid_argument("first_waypoint needs a section after start");
   }
