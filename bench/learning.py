@@ -1,0 +1,121 @@
+"""Benchmark of the learning core after alignment: GC encoding, reproduction, orientation constraint.
+
+m = 4 aligned demonstrations of n = 1,500 samples (a synthetic tile-installation path: a curved
+approach that narrows to the target, orientations tilting on the way). Prints medians in ms.
+Preprocessing (RDP, resampling, DTW) is benchmarked by bench/preprocessing.py.
+
+    PYTHONPATH=python python bench/learning.py [--repeat 30] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import time
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+import gco
+
+
+def aligned_demos(m: int, n: int, seed: int = 0):
+    rng = np.random.default_rng(seed)
+    u = np.linspace(0.0, 1.0, n)
+    axis = np.c_[1.2 * np.sin(1.5 * u), 0.6 * u**2, 0.8 + 1.6 * u - 0.4 * np.sin(3 * u)]
+    spread = 0.15 * np.sin(np.pi * np.minimum(u / 0.9, 1.0)) + 0.005  # narrows to the target
+    pos = np.empty((m, n, 3))
+    quat = np.empty((m, n, 4))
+    for i in range(m):
+        offset = rng.normal(size=3)
+        wobble = np.c_[np.sin(4 * u + i), np.cos(3 * u + 2 * i), np.sin(5 * u - i)]
+        pos[i] = axis + spread[:, None] * (offset + 0.3 * wobble)
+        tilt = np.c_[0.4 * np.sin(2 * u + 0.2 * i), 0.3 * (1 - u) * (i - 1.5) * 0.2, 0.8 * u]
+        quat[i] = Rotation.from_rotvec(tilt).as_quat()
+    return pos, quat
+
+
+def median_ms(fn, repeat: int) -> float:
+    fn()  # warm-up
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append((time.perf_counter() - t0) * 1e3)
+    return statistics.median(times)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--m", type=int, default=4)
+    ap.add_argument("--n", type=int, default=1500)
+    ap.add_argument("--repeat", type=int, default=30)
+    ap.add_argument("--json", metavar="PATH")
+    args = ap.parse_args()
+
+    pos, quat = aligned_demos(args.m, args.n)
+    gc = gco.GeneralizedCylinder.encode(pos, quat)
+    p0 = gc.axis[0] + 0.5 * (pos[0, 0] - gc.axis[0])
+    rep = gco.reproduce(gc, p0)
+    # Installation plane at the target height; the half diagonal chosen so that the near-plane
+    # run holds at least 204 waypoints (Table 2's largest k).
+    target = gc.axis[-1]
+    dist = np.sort(np.abs(rep.positions[:, 2] - target[2]))
+    half_diagonal = float(dist[min(len(dist) - 1, 400)])
+    plane = dict(policy=gco.CriticalPolicy.NearPlane, plane_point=target, plane_normal=[0, 0, 1],
+                 component_half_diagonal=half_diagonal, trajectory=rep)
+    near_count = len(gco.critical_orientations(gc, **plane)) - 1
+
+    start_q, final_q = quat[0, 0], quat[0, -1]
+
+    def crit(**kw):
+        return gco.critical_orientations(gc, **kw)
+
+    stages = {
+        "encode": lambda: gco.GeneralizedCylinder.encode(pos, quat),
+        "reproduce": lambda: gco.reproduce(gc, p0),
+        "insertion_point": lambda: gco.insertion_point(gc),
+        "critical_1": lambda: crit(trajectory=rep),
+        "critical_10": lambda: crit(k=10, **plane),
+        "critical_100": lambda: crit(k=100, **plane),
+        "critical_204": lambda: crit(k=204, **plane),
+        "critical_every_section": lambda: crit(policy=gco.CriticalPolicy.EverySection, trajectory=rep),
+    }
+    every = crit(policy=gco.CriticalPolicy.EverySection, trajectory=rep)
+    stages["profile_every_section"] = lambda: gco.orientation_profile(len(rep), start_q, every, final_q)
+
+    def pipeline():
+        g = gco.GeneralizedCylinder.encode(pos, quat)
+        r = gco.reproduce(g, p0)
+        c = gco.critical_orientations(g, policy=gco.CriticalPolicy.EverySection, trajectory=r)
+        gco.orientation_profile(len(r), start_q, c, final_q)
+
+    stages["encode+reproduce+every_section+profile"] = pipeline
+
+    results = {name: median_ms(fn, args.repeat) for name, fn in stages.items()}
+    machine = {
+        "platform": platform.platform(),
+        "processor": platform.processor() or platform.machine(),
+        "cpus": os.cpu_count(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "gco": gco.__version__,
+    }
+    print(f"gco learning benchmark: m={args.m}, n={args.n}, median of {args.repeat} runs "
+          f"(near-plane waypoints: {near_count}, half diagonal {half_diagonal:.3f} m)")
+    print("  " + ", ".join(f"{k}={v}" for k, v in machine.items()))
+    for name, ms in results.items():
+        print(f"  {name:42s} {ms:9.3f} ms")
+    print("  (paper's MATLAB: 11.25 s per case with 1 critical orientation, 184.91 s with 204)")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"m": args.m, "n": args.n, "repeat": args.repeat, "unit": "ms",
+                       "near_plane_waypoints": near_count, "machine": machine,
+                       "stages_ms": results}, f, indent=2)
+
+
+if __name__ == "__main__":
+    main()
