@@ -78,6 +78,8 @@ def test_value_errors_name_the_problem():
         gco.GeneralizedCylinder.encode(pos[..., :2])
     with pytest.raises(ValueError, match="positions"):
         gco.GeneralizedCylinder.encode("not an array")
+    with pytest.raises(ValueError, match="at least 2 samples"):
+        gco.GeneralizedCylinder.encode(np.zeros((4, 0, 3)))
     bad = pos.copy()
     bad[1, 3, 2] = np.nan
     with pytest.raises(ValueError, match="non-finite"):
@@ -97,6 +99,19 @@ def test_value_errors_name_the_problem():
         gco.reproduce(gc, [0, 0])
     with pytest.raises(ValueError, match="p"):
         gc.contains([0, 0, np.inf])
+
+
+def test_accepts_an_aligned_set():
+    if not hasattr(gco, "AlignedSet"):
+        pytest.skip("gco.AlignedSet is bound by the preprocessing area (not merged here yet)")
+    pos, _ = circle_tube(n=40)
+    quat = np.zeros(pos.shape[:2] + (4,))
+    quat[..., 3] = 1.0
+    gc = gco.GeneralizedCylinder.encode(gco.AlignedSet(pos, quat))
+    np.testing.assert_allclose(gc.areas, gco.GeneralizedCylinder.encode(pos, quat).areas)
+    assert gc.orientations.shape == (4, 40, 4)
+    with pytest.raises(ValueError, match="orientations must be None"):
+        gco.GeneralizedCylinder.encode(gco.AlignedSet(pos, quat), quat)
 
 
 def test_identical_demos_are_the_documented_degenerate_tube():
