@@ -65,8 +65,39 @@ void periodic_spline(int k, const double* theta, const double* rho, double* seco
   }
 }
 
-// Evaluates the periodic spline at φ.
-double spline_eval(int k, const double* theta, const double* rho, const double* second,
+// Knot slopes of the C² periodic spline from its second derivatives (stored in `slope` on
+// entry, replaced in place), so that every section is evaluated in one Hermite form.
+void slopes_from_second(int k, const double* theta, const double* rho, double* slope) {
+  double first_second = slope[0];
+  for (int i = 0; i < k; ++i) {
+    const int j = (i + 1) % k;
+    const double h = i + 1 < k ? theta[i + 1] - theta[i] : theta[0] + kTwoPi - theta[k - 1];
+    const double mj = j == 0 ? first_second : slope[j];
+    slope[i] = (rho[j] - rho[i]) / h - h * (2.0 * slope[i] + mj) / 6.0;
+  }
+}
+
+// Fritsch–Carlson slopes, periodic: the Hermite cubic then stays between its knot values on
+// every interval (no overshoot, so ρ stays positive and the curve star-shaped).
+void monotone_slopes(int k, const double* theta, const double* rho, double* slope) {
+  auto h = [&](int i) {
+    return i + 1 < k ? theta[i + 1] - theta[i] : theta[0] + kTwoPi - theta[k - 1];
+  };
+  for (int i = 0; i < k; ++i) {
+    const int prev = (i + k - 1) % k, next = (i + 1) % k;
+    const double hp = h(prev), hi = h(i);
+    const double dp = (rho[i] - rho[prev]) / hp, dn = (rho[next] - rho[i]) / hi;
+    if (dp * dn <= 0.0) {
+      slope[i] = 0.0;
+    } else {
+      const double w1 = 2.0 * hi + hp, w2 = hi + 2.0 * hp;
+      slope[i] = (w1 + w2) / (w1 / dp + w2 / dn);
+    }
+  }
+}
+
+// Evaluates the periodic Hermite cubic (knots θ, values ρ, slopes) at φ.
+double spline_eval(int k, const double* theta, const double* rho, const double* slope,
                    double phi) {
   double x = phi - theta[0];
   x -= kTwoPi * std::floor(x / kTwoPi);
@@ -76,9 +107,25 @@ double spline_eval(int k, const double* theta, const double* rho, const double* 
   const int j = (i + 1) % k;
   const double t1 = i + 1 < k ? theta[i + 1] : theta[0] + kTwoPi;
   const double h = t1 - theta[i];
-  const double A = t1 - x, B = x - theta[i];
-  return (second[i] * A * A * A + second[j] * B * B * B) / (6.0 * h) +
-         (rho[i] / h - second[i] * h / 6.0) * A + (rho[j] / h - second[j] * h / 6.0) * B;
+  const double t = std::clamp((x - theta[i]) / h, 0.0, 1.0);
+  const double t2 = t * t, t3 = t2 * t;
+  return (2 * t3 - 3 * t2 + 1) * rho[i] + (t3 - 2 * t2 + t) * h * slope[i] +
+         (-2 * t3 + 3 * t2) * rho[j] + (t3 - t2) * h * slope[j];
+}
+
+// True when the interpolant strays far outside its knot values on some interval: the C²
+// spline does this when two knots nearly share an angle but differ in radius.
+bool overshoots(int k, const double* theta, const double* rho, const double* slope) {
+  for (int i = 0; i < k; ++i) {
+    const int j = (i + 1) % k;
+    const double t1 = i + 1 < k ? theta[i + 1] : theta[0] + kTwoPi;
+    const double lo = std::min(rho[i], rho[j]), hi = std::max(rho[i], rho[j]);
+    for (int q = 1; q < 8; ++q) {
+      const double v = spline_eval(k, theta, rho, slope, theta[i] + (t1 - theta[i]) * q / 8.0);
+      if (v > 1.25 * hi || v < 0.5 * lo) return true;
+    }
+  }
+  return false;
 }
 
 }  // namespace
@@ -204,7 +251,6 @@ GeneralizedCylinder GeneralizedCylinder::encode(const AlignedSet& aligned,
   gc.area_.resize(n);
   std::vector<double> ang(m), rad(m), a(m * m), b(m);
   std::vector<int> order(m);
-  // 4-point Gauss–Legendre: exact for ρ², a degree-6 polynomial per knot interval.
   const double gx[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
                         0.8611363115940526};
   const double gw[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
@@ -266,7 +312,14 @@ GeneralizedCylinder GeneralizedCylinder::encode(const AlignedSet& aligned,
       double gap = k > 0 ? th[0] + kTwoPi - th[k - 1] : kTwoPi;
       for (int i = 0; i + 1 < k; ++i) gap = std::max(gap, th[i + 1] - th[i]);
       if (k < 3 || gap >= kPi - 1e-9) k = 0;
-      if (k > 0) periodic_spline(k, th, rh, gc.second_.data() + s * gc.stride_, a, b);
+      if (k > 0) {
+        double* sl = gc.second_.data() + s * gc.stride_;
+        periodic_spline(k, th, rh, sl, a, b);
+        slopes_from_second(k, th, rh, sl);
+        // Fallback: where the C² spline overshoots (nearly coincident angles with different
+        // radii), the shape-preserving C¹ periodic Hermite interpolant through the same points.
+        if (overshoots(k, th, rh, sl)) monotone_slopes(k, th, rh, sl);
+      }
     }
     gc.knots_[static_cast<std::size_t>(s)] = k;
     if (k == 0) {
@@ -284,7 +337,8 @@ GeneralizedCylinder GeneralizedCylinder::encode(const AlignedSet& aligned,
           integral += gw[q] * half * r * r;
         }
       }
-      // Eq. 6 in polar form, ½∫ρ² dφ, mapped back from whitened coordinates by det = σ1σ2.
+      // Eq. 6 in polar form, ½∫ρ² dφ (ρ² is degree 6 per interval, so 4-point Gauss–Legendre
+      // is exact), mapped back from whitened coordinates by det = σ1σ2.
       gc.area_(s) = std::max(0.5 * integral * s1 * s2, kPi * minr * minr);
     }
   }
@@ -353,45 +407,71 @@ Eigen::Vector2d GeneralizedCylinder::local(Eigen::Index s, const Eigen::Vector3d
 
 Eigen::Index GeneralizedCylinder::nearest_section(const Eigen::Vector3d& p) const {
   check_point(p, "point");
-  Eigen::Index best = 0;
-  (axis_.rowwise() - p.transpose()).rowwise().squaredNorm().minCoeff(&best);
-  Eigen::Index pick = best;
-  double offset = std::abs(frames_.row(best).segment<3>(0).dot(p.transpose() - axis_.row(best)));
-  for (Eigen::Index s : {best - 1, best + 1}) {
-    if (s < 0 || s >= sections()) continue;
-    const double o = std::abs(frames_.row(s).segment<3>(0).dot(p.transpose() - axis_.row(s)));
-    if (o < offset) {
-      offset = o;
-      pick = s;
-    }
-  }
-  return pick;
-}
-
-std::optional<Eigen::Index> GeneralizedCylinder::section_of(const Eigen::Vector3d& p) const {
-  const Eigen::Index s = nearest_section(p);
   const Eigen::Index n = sections();
   auto offset = [&](Eigen::Index i) {
     return frames_.row(i).segment<3>(0).dot(p.transpose() - axis_.row(i));
   };
-  // p must lie between the neighbouring section planes (on a curved axis the slab of a section
-  // is wider on the outside of the bend); past the end sections, within half a step.
+  // Start at the nearest axis sample, then walk along the axis to where the signed plane
+  // offset changes sign: far off the axis (radius >> axis spacing) the nearest sample can be
+  // several sections away from the plane p lies on.
+  Eigen::Index s = 0;
+  (axis_.rowwise() - p.transpose()).rowwise().squaredNorm().minCoeff(&s);
+  double d = offset(s);
+  if (d > 0.0) {
+    while (s + 1 < n) {
+      const double e = offset(s + 1);
+      if (e <= 0.0) {
+        if (-e < d) ++s;
+        break;
+      }
+      ++s;
+      d = e;
+    }
+  } else if (d < 0.0) {
+    while (s > 0) {
+      const double e = offset(s - 1);
+      if (e >= 0.0) {
+        if (e < -d) --s;
+        break;
+      }
+      --s;
+      d = e;
+    }
+  }
+  return s;
+}
+
+std::optional<Eigen::Index> GeneralizedCylinder::section_of(const Eigen::Vector3d& p) const {
+  check_point(p, "point");
+  const Eigen::Index n = sections();
+  // Every section whose slab holds p is a candidate: within half an axis step of its plane
+  // (a noisy axis tilts neighbouring planes so that they cross inside the tube), or between
+  // the planes of its two neighbours (a bent axis widens the slab on the outside of the bend).
+  // Of the candidates whose curve contains p's projection, the one with p nearest its plane.
   const double tol = 1e-9;
-  if (s > 0) {
-    if (offset(s - 1) < -tol) return std::nullopt;
-  } else if (n > 1 && offset(0) < -0.5 * (axis_.row(1) - axis_.row(0)).norm() - tol) {
-    return std::nullopt;
+  std::optional<Eigen::Index> best;
+  double best_offset = 0.0;
+  double prev_offset = 0.0, here = frames_.row(0).segment<3>(0).dot(p.transpose() - axis_.row(0));
+  for (Eigen::Index s = 0; s < n; ++s) {
+    const double next_offset =
+        s + 1 < n ? frames_.row(s + 1).segment<3>(0).dot(p.transpose() - axis_.row(s + 1)) : 0.0;
+    double step = 0.0;
+    if (s > 0) step = std::max(step, (axis_.row(s) - axis_.row(s - 1)).norm());
+    if (s + 1 < n) step = std::max(step, (axis_.row(s + 1) - axis_.row(s)).norm());
+    const bool near_plane = std::abs(here) <= 0.5 * step + tol;
+    const bool bracketed = s > 0 && s + 1 < n && prev_offset >= -tol && next_offset <= tol;
+    if ((near_plane || bracketed) && (!best || std::abs(here) < best_offset)) {
+      const Eigen::Vector2d xy = local(s, p);
+      const double r = xy.norm();
+      if (r <= 1e-15 || r <= boundary_radius(s, std::atan2(xy.y(), xy.x())) * (1.0 + 1e-12)) {
+        best = s;
+        best_offset = std::abs(here);
+      }
+    }
+    prev_offset = here;
+    here = next_offset;
   }
-  if (s + 1 < n) {
-    if (offset(s + 1) > tol) return std::nullopt;
-  } else if (n > 1 && offset(s) > 0.5 * (axis_.row(s) - axis_.row(s - 1)).norm() + tol) {
-    return std::nullopt;
-  }
-  const Eigen::Vector2d xy = local(s, p);
-  const double r = xy.norm();
-  if (r <= 1e-15) return s;
-  if (r <= boundary_radius(s, std::atan2(xy.y(), xy.x())) * (1.0 + 1e-12)) return s;
-  return std::nullopt;
+  return best;
 }
 
 Eigen::Vector3d GeneralizedCylinder::sample(Eigen::Index s, std::uint64_t seed) const {

@@ -282,6 +282,69 @@ TEST(GeneralizedCylinder, VertexCaseUsesTheFirstWaypoint) {
   }
 }
 
+// From real aligned data (four tile demos after DTW): two points lie at nearly one angle about Γ
+// but at different radii; a C² polar spline swings out to ~2 m there.
+TEST(GeneralizedCylinder, NearlyCoincidentAnglesDoNotOvershoot) {
+  std::vector<Eigen::Vector2d> pts = {{0.0062, 0.0284}, {0.0014, -0.005}, {0.0042, -0.0152},
+                                      {-0.0118, -0.0082}};
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& q : pts) mean += q / 4.0;
+  AlignedSet set;
+  const int n = 5;
+  for (const auto& q : pts) {
+    Positions p(n, 3);
+    for (int s = 0; s < n; ++s) p.row(s) << q.x() - mean.x(), q.y() - mean.y(), 0.001 * s;
+    set.positions.push_back(p);
+  }
+  const auto gc = GeneralizedCylinder::encode(set);
+  double rmax = 0.0;
+  for (auto& q : pts) rmax = std::max(rmax, (q - mean).norm());
+  // Star polygon through the points ordered by angle about Γ: the curve must enclose it.
+  std::vector<Eigen::Vector2d> local;
+  for (auto& q : pts) local.push_back(gc.local(2, Eigen::Vector3d(q.x() - mean.x(), q.y() - mean.y(), 0.002)));
+  std::sort(local.begin(), local.end(), [](const auto& a, const auto& b) {
+    return std::atan2(a.y(), a.x()) < std::atan2(b.y(), b.x());
+  });
+  double polygon = 0.0;
+  for (std::size_t i = 0; i < local.size(); ++i) {
+    const auto& a = local[i];
+    const auto& b = local[(i + 1) % local.size()];
+    polygon += 0.5 * (a.x() * b.y() - a.y() * b.x());
+  }
+  EXPECT_GE(gc.area(2), polygon);
+  EXPECT_LE(gc.area(2), kPi * rmax * rmax);
+  for (double a = -kPi; a < kPi; a += 0.01) EXPECT_LE(gc.boundary_radius(2, a), 1.5 * rmax);
+  for (const auto& q : local) {
+    EXPECT_NEAR(gc.boundary_radius(2, std::atan2(q.y(), q.x())), q.norm(), 1e-9);
+  }
+}
+
+// Positions noisy at the scale of the axis step tilt neighbouring section planes so that they
+// cross inside the tube; a reproduced waypoint must still be inside.
+TEST(GeneralizedCylinder, ContainsReproductionOnANoisyAxis) {
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> noise(0.0, 2e-4);
+    AlignedSet set = tubes::tube(tubes::straight_line(), 4, 1500, [](double) { return 0.01; });
+    for (auto& p : set.positions) {
+      for (Eigen::Index s = 0; s < p.rows(); ++s) p.row(s) += Eigen::RowVector3d(noise(rng), noise(rng), noise(rng));
+    }
+    const auto gc = GeneralizedCylinder::encode(set);
+    for (double eta : {0.3, 0.95}) {
+      const Eigen::Vector3d p0 = gc.axis().row(0).transpose() +
+                                 eta * (gc.boundary_point(0, 1.0) - gc.axis().row(0).transpose());
+      const Reproduction rep = reproduce(gc, p0);
+      for (Eigen::Index t = 0; t < rep.positions.rows(); ++t) {
+        ASSERT_TRUE(gc.contains(rep.positions.row(t).transpose())) << "seed " << seed << " t " << t;
+      }
+    }
+    // Well outside: three times the radius from the true axis.
+    for (double u = 0.05; u < 1.0; u += 0.1) {
+      EXPECT_FALSE(gc.contains(tubes::straight_line().point(u) + Eigen::Vector3d(0.03, 0, 0)));
+    }
+  }
+}
+
 TEST(GeneralizedCylinder, MeshShape) {
   const auto gc = GeneralizedCylinder::encode(
       tubes::tube(tubes::straight_line(), 3, 30, [](double) { return kR; }));

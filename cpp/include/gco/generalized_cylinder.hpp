@@ -32,8 +32,11 @@ struct CylinderOptions {
 /// spline in whitened coordinates passes through the same points, is exact for points on a
 /// circle or an ellipse, and is star-shaped about Γ(s) by construction, so g_s along any ray is
 /// unique and the inside test is exact. Angles are merged when two points share one (the larger
-/// radius is kept, so the section still contains both); a spline overshoot below zero is
-/// clamped to the minimum radius. Never NaN.
+/// radius is kept, so the section still contains both). Fallback: where the C² spline strays
+/// far outside its knot radii (two points at nearly one angle but different radii, common in
+/// real aligned data), that section uses the shape-preserving C¹ periodic Hermite interpolant
+/// (Fritsch–Carlson slopes) through the same points, which cannot overshoot. Radii are floored
+/// at minimum_radius. Never NaN.
 class GeneralizedCylinder {
  public:
   /// Eq. 2 and the cross sections. Throws std::invalid_argument when fewer than 3
@@ -58,10 +61,12 @@ class GeneralizedCylinder {
   Eigen::VectorXd areas() const { return area_; }
   /// True when p lies inside the tube: on some section's slab and inside its curve.
   bool contains(const Eigen::Vector3d& p) const { return section_of(p).has_value(); }
-  /// The section whose plane p lies on (the nearest axis sample, refined to the smallest plane
-  /// offset among its neighbours, within half the axis spacing), if p is inside its curve.
+  /// The section containing p: among the sections whose slab holds p (within half an axis step
+  /// of the plane, or between the two neighbouring planes, which a bent axis needs), the one
+  /// with p nearest its plane whose curve contains p's projection. O(n).
   std::optional<Eigen::Index> section_of(const Eigen::Vector3d& p) const;
-  /// The nearest section by plane (as section_of) without the inside test.
+  /// The section whose plane p lies on, without the inside test: from the nearest axis sample,
+  /// a walk to where the signed plane offset changes sign.
   Eigen::Index nearest_section(const Eigen::Vector3d& p) const;
   /// A point uniformly distributed inside section s (rejection sampling; std::mt19937_64).
   Eigen::Vector3d sample(Eigen::Index s, std::uint64_t seed) const;
