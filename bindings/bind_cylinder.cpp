@@ -115,17 +115,19 @@ is unique. Degenerate sections (coincident or collinear points) are a circle of
       .def_static(
           "encode",
           [](const py::handle& positions, const py::handle& orientations, double minimum_radius,
-             int boundary_samples) {
+             int boundary_samples, double tangent_span) {
             AlignedSet set = aligned_arg(positions, orientations);
             CylinderOptions opt;
             opt.minimum_radius = minimum_radius;
             opt.boundary_samples = boundary_samples;
+            opt.tangent_span = tangent_span;
             py::gil_scoped_release release;
             return GeneralizedCylinder::encode(set, opt);
           },
           py::arg("positions"), py::arg("orientations") = py::none(),
           py::arg("minimum_radius") = CylinderOptions{}.minimum_radius,
-          py::arg("boundary_samples") = CylinderOptions{}.boundary_samples, R"doc(
+          py::arg("boundary_samples") = CylinderOptions{}.boundary_samples,
+          py::arg("tangent_span") = CylinderOptions{}.tangent_span, R"doc(
 Encode a generalized cylinder.
 
 Parameters
@@ -138,6 +140,9 @@ minimum_radius : float
     Radius floor and the radius of degenerate sections, metres.
 boundary_samples : int
     Default boundary resolution of ``mesh``.
+tangent_span : float
+    Axis tangents are central chords reaching at least this far on each side, metres (keeps
+    section planes steady where the demonstrations hover while the tile tilts).
 
 Returns
 -------

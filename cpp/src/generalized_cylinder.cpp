@@ -142,6 +142,9 @@ GeneralizedCylinder GeneralizedCylinder::encode(const AlignedSet& aligned,
     throw std::invalid_argument("minimum_radius must be positive and finite");
   }
   if (options.boundary_samples < 3) throw std::invalid_argument("boundary_samples must be >= 3");
+  if (!(options.tangent_span >= 0.0) || !std::isfinite(options.tangent_span)) {
+    throw std::invalid_argument("tangent_span must be >= 0 and finite");
+  }
   const Eigen::Index n = aligned.positions.front().rows();
   if (n < 2) throw std::invalid_argument("aligned demonstrations need at least 2 samples, got " +
                                          std::to_string(n));
@@ -180,13 +183,23 @@ GeneralizedCylinder GeneralizedCylinder::encode(const AlignedSet& aligned,
   gc.axis_ /= static_cast<double>(m);
   const Positions& G = gc.axis_;
 
-  // Tangents by central differences; steps without length inherit a neighbour's tangent.
+  // Tangents by central chords reaching at least tangent_span from Γ(s) on each side (the
+  // nearest such samples; the ends use what there is). Aligned demonstration data hover in
+  // place while the tile tilts: there consecutive axis steps are noise, and plain central
+  // differences would spin the section planes. Pointers only move forward: O(n).
   Positions T(n, 3);
   std::vector<char> valid(static_cast<std::size_t>(n), 0);
   Eigen::Index first_valid = -1;
+  const double span2 = options.tangent_span * options.tangent_span;
+  Eigen::Index lo = 0, hi = 0;
   for (Eigen::Index s = 0; s < n; ++s) {
-    const Eigen::Vector3d d =
-        (G.row(std::min(s + 1, n - 1)) - G.row(std::max<Eigen::Index>(s - 1, 0))).transpose();
+    // lo: the last sample before s at chord >= span (or the first sample).
+    while (lo + 1 < s && (G.row(lo + 1) - G.row(s)).squaredNorm() >= span2) ++lo;
+    const Eigen::Index b = s == 0 ? 0 : lo;
+    // hi: the first sample after s at chord >= span (or the last sample).
+    hi = std::max(hi, std::min(s + 1, n - 1));
+    while (hi + 1 < n && (G.row(hi) - G.row(s)).squaredNorm() < span2) ++hi;
+    const Eigen::Vector3d d = (G.row(hi) - G.row(b)).transpose();
     const double len = d.norm();
     if (len > kTinyLength) {
       T.row(s) = (d / len).transpose();
@@ -203,7 +216,11 @@ GeneralizedCylinder GeneralizedCylinder::encode(const AlignedSet& aligned,
     }
   }
 
-  // Rotation-minimizing frames by double reflection (Wang, Jüttler, Zheng, Liu 2008).
+  // Rotation-minimizing frames by double reflection (Wang, Jüttler, Zheng, Liu 2008). The first
+  // reflection uses the chord Γ(s) − Γ(s−1) when it agrees with the tangents (within ~25° of
+  // their bisector); a noise-dominated chord would add a random twist about the tangent, so
+  // there the bisector t(s−1) + t(s) is used, with which the two reflections are exactly the
+  // minimal rotation from t(s−1) to t(s).
   gc.frames_.resize(n, 9);
   {
     const Eigen::Vector3d t0 = T.row(0).transpose();
@@ -215,7 +232,11 @@ GeneralizedCylinder GeneralizedCylinder::encode(const AlignedSet& aligned,
       const Eigen::Vector3d t = T.row(s).transpose();
       if (s > 0) {
         const Eigen::Vector3d tp = T.row(s - 1).transpose();
-        const Eigen::Vector3d v1 = (G.row(s) - G.row(s - 1)).transpose();
+        const Eigen::Vector3d chord = (G.row(s) - G.row(s - 1)).transpose();
+        const Eigen::Vector3d bisector = tp + t;
+        Eigen::Vector3d v1 = bisector;
+        const double cn = chord.norm(), bn = bisector.norm();
+        if (cn > kTinyLength && (bn < 1e-9 || chord.dot(bisector) > 0.9 * cn * bn)) v1 = chord;
         const double c1 = v1.squaredNorm();
         Eigen::Vector3d rl = r, tl = tp;
         if (c1 > kTinyLength * kTinyLength) {

@@ -21,6 +21,7 @@ class GeneralizedCylinder:
         orientations: Optional[ArrayLike] = None,
         minimum_radius: float = 1e-3,
         boundary_samples: int = 64,
+        tangent_span: float = 5e-3,
     ) -> GeneralizedCylinder: ...
     @property
     def sections(self) -> int: ...

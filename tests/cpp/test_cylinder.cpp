@@ -345,6 +345,41 @@ TEST(GeneralizedCylinder, ContainsReproductionOnANoisyAxis) {
   }
 }
 
+// The tile tilts in place: for 300 samples the demos hover with 0.2 mm noise. Section planes
+// must not spin there, so the reproduction moves no more per step than the demos do.
+TEST(GeneralizedCylinder, HoverKeepsFramesAndReproductionSteady) {
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> noise(0.0, 2e-4);
+    const int n = 1500;
+    AlignedSet set;
+    for (int i = 0; i < 4; ++i) {
+      const double th = 0.3 + kPi / 2 * i;
+      Positions p(n, 3);
+      for (int s = 0; s < n; ++s) {
+        const double u = s < 600 ? 0.5 * s / 599.0 : s < 900 ? 0.5 : 0.5 + 0.5 * (s - 900) / 599.0;
+        p.row(s) << 0.3 * std::sin(2 * u) + 0.01 * std::cos(th) + noise(rng),
+            0.01 * std::sin(th) + noise(rng), u + noise(rng);
+      }
+      set.positions.push_back(p);
+    }
+    double demo_step = 0.0;
+    for (const auto& p : set.positions) {
+      for (int s = 1; s < n; ++s) demo_step = std::max(demo_step, (p.row(s) - p.row(s - 1)).norm());
+    }
+    const auto gc = GeneralizedCylinder::encode(set);
+    for (Eigen::Index s = 1; s < n; ++s) {
+      EXPECT_GT(gc.frame(s).col(1).dot(gc.frame(s - 1).col(1)), 0.99) << "seed " << seed << " s " << s;
+    }
+    const Eigen::Vector3d p0 = gc.axis().row(0).transpose() +
+                               0.8 * (gc.boundary_point(0, 0.5) - gc.axis().row(0).transpose());
+    const Reproduction rep = reproduce(gc, p0);
+    for (Eigen::Index t = 1; t < n; ++t) {
+      EXPECT_LE((rep.positions.row(t) - rep.positions.row(t - 1)).norm(), demo_step) << "t " << t;
+    }
+  }
+}
+
 TEST(GeneralizedCylinder, MeshShape) {
   const auto gc = GeneralizedCylinder::encode(
       tubes::tube(tubes::straight_line(), 3, 30, [](double) { return kR; }));

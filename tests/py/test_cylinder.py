@@ -90,6 +90,8 @@ def test_value_errors_name_the_problem():
         gco.GeneralizedCylinder.encode(pos, np.zeros((4, 20, 4)))
     with pytest.raises(ValueError, match="minimum_radius"):
         gco.GeneralizedCylinder.encode(pos, minimum_radius=0.0)
+    with pytest.raises(ValueError, match="tangent_span"):
+        gco.GeneralizedCylinder.encode(pos, tangent_span=-1.0)
     gc = gco.GeneralizedCylinder.encode(pos)
     with pytest.raises(ValueError, match="section"):
         gc.area(20)

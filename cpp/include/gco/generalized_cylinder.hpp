@@ -19,6 +19,9 @@ struct CylinderOptions {
   /// of Γ, or collinear with it, or not surrounding it) become a circle of exactly this radius.
   double minimum_radius = 1e-3;
   int boundary_samples = 64;  ///< default boundary resolution of mesh() and sampling bounds
+  /// Tangents are central chords reaching at least this far from Γ(s) on each side, metres:
+  /// above the axis noise of a hover (tile tilting in place), well below the path's bends.
+  double tangent_span = 5e-3;
 };
 
 /// A generalized cylinder encoded from m >= 3 aligned demonstrations of n samples.
