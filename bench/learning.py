@@ -96,9 +96,15 @@ def main() -> None:
     stages["encode+reproduce+every_section+profile"] = pipeline
 
     results = {name: median_ms(fn, args.repeat) for name, fn in stages.items()}
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
     machine = {
         "platform": platform.platform(),
-        "processor": platform.processor() or platform.machine(),
+        "processor": cpu,
         "cpus": os.cpu_count(),
         "python": platform.python_version(),
         "numpy": np.__version__,

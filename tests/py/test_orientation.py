@@ -4,6 +4,10 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
 import gco
 
 
@@ -125,3 +129,35 @@ def test_insertion_point_and_policies():
     no_q = gco.GeneralizedCylinder.encode(pos)
     with pytest.raises(ValueError, match="without orientations"):
         gco.critical_orientations(no_q)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    q=arrays(np.float64, st.tuples(st.integers(0, 6), st.integers(3, 5)),
+             elements=st.floats(allow_nan=True, allow_infinity=True, width=64)),
+    w=st.one_of(st.none(), arrays(np.float64, st.integers(0, 6),
+                                  elements=st.one_of(st.floats(-2, 2), st.just(float("nan"))))),
+)
+def test_average_random_inputs_never_crash(q, w):
+    try:
+        out = gco.average_quaternion(q, w)
+    except ValueError:
+        return
+    assert out.shape == (4,) and np.isfinite(out).all()
+    assert abs(np.linalg.norm(out) - 1.0) < 1e-9
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    n=st.integers(-2, 30),
+    idx=st.lists(st.integers(-3, 35), max_size=5),
+    start=arrays(np.float64, 4, elements=st.floats(-1, 1)),
+)
+def test_profile_random_inputs_never_crash(n, idx, start):
+    crit = gco.CriticalOrientations(idx, np.tile([0.0, 0.0, 0.0, 1.0], (len(idx), 1)))
+    try:
+        out = gco.orientation_profile(n, start, crit, [0, 0, 1, 0])
+    except ValueError:
+        return
+    assert out.shape == (n, 4) and np.isfinite(out).all()
+    np.testing.assert_allclose(np.linalg.norm(out, axis=1), 1.0, atol=1e-9)
