@@ -3,5 +3,7 @@
 
 #include "gco/types.hpp"
 #include "gco/shapes.hpp"
+#include "gco/preprocessing.hpp"
+#include "gco/robot.hpp"
 #include "gco/generalized_cylinder.hpp"
 #include "gco/orientation.hpp"
