@@ -1,8 +1,9 @@
-"""Benchmark of the learning core after alignment: GC encoding, reproduction, orientation constraint.
+"""Benchmark of the learning core: preprocessing, GC encoding, reproduction, orientation constraint.
 
-m = 4 aligned demonstrations of n = 1,500 samples (a synthetic tile-installation path: a curved
-approach that narrows to the target, orientations tilting on the way). Prints medians in ms.
-Preprocessing (RDP, resampling, DTW) is benchmarked by bench/preprocessing.py.
+m = 4 tile-installation demonstrations of about 3,000 raw samples (bench/preprocessing.py's
+generator: idle, lift, tilt in place, rise and insert) preprocessed to n = 1,500, then the GC
+stages on that aligned set. Without gco.preprocess (or with --synthetic) the GC stages run on a
+synthetic aligned set instead. Prints medians in ms; --json PATH writes them.
 
     PYTHONPATH=python python bench/learning.py [--repeat 30] [--json out.json]
 """
@@ -16,10 +17,22 @@ import platform
 import statistics
 import time
 
+import importlib.util
+import pathlib
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 import gco
+
+
+def tile_demos(m: int, raw: int):
+    """The preprocessing benchmark's tile demonstrations (one generator for both scripts)."""
+    path = pathlib.Path(__file__).with_name("preprocessing.py")
+    spec = importlib.util.spec_from_file_location("gco_bench_preprocessing", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return [mod.tile_demo(k, raw + 37 * k) for k in range(m)]
 
 
 def aligned_demos(m: int, n: int, seed: int = 0):
@@ -53,10 +66,36 @@ def main() -> None:
     ap.add_argument("--m", type=int, default=4)
     ap.add_argument("--n", type=int, default=1500)
     ap.add_argument("--repeat", type=int, default=30)
+    ap.add_argument("--raw", type=int, default=3000, help="raw samples per demo (about)")
+    ap.add_argument("--synthetic", action="store_true", help="skip preprocessing")
     ap.add_argument("--json", metavar="PATH")
     args = ap.parse_args()
 
-    pos, quat = aligned_demos(args.m, args.n)
+    pre = {}
+    source = "synthetic aligned set"
+    if hasattr(gco, "preprocess") and not args.synthetic:
+        demos = tile_demos(args.m, args.raw)
+        opts = gco.PreprocessOptions(samples=args.n)
+        still = [gco.remove_idle(d, opts.idle_position, opts.idle_angle) for d in demos]
+        keys = [gco.rdp_keypoints(d, opts.eps_position, opts.eps_angle) for d in still]
+        resampled = [gco.resample(d, args.n, k, opts.angle_scale) for d, k in zip(still, keys)]
+        a, b = resampled[0].positions, resampled[1].positions
+        m = args.m
+        pre = {
+            "rdp_per_demo": median_ms(
+                lambda: [gco.rdp_keypoints(d, opts.eps_position, opts.eps_angle) for d in still],
+                args.repeat) / m,
+            "resample_per_demo": median_ms(
+                lambda: [gco.resample(d, args.n, k, opts.angle_scale) for d, k in zip(still, keys)],
+                args.repeat) / m,
+            "dtw_per_pair": median_ms(lambda: gco.dtw(a, b), args.repeat),
+            "preprocess_total": median_ms(lambda: gco.preprocess(demos, opts), args.repeat),
+        }
+        aligned = gco.preprocess(demos, opts).aligned
+        pos, quat = aligned.positions, aligned.orientations
+        source = f"tile demos {[len(d) for d in demos]} raw samples, preprocessed"
+    else:
+        pos, quat = aligned_demos(args.m, args.n)
     gc = gco.GeneralizedCylinder.encode(pos, quat)
     p0 = gc.axis[0] + 0.5 * (pos[0, 0] - gc.axis[0])
     rep = gco.reproduce(gc, p0)
@@ -95,7 +134,8 @@ def main() -> None:
 
     stages["encode+reproduce+every_section+profile"] = pipeline
 
-    results = {name: median_ms(fn, args.repeat) for name, fn in stages.items()}
+    results = dict(pre)
+    results.update({name: median_ms(fn, args.repeat) for name, fn in stages.items()})
     cpu = platform.processor() or platform.machine()
     try:
         with open("/proc/cpuinfo") as f:
@@ -110,15 +150,16 @@ def main() -> None:
         "numpy": np.__version__,
         "gco": gco.__version__,
     }
-    print(f"gco learning benchmark: m={args.m}, n={args.n}, median of {args.repeat} runs "
-          f"(near-plane waypoints: {near_count}, half diagonal {half_diagonal:.3f} m)")
+    print(f"gco learning benchmark: m={args.m}, n={args.n}, median of {args.repeat} runs; {source}")
+    print(f"  insertion point {gco.insertion_point(gc)}, near-plane waypoints {near_count} "
+          f"(half diagonal {half_diagonal:.3f} m)")
     print("  " + ", ".join(f"{k}={v}" for k, v in machine.items()))
     for name, ms in results.items():
         print(f"  {name:42s} {ms:9.3f} ms")
     print("  (paper's MATLAB: 11.25 s per case with 1 critical orientation, 184.91 s with 204)")
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"m": args.m, "n": args.n, "repeat": args.repeat, "unit": "ms",
+            json.dump({"m": args.m, "n": args.n, "repeat": args.repeat, "unit": "ms", "source": source,
                        "near_plane_waypoints": near_count, "machine": machine,
                        "stages_ms": results}, f, indent=2)
 
