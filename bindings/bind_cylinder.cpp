@@ -195,8 +195,16 @@ ValueError
       .def(
           "boundary_radius",
           [](const GeneralizedCylinder& gc, Eigen::Index s, const py::handle& angle) -> py::object {
-            if (py::isinstance<py::float_>(angle) || py::isinstance<py::int_>(angle)) {
-              return py::float_(gc.boundary_radius(s, angle.cast<double>()));
+            const bool is_array =
+                py::isinstance<py::array>(angle) && py::reinterpret_borrow<py::array>(angle).ndim() > 0;
+XX
+              double a = 0.0;
+              try {
+                a = py::float_(py::reinterpret_borrow<py::object>(angle)).cast<double>();
+              } catch (const py::error_already_set&) {
+                throw py::value_error("angle must be a number or a 1-D array");
+              }
+              return py::float_(gc.boundary_radius(s, a));
             }
             const Eigen::VectorXd a = vector_arg(angle, "angle");
             Eigen::VectorXd r(a.size());

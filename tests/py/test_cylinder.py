@@ -42,6 +42,7 @@ def test_encode_shapes_and_circle_truth():
     assert radii.shape == (17,)
     np.testing.assert_allclose(radii, R, rtol=0.01)
     assert isinstance(gc.boundary_radius(10, 0.3), float)
+    assert gc.boundary_radius(10, np.float32(0.3)) == pytest.approx(gc.boundary_radius(10, 0.3), rel=1e-6)
     assert gc.boundary_point(10, 0.3).shape == (3,)
     assert gc.mesh(12).shape == (200 * 12, 3)
     assert gc.positions.shape == (4, 200, 3) and gc.orientations.shape == (4, 200, 4)
