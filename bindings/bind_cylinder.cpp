@@ -197,7 +197,8 @@ ValueError
           [](const GeneralizedCylinder& gc, Eigen::Index s, const py::handle& angle) -> py::object {
             const bool is_array =
                 py::isinstance<py::array>(angle) && py::reinterpret_borrow<py::array>(angle).ndim() > 0;
-XX
+            if (!is_array && (py::isinstance<py::array>(angle) || !py::isinstance<py::sequence>(angle))) {
+              // a scalar: Python's, numpy's or a 0-d array
               double a = 0.0;
               try {
                 a = py::float_(py::reinterpret_borrow<py::object>(angle)).cast<double>();
