@@ -71,6 +71,23 @@ def test_reproduce_half_ratio():
     np.testing.assert_allclose(later.positions, centre[50:], atol=1e-12)
 
 
+def test_reproduce_vertex_case_uses_the_first_waypoint():
+    # Demos fan out from one vertex: section 0 collapses, η comes from the waypoint on section 1.
+    n = 60
+    scale = np.minimum(1.0, np.arange(n) / 10.0)
+    pos = np.stack([np.c_[R * scale * np.cos(t), R * scale * np.sin(t), 0.01 * np.arange(n)]
+                    for t in np.arange(4) * np.pi / 2])
+    gc = gco.GeneralizedCylinder.encode(pos)
+    w1 = gc.axis[1] + 0.5 * (gc.boundary_point(1, 0.4) - gc.axis[1])
+    rep = gco.reproduce(gc, [0.0, 0.0, 0.0], first_waypoint=w1)
+    assert rep.similarity_ratio == pytest.approx(0.5)
+    np.testing.assert_allclose(rep.positions[0], 0.0, atol=1e-15)
+    np.testing.assert_allclose(rep.positions[1], w1, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(rep.positions[10:] - gc.axis[10:], axis=1), 0.5 * R, rtol=0.01)
+    with pytest.raises(ValueError, match="first_waypoint"):
+        gco.reproduce(gc, [0, 0, 0], start=n - 1, first_waypoint=w1)
+
+
 def test_value_errors_name_the_problem():
     pos, _ = circle_tube(n=20)
     with pytest.raises(ValueError, match="at least 3 demonstrations"):
