@@ -279,7 +279,10 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
     plan.status = PlanStatus::IkFailed;
   } else if (options.validate) {
     t = Clock::now();
-    plan.collision = scene_.sweep_joints(plan.joints, options.continuous);
+    // With the robot's links when the scene has them; the carried component alone otherwise.
+    plan.collision = scene_.has_robot()
+                         ? scene_.sweep_joints(plan.joints, options.continuous, false)
+                         : scene_.sweep_poses(plan.poses, options.continuous, false);
     plan.times.validation_ms = elapsed_ms(t);
     plan.status = plan.collision.collision_free ? PlanStatus::Ok : PlanStatus::Collision;
   }

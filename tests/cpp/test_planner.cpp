@@ -24,7 +24,7 @@ gco::AlignedSet tube(double r, Eigen::Index n, double tilt) {
     for (Eigen::Index s = 0; s < n; ++s) {
       const double u = static_cast<double>(s) / static_cast<double>(n - 1);
       const double radius = r * (1.0 - u);
-      p.row(s) << 1.3 + radius * std::cos(a), radius * std::sin(a), 1.2 + 0.5 * u;
+      p.row(s) << 1.3 + radius * std::cos(a), radius * std::sin(a), 1.7 + 0.5 * u;
       gco::set_quaternion(q, s, Eigen::Quaterniond(Eigen::AngleAxisd(tilt * u, Eigen::Vector3d::UnitX())));
     }
     set.positions.push_back(p);
@@ -84,7 +84,7 @@ TEST(Adaptation, RejectsTooFewDemonstrations) {
   set.positions.resize(2);
   set.orientations.resize(2);
   EXPECT_THROW(gco::translate_to_target(set, Eigen::Vector3d::Zero()), std::invalid_argument);
-  EXPECT_THROW(planner().plan(set, pose({1.3, 0, 1.2}), pose({1.3, 0, 1.7})), std::invalid_argument);
+  EXPECT_THROW(planner().plan(set, pose({1.3, 0, 1.7}), pose({1.3, 0, 2.2})), std::invalid_argument);
 }
 
 TEST(Planner, StartInsideTheCylinderStartsFromItsSection) {
@@ -92,8 +92,8 @@ TEST(Planner, StartInsideTheCylinderStartsFromItsSection) {
   gco::PlannerOptions o;
   o.method = gco::Method::GCOT;
   o.validate = false;
-  const Eigen::Vector3d p0(1.3 + 0.02, 0.01, 1.2 + 0.5 * 0.25);  // a quarter of the way up
-  const auto target = pose({1.3, 0.0, 1.7}, quaternion_at(set.orientations[0], 199));
+  const Eigen::Vector3d p0(1.3 + 0.02, 0.01, 1.7 + 0.5 * 0.25);  // a quarter of the way up
+  const auto target = pose({1.3, 0.0, 2.2}, gco::quaternion_at(set.orientations[0], 199));
   const auto plan = planner().plan(set, pose(p0), target, o);
   EXPECT_EQ(plan.start_case, gco::StartCase::InsideCylinder);
   EXPECT_NEAR(static_cast<double>(plan.first_section), 0.25 * 199, 2.0);
@@ -107,11 +107,11 @@ TEST(Planner, CoplanarStartIsConnectedToSectionZero) {
   gco::PlannerOptions o;
   o.method = gco::Method::GCOT;
   o.validate = false;
-  const Eigen::Vector3d target(1.2, 0.1, 1.75);
+  const Eigen::Vector3d target(1.2, 0.1, 2.25);
   const auto moved = gco::translate_to_target(set, target);
   // On section 0's plane (z of the translated start), 0.3 m off the axis.
   const Eigen::Vector3d p0(1.2 + 0.3, 0.1, moved.positions[0](0, 2));
-  const auto plan = planner().plan(set, pose(p0), pose(target, quaternion_at(set.orientations[0], 149)), o);
+  const auto plan = planner().plan(set, pose(p0), pose(target, gco::quaternion_at(set.orientations[0], 149)), o);
   EXPECT_EQ(plan.start_case, gco::StartCase::Coplanar);
   EXPECT_GT(plan.connection, 1);
   EXPECT_LT((plan.poses.front().position - p0).norm(), 1e-9);
@@ -126,9 +126,9 @@ TEST(Planner, OutsideStartReencodesWithTheStartAsVertex) {
   gco::PlannerOptions o;
   o.method = gco::Method::GCOT;
   o.validate = false;
-  const Eigen::Vector3d target(1.2, 0.1, 1.75);
-  const Eigen::Vector3d p0(1.0, -0.3, 0.95);  // below and beside: not on section 0's plane
-  const auto plan = planner().plan(set, pose(p0), pose(target, quaternion_at(set.orientations[0], 149)), o);
+  const Eigen::Vector3d target(1.2, 0.1, 2.25);
+  const Eigen::Vector3d p0(1.0, -0.3, 1.45);  // below and beside: not on section 0's plane
+  const auto plan = planner().plan(set, pose(p0), pose(target, gco::quaternion_at(set.orientations[0], 149)), o);
   EXPECT_EQ(plan.start_case, gco::StartCase::Outside);
   ASSERT_TRUE(plan.cylinder.has_value());
   EXPECT_GT(plan.cylinder->sections(), 150);
@@ -146,14 +146,14 @@ TEST(Planner, GcoFollowsTheCriticalOrientationsAndIkReproducesThePoses) {
   o.method = gco::Method::GCO;
   o.validate = false;
   o.critical.policy = gco::CriticalPolicy::EverySection;
-  const auto target = pose(Eigen::Vector3d(1.3, 0, 1.7), quaternion_at(set.orientations[0], 299));
+  const auto target = pose(Eigen::Vector3d(1.3, 0, 2.2), gco::quaternion_at(set.orientations[0], 299));
   auto robot = kr120();
-  const auto plan = gco::Planner(robot, gco::Scene()).plan(set, pose({1.33, 0.01, 1.2}), target, o);
+  const auto plan = gco::Planner(robot, gco::Scene()).plan(set, pose({1.33, 0.01, 1.7}), target, o);
   ASSERT_EQ(plan.status, gco::PlanStatus::Ok) << gco::to_string(plan.status);
   ASSERT_EQ(plan.critical_indices.size(), plan.poses.size());
   for (std::size_t i = 0; i < plan.poses.size(); i += 13) {
     // Every demo has the same orientation at a section: the critical one is exactly it.
-    const Eigen::Quaterniond want = quaternion_at(set.orientations[0], static_cast<Eigen::Index>(i));
+    const Eigen::Quaterniond want = gco::quaternion_at(set.orientations[0], static_cast<Eigen::Index>(i));
     EXPECT_LT(plan.poses[i].orientation.angularDistance(want), 1e-6);
     const gco::Pose fk = robot.forward_kinematics(Eigen::VectorXd(plan.joints.row(static_cast<Eigen::Index>(i)).transpose()));
     EXPECT_LT((fk.position - plan.poses[i].position).norm(), 1e-5);
@@ -167,8 +167,8 @@ TEST(Planner, GcSolvesPositionsOnly) {
   o.method = gco::Method::GC;
   o.validate = false;
   auto robot = kr120();
-  const auto target = pose(Eigen::Vector3d(1.3, 0, 1.7), quaternion_at(set.orientations[0], 199));
-  const auto plan = gco::Planner(robot, gco::Scene()).plan(set, pose({1.31, -0.01, 1.2}), target, o);
+  const auto target = pose(Eigen::Vector3d(1.3, 0, 2.2), gco::quaternion_at(set.orientations[0], 199));
+  const auto plan = gco::Planner(robot, gco::Scene()).plan(set, pose({1.31, -0.01, 1.7}), target, o);
   ASSERT_EQ(plan.status, gco::PlanStatus::Ok);
   EXPECT_TRUE(plan.critical_indices.empty());
   for (std::size_t i = 0; i < plan.poses.size(); i += 17) {
@@ -183,7 +183,7 @@ TEST(Planner, ValidationReportsTheObstacleOnThePath) {
   gco::OrientedBox wall;
   wall.name = "duct";
   wall.size = Eigen::Vector3d(0.5, 0.5, 0.05);
-  wall.pose = pose({1.3, 0.0, 1.45});
+  wall.pose = pose({1.3, 0.0, 1.95});
   scene.add_obstacle(wall);
   gco::OrientedBox tile;
   tile.name = "tile";
@@ -192,13 +192,13 @@ TEST(Planner, ValidationReportsTheObstacleOnThePath) {
   scene.set_carried(tile);
   gco::PlannerOptions o;
   o.method = gco::Method::GCO;
-  const auto target = pose(Eigen::Vector3d(1.3, 0, 1.7), quaternion_at(set.orientations[0], 199));
-  const auto plan = gco::Planner(kr120(), scene).plan(set, pose({1.3, 0.0, 1.2}), target, o);
+  const auto target = pose(Eigen::Vector3d(1.3, 0, 2.2), gco::quaternion_at(set.orientations[0], 199));
+  const auto plan = gco::Planner(kr120(), scene).plan(set, pose({1.3, 0.0, 1.7}), target, o);
   ASSERT_EQ(plan.status, gco::PlanStatus::Collision);
   EXPECT_EQ(plan.collision.first.obstacle, "duct");
-  // The tile reaches the duct's underside (z = 1.425 − 0.01) near 45% of the way up.
+  // The tile reaches the duct's underside (z = 1.925 − 0.01) near 45% of the way up.
   const double z = plan.poses[static_cast<std::size_t>(plan.collision.first.waypoint)].position.z();
-  EXPECT_NEAR(z, 1.425 - 0.01, 0.02);
+  EXPECT_NEAR(z, 1.925 - 0.01, 0.02);
   EXPECT_GT(plan.times.validation_ms, 0.0);
 }
 
@@ -209,9 +209,9 @@ TEST(Refinement, GuideShiftsTheFirstWaypointTowardTheCorrectiveDemonstration) {
   o.validate = false;
   o.guide = 2;
   o.shift_ratio = 0.8;
-  const Eigen::Vector3d target(1.2, 0.1, 1.75);
-  const Eigen::Vector3d p0(1.0, -0.3, 0.95);
-  const auto plan = planner().plan(set, pose(p0), pose(target, quaternion_at(set.orientations[0], 149)), o);
+  const Eigen::Vector3d target(1.2, 0.1, 2.25);
+  const Eigen::Vector3d p0(1.0, -0.3, 1.45);
+  const auto plan = planner().plan(set, pose(p0), pose(target, gco::quaternion_at(set.orientations[0], 149)), o);
   ASSERT_EQ(plan.start_case, gco::StartCase::Outside);
   const auto& gc = *plan.cylinder;
   const Eigen::Vector3d axis = gc.axis().row(1).transpose();

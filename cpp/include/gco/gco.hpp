@@ -9,3 +9,4 @@
 #include "gco/scene.hpp"
 #include "gco/generalized_cylinder.hpp"
 #include "gco/orientation.hpp"
+#include "gco/planner.hpp"
