@@ -1,0 +1,228 @@
+"""A scripted expert that installs a tile the way the paper's human operator does.
+
+The motion, in the frame of the target cell (grid plane z0, tees along x and y):
+
+1. start: the tile level under the grid (its top 0.26-0.34 m below the grid plane), somewhere
+   near the target cell on the robot's side;
+2. approach under the cell, twisting the tile by psi (36-44 degrees, random sign) so that its
+   tilt axis u runs psi off the tees. (Installers twist by ~25 degrees; with this robot's
+   tool, normal to the tile under its centre, a 25 degree twist leaves under 5 mm between the
+   tile or the tool and the tees at the tightest moment, 36-44 degrees leaves 8-18 mm.);
+3. tilt by theta0 (42-50 degrees) about u, the edge on the robot's side up: the upper edge
+   is just under the opening;
+4. insert: slide the tile up its own plane, so its slice through the grid plane (the "band")
+   stays in one place in the opening, then, once the tool has crossed the grid plane, pivot
+   about that band while still sliding, the tilt easing to theta1 (21-24 degrees) by the time
+   the lower edge leaves the flanges. (A rigid 45 degree slide cannot finish: the tool, normal
+   to the tile, would have to cross the grid plane 297.5 / cos(theta) from the lower edge,
+   outside the opening; easing the tilt keeps it inside.)
+5. raise the lower edge above the webs while levelling the tile;
+6. over the cell, undo the twist and lower the tile onto the flanges.
+
+Human-like variation, all from one seed: start position and yaw, twist, tilt magnitudes,
+where the band sits in the opening, segment durations with minimum-jerk speed profiles and a
+random speed factor, idle pauses at some keyframes, low-pass filtered hand jitter (fading out
+during the final seating, as a person slows down there) and small orientation recording noise.
+
+Start distribution (kept away from the experiments' test starts): the expert draws from its
+own numpy Generator seeded with ``(seed, cell)`` through ``SeedSequence(..., spawn_key=EXPERT)``,
+so no experiment seed stream can reproduce it; its starts lie 0.10-0.30 m horizontally from the
+cell centre on the robot's side with the tile top 0.26-0.34 m under the grid. Phase 1 starts are
+sampled on the first cross-section of the learned cylinder and phase 2 starts outside it, by the
+experiments' own seeded samplers.
+
+Every demonstration the expert keeps is (1) collision-free in the FCL scene (tile and robot
+links, through IK) and (2) executed in PyBullet to a seated success; otherwise the next random
+draw is tried.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._pose import pose, quat_axis_angle, quat_mul, slerp
+from .worksite import Worksite
+
+EXPERT_STREAM = 0x6578_7065  # "expe": spawn key that separates the expert's random stream
+RATE = 50.0                  # Hz, recording rate
+
+
+@dataclass
+class ExpertParams:
+    """One random draw of the expert's free choices."""
+
+    psi: float            # twist of the tile (rad), signed
+    theta0: float         # tilt during the insertion (rad)
+    theta1: float         # tilt when the lower edge leaves the flanges (rad)
+    band: np.ndarray      # band point from the cell centre: (toward the robot, along the tees) m
+    start: np.ndarray     # start tool0 position (world)
+    start_yaw: float      # start yaw of the tile (rad)
+    hover: float          # gap between the tile underside and the web top while levelled (m)
+    speed: float          # speed factor (1 = nominal)
+    pauses: np.ndarray    # idle seconds after each keyframe
+    jitter: float         # hand jitter amplitude (m)
+    orientation_noise: float  # recording noise (rad)
+
+
+def expert_rng(seed: int, cell: tuple[int, int]) -> np.random.Generator:
+    """The expert's own random stream for (seed, cell)."""
+    ss = np.random.SeedSequence(entropy=[int(seed), int(cell[0]), int(cell[1])],
+                                spawn_key=(EXPERT_STREAM,))
+    return np.random.Generator(np.random.PCG64(ss))
+
+
+class Expert:
+    """The scripted demonstrator for one worksite."""
+
+    def __init__(self, worksite: Worksite, robot=None, scene=None):
+        self.ws = worksite
+        self.robot = robot
+        self.scene = scene
+
+    # --- geometry of the cell frame ---------------------------------------------------------
+    def cell_axes(self, cell: tuple[int, int], psi: float) -> tuple[np.ndarray, np.ndarray, float]:
+        """(u, n, beta_t): n points (horizontally) toward the robot, psi off the nearest tee
+        normal; u = n turned -90 degrees is the tilt axis."""
+        c = self.ws.cell_center(*cell)
+        b = self.ws.base_pose[:2] - c[:2]
+        beta = math.atan2(b[1], b[0])
+        beta_t = round(beta / (math.pi / 2)) * (math.pi / 2)
+        a = beta_t + psi
+        n = np.array([math.cos(a), math.sin(a), 0.0])
+        u = np.array([math.sin(a), -math.cos(a), 0.0])
+        return u, n, beta_t
+
+    def tool_orientation(self, u: np.ndarray, yaw: float, theta: float) -> np.ndarray:
+        """Tile yawed by `yaw`, then tilted by theta about u (the robot's side up)."""
+        return quat_mul(quat_axis_angle(u, theta), quat_axis_angle((0, 0, 1), yaw))
+
+    # --- random draw ------------------------------------------------------------------------
+    def draw(self, rng: np.random.Generator, cell: tuple[int, int]) -> ExpertParams:
+        sign = 1.0 if rng.random() < 0.5 else -1.0
+        psi = sign * math.radians(rng.uniform(36.0, 44.0))
+        theta0 = math.radians(rng.uniform(42.0, 50.0))
+        theta1 = math.radians(rng.uniform(21.0, 24.0))
+        band = np.array([rng.uniform(-0.053, -0.037), rng.uniform(-0.024, -0.012)])
+        u, n, _ = self.cell_axes(cell, psi)
+        c = self.ws.cell_center(*cell)
+        r = rng.uniform(0.10, 0.30)
+        ang = rng.uniform(-0.6, 0.6)
+        dirn = n * math.cos(ang) + u * math.sin(ang)
+        depth = rng.uniform(0.26, 0.34)
+        start = c + r * dirn
+        start[2] = self.ws.plane_height - depth - float(self.ws.tile_size[2])
+        return ExpertParams(
+            psi=psi, theta0=theta0, theta1=theta1, band=band, start=start,
+            start_yaw=math.radians(rng.uniform(-8.0, 8.0)), hover=rng.uniform(0.012, 0.025),
+            speed=rng.uniform(0.8, 1.25), pauses=rng.uniform(0, 1, 9) * (rng.random(9) < 0.35),
+            jitter=rng.uniform(0.0005, 0.0015), orientation_noise=math.radians(rng.uniform(0.05, 0.2)))
+
+    # --- the motion -------------------------------------------------------------------------
+    def keyframes(self, cell: tuple[int, int], prm: ExpertParams) -> list[tuple[np.ndarray, float]]:
+        """Tool0 keyframes (pose, duration of the segment that ends there, s)."""
+        ws = self.ws
+        half = float(ws.tile_size[0]) / 2
+        t_tile = float(ws.tile_size[2])
+        z0 = ws.plane_height
+        c = ws.cell_center(*cell)
+        u, n, beta_t = self.cell_axes(cell, prm.psi)
+        yaw = prm.psi  # the tile's edges along u and n
+        z = np.array([0.0, 0.0, 1.0])
+        # the band point, in grid-aligned axes: e0 toward the robot, e_par along the tees
+        # across it (mirrored with the sign of the twist)
+        e0 = np.array([math.cos(beta_t), math.sin(beta_t), 0.0])
+        e_par = np.array([-math.sin(beta_t), math.cos(beta_t), 0.0])
+        B = (np.array([c[0], c[1], z0]) + prm.band[0] * e0
+             + math.copysign(1.0, prm.psi) * prm.band[1] * e_par)
+
+        def d(theta):
+            return math.cos(theta) * n + math.sin(theta) * z
+
+        def at_band(w, theta):
+            return pose(B - w * d(theta), self.tool_orientation(u, yaw, theta))
+
+        th0, th1 = prm.theta0, prm.theta1
+        gap = 0.03
+        w_start = (half * math.sin(th0) + t_tile * math.cos(th0) + gap) / math.sin(th0)
+        p_tilted = at_band(w_start, th0)
+        # level directly under the tilted pose, deep enough to tilt in place
+        p_level = pose(p_tilted[:3], self.tool_orientation(u, yaw, 0.0))
+        frames = [(pose(prm.start, quat_axis_angle(z, prm.start_yaw)), 0.0),
+                  (p_level, 2.5), (p_tilted, 2.0)]
+        # insertion: slide at theta0 until the tool is at the grid plane ...
+        frames.append((at_band(0.0, th0), 2.5))
+        # ... then pivot about the band while sliding until the lower edge is out
+        w_end = -(half + 0.004 / math.sin(th1))
+        for k in range(1, 5):
+            s = k / 4
+            frames.append((at_band(s * w_end, th0 + (th1 - th0) * s), 0.8))
+        # raise the lower edge above the webs, easing the tilt (the lower edge stays put)
+        L0 = B - w_end * d(th1) + (-half) * d(th1)  # lower edge point now
+        e_top = ws.web_top + prm.hover - L0[2]
+        th_r = th1 * 0.6
+        for k in range(1, 3):
+            s = k / 2
+            th = th1 + (th_r - th1) * s
+            L = L0 + np.array([0, 0, e_top * s])
+            frames.append((pose(L + half * d(th), self.tool_orientation(u, yaw, th)), 0.8))
+        # level while moving over the cell (the tile is above the webs now), then untwist
+        hover_z = ws.web_top + prm.hover
+        frames.append((pose([c[0], c[1], hover_z], self.tool_orientation(u, yaw, 0.0)), 2.0))
+        frames.append((pose([c[0], c[1], hover_z], [0, 0, 0, 1]), 1.2))
+        _, tool_target = ws.cell_target(*cell)
+        frames.append((pose([c[0], c[1], tool_target[2] + 0.004], [0, 0, 0, 1]), 1.5))
+        frames.append((tool_target, 0.8))
+        return frames
+
+    def nominal_path(self, cell, prm: ExpertParams, rate: float = RATE, rng=None,
+                     noise: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """Samples the keyframe motion at `rate`: times (N,) and tool0 poses (N, 7).
+
+        Minimum-jerk timing per segment, idle pauses, hand jitter and orientation noise (when
+        `noise`). The last sample is exactly the seated tool pose."""
+        frames = self.keyframes(cell, prm)
+        poses, times = [frames[0][0]], [0.0]
+        t = 0.0
+        dt = 1.0 / rate
+        for i in range(1, len(frames)):
+            a, _ = frames[i - 1]
+            b, dur = frames[i]
+            dur = dur / prm.speed
+            steps = max(2, int(round(dur * rate)))
+            for k in range(1, steps + 1):
+                s = k / steps
+                s = 10 * s**3 - 15 * s**4 + 6 * s**5  # minimum jerk
+                poses.append(pose(a[:3] + s * (b[:3] - a[:3]), slerp(a[3:], b[3:], s)))
+                t += dur / steps
+                times.append(t)
+            idle = float(prm.pauses[(i - 1) % len(prm.pauses)]) if i < len(frames) - 2 else 0.0
+            for _ in range(int(idle * rate)):
+                t += dt
+                times.append(t)
+                poses.append(poses[-1].copy())
+        P = np.array(poses)
+        T = np.array(times)
+        if noise and rng is not None:
+            n = len(P)
+            # fade the hand out over the final seating (the last ~3 s) and at the start
+            fade = np.clip((T[-1] - T) / 3.0, 0.0, 1.0)
+            raw = rng.normal(0.0, 1.0, (n, 3))
+            kernel = np.exp(-np.linspace(-2, 2, 25) ** 2)
+            kernel /= np.sqrt(np.sum(kernel**2))
+            smooth = np.stack([np.convolve(raw[:, j], kernel, mode="same") for j in range(3)], 1)
+            P[:, :3] += prm.jitter * smooth * fade[:, None] * 0.5
+            for i in range(n):
+                if fade[i] <= 0:
+                    continue
+                axis = rng.normal(size=3)
+                ang = abs(rng.normal(0.0, prm.orientation_noise)) * fade[i]
+                P[i, 3:] = quat_mul(quat_axis_angle(axis, ang), P[i, 3:])
+        P[:, 3:] /= np.linalg.norm(P[:, 3:], axis=1, keepdims=True)
+        # quaternions continuous in sign, for readers that interpolate naively
+        for i in range(1, len(P)):
+            if np.dot(P[i, 3:], P[i - 1, 3:]) < 0:
+                P[i, 3:] *= -1
+        return T, P

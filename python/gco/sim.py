@@ -1,0 +1,464 @@
+"""The PyBullet worksite: execution of joint paths, contacts, release and settle, the outcome.
+
+The world is built from :meth:`gco.worksite.Worksite.boxes` (the same list the FCL scene is built
+from): every tee flange and web, the slab and the obstacles are static boxes; the robot URDF
+stands at the worksite's base pose; the tile is a dynamic box held at tool0 by a fixed
+constraint. :meth:`World.execute` plays a time-parameterized joint path with position control,
+records tile and robot contacts with the static bodies, releases the tile, moves the tool away,
+lets the tile settle under gravity and classifies the run (:class:`Outcome`).
+
+Outcome classes (the paper's Table 1):
+- ``ik_failed``: the joint path has waypoints whose IK did not converge (nothing is executed).
+- ``unable_to_pass``: the tile touched the grid while still nearly level (tilt < 15 degrees)
+  and never got above the grid plane: pressed against the tees as a level tile would be.
+- ``collided``: any other contact of the tile or a robot link with a tee, the slab or an
+  obstacle (the first one is reported with its waypoint).
+- ``exceeded_threshold``: no collision, but the settled tile's volumetric difference to the
+  seated target is above the threshold (value reported).
+- ``success``: no collision and volumetric difference <= threshold.
+Contacts between the tile and the flanges of the target cell during the final seating, when
+the tile is within ``seat_tolerance`` of its target, are the intended contact and not counted.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from ._pose import compose, quat_angle, quat_rotate
+from .worksite import Worksite
+
+SUCCESS = "success"
+COLLIDED = "collided"
+UNABLE_TO_PASS = "unable_to_pass"
+EXCEEDED_THRESHOLD = "exceeded_threshold"
+IK_FAILED = "ik_failed"
+OUTCOMES = (SUCCESS, COLLIDED, UNABLE_TO_PASS, EXCEEDED_THRESHOLD, IK_FAILED)
+
+# Acceleration limits for time-parameterization: the KR 120's data sheet gives none; ~2x the
+# velocity limit per second is a gentle, realistic ramp (0.5 s to full speed).
+ACCEL_FACTOR = 2.0
+
+
+@dataclass
+class Contact:
+    time: float
+    waypoint: int
+    body: str            # static body hit (tee flange/web, slab, obstacle)
+    part: str            # "tile" or the robot link name
+    depth: float         # penetration depth, m (positive)
+
+    def __str__(self) -> str:  # pragma: no cover - cosmetic
+        return f"{self.part} hit {self.body} at waypoint {self.waypoint} (t={self.time:.2f} s)"
+
+
+@dataclass
+class Outcome:
+    """The result of one execution."""
+
+    status: str
+    volumetric_difference: float = float("nan")
+    threshold: float = float("nan")
+    final_tile_pose: np.ndarray | None = None
+    target_tile_pose: np.ndarray | None = None
+    first_contact: Contact | None = None
+    contacts: list[Contact] = field(default_factory=list)
+    max_tile_height: float = float("nan")   # highest lowest-corner z of the tile, m
+    duration: float = 0.0                     # s of simulated motion
+    ik_failure: int = -1                      # first failing waypoint when status is ik_failed
+    message: str = ""
+
+    @property
+    def success(self) -> bool:
+        return self.status == SUCCESS
+
+
+def _core():
+    from . import _core as core
+
+    return core
+
+
+def time_parameterize(q: np.ndarray, velocity_limits: np.ndarray,
+                      velocity_scale: float = 1.0) -> np.ndarray:
+    """Times per waypoint within the velocity limits and ACCEL_FACTOR x those as acceleration
+    limits (gco.time_parameterize)."""
+    vel = np.asarray(velocity_limits, float)
+    return np.asarray(_core().time_parameterize(np.asarray(q, float), vel, ACCEL_FACTOR * vel,
+                                                velocity_scale))
+
+
+class World:
+    """A PyBullet world built from a worksite.
+
+    Parameters
+    ----------
+    worksite : Worksite
+    gui : bool
+        Open the PyBullet GUI (needs a display); DIRECT (headless) otherwise.
+    time_step : float
+        Physics step, s.
+    """
+
+    def __init__(self, worksite: Worksite, gui: bool = False, time_step: float = 1.0 / 240.0):
+        import pybullet as p
+
+        self.p = p
+        self.ws = worksite
+        self.time_step = time_step
+        self.cid = p.connect(p.GUI if gui else p.DIRECT)
+        if self.cid < 0:
+            raise RuntimeError("PyBullet could not connect (no display for the GUI?)")
+        self._call(p.setGravity, 0, 0, -9.81)
+        self._call(p.setTimeStep, time_step)
+        self._call(p.setPhysicsEngineParameter, numSolverIterations=100)
+        self.static: dict[int, str] = {}
+        for name, size, pose7 in worksite.boxes():
+            self.static[self._box(size, pose7, mass=0.0, rgba=self._colour(name))] = name
+        if worksite.platform_size is not None:
+            ps = worksite.platform_size
+            bp = worksite.base_pose
+            vis = self._call(p.createVisualShape, p.GEOM_BOX, halfExtents=list(ps / 2),
+                             rgbaColor=[0.35, 0.35, 0.4, 1])
+            self._call(p.createMultiBody, 0, -1, vis,
+                       basePosition=[bp[0], bp[1], bp[2] - ps[2] / 2])
+        bp = worksite.base_pose
+        self.robot = self._call(p.loadURDF, str(worksite.urdf), list(bp[:3]), list(bp[3:]),
+                                useFixedBase=True)
+        self.joints: list[int] = []
+        self.link_names: dict[int, str] = {-1: worksite.base_link}
+        self.tool_link = -1
+        self.velocity_limits = []
+        self.effort_limits = []
+        for j in range(self._call(p.getNumJoints, self.robot)):
+            info = self._call(p.getJointInfo, self.robot, j)
+            link = info[12].decode()
+            self.link_names[j] = link
+            if info[2] == p.JOINT_REVOLUTE or info[2] == p.JOINT_PRISMATIC:
+                self.joints.append(j)
+                self.velocity_limits.append(info[11])
+                self.effort_limits.append(info[10])
+            if link == worksite.tip_link:
+                self.tool_link = j
+        if self.tool_link < 0:
+            raise ValueError(f"tip link {worksite.tip_link!r} not in {worksite.urdf}")
+        self.velocity_limits = np.array(self.velocity_limits)
+        self.tile = self._box(worksite.tile_size, self._tool_tile_pose(), mass=worksite.tile_mass,
+                              rgba=[0.93, 0.92, 0.86, 1])
+        self._call(p.changeDynamics, self.tile, -1, lateralFriction=0.6)
+        self.constraint: int | None = None
+        self.grasp()
+
+    # --- plumbing ---------------------------------------------------------------------------
+    def _call(self, fn, *args, **kwargs):
+        return fn(*args, physicsClientId=self.cid, **kwargs)
+
+    @staticmethod
+    def _colour(name: str) -> list[float]:
+        if name.startswith(("main_tee", "cross_tee")):
+            return [0.92, 0.92, 0.95, 1]
+        if name == "slab":
+            return [0.55, 0.55, 0.55, 1]
+        return [0.3, 0.5, 0.8, 1]
+
+    def _box(self, size, pose7, mass: float, rgba) -> int:
+        p = self.p
+        half = [float(s) / 2 for s in size]
+        col = self._call(p.createCollisionShape, p.GEOM_BOX, halfExtents=half)
+        vis = self._call(p.createVisualShape, p.GEOM_BOX, halfExtents=half, rgbaColor=rgba)
+        return self._call(p.createMultiBody, mass, col, vis, basePosition=list(pose7[:3]),
+                          baseOrientation=list(pose7[3:]))
+
+    def close(self) -> None:
+        if self.cid >= 0:
+            self.p.disconnect(self.cid)
+            self.cid = -1
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # --- state ------------------------------------------------------------------------------
+    def set_joints(self, q: Sequence[float]) -> None:
+        """Teleports the robot (and the tile, if held) to configuration q."""
+        for j, v in zip(self.joints, q):
+            self._call(self.p.resetJointState, self.robot, j, float(v), 0.0)
+        if self.constraint is not None:
+            tp = self._tool_tile_pose()
+            self._call(self.p.resetBasePositionAndOrientation, self.tile, list(tp[:3]), list(tp[3:]))
+            self._call(self.p.resetBaseVelocity, self.tile, [0, 0, 0], [0, 0, 0])
+
+    def joint_positions(self) -> np.ndarray:
+        return np.array([s[0] for s in self._call(self.p.getJointStates, self.robot, self.joints)])
+
+    def tool_pose(self) -> np.ndarray:
+        st = self._call(self.p.getLinkState, self.robot, self.tool_link, computeForwardKinematics=True)
+        return np.array(list(st[4]) + list(st[5]))
+
+    def _tool_tile_pose(self) -> np.ndarray:
+        if not hasattr(self, "robot"):
+            return compose(self.ws.base_pose, self.ws.tile_in_tool)
+        return compose(self.tool_pose(), self.ws.tile_in_tool)
+
+    def tile_pose(self) -> np.ndarray:
+        pos, orn = self._call(self.p.getBasePositionAndOrientation, self.tile)
+        return np.array(list(pos) + list(orn))
+
+    def grasp(self) -> None:
+        """Puts the tile at the suction face and fixes it there."""
+        p = self.p
+        if self.constraint is not None:
+            self._call(p.removeConstraint, self.constraint)
+        tp = self._tool_tile_pose()
+        self._call(p.resetBasePositionAndOrientation, self.tile, list(tp[:3]), list(tp[3:]))
+        t = self.ws.tile_in_tool
+        self.constraint = self._call(
+            p.createConstraint, self.robot, self.tool_link, self.tile, -1, p.JOINT_FIXED,
+            [0, 0, 0], list(t[:3]), [0, 0, 0], list(t[3:]), [0, 0, 0, 1])
+        self._call(p.changeConstraint, self.constraint, maxForce=5000.0)
+
+    def release(self) -> None:
+        if self.constraint is not None:
+            self._call(self.p.removeConstraint, self.constraint)
+            self.constraint = None
+
+    # --- collision queries (PyBullet's own, used by tests and the benchmark) ----------------
+    def place_probe(self, tile_pose: np.ndarray) -> None:
+        """Puts the (released) tile at a pose without simulating."""
+        self.release()
+        self._call(self.p.resetBasePositionAndOrientation, self.tile, list(tile_pose[:3]),
+                   list(tile_pose[3:]))
+
+    def tile_contacts(self, tile_pose: np.ndarray, tolerance: float = 0.0) -> list[tuple[str, float]]:
+        """Static bodies the tile at `tile_pose` is within `tolerance` of (negative distance =
+        penetration), with the signed distance, using PyBullet's broadphase + getClosestPoints."""
+        p = self.p
+        self.place_probe(tile_pose)
+        lo, hi = self._call(p.getAABB, self.tile)
+        lo = [v - tolerance for v in lo]
+        hi = [v + tolerance for v in hi]
+        out = []
+        for body, _link in self._call(p.getOverlappingObjects, lo, hi) or []:
+            name = self.static.get(body)
+            if name is None:
+                continue
+            pts = self._call(p.getClosestPoints, self.tile, body, distance=tolerance)
+            if pts:
+                out.append((name, min(pt[8] for pt in pts)))
+        return out
+
+    def tile_collides(self, tile_pose: np.ndarray) -> bool:
+        return any(d <= 0.0 for _, d in self.tile_contacts(tile_pose))
+
+    def _contacts_now(self, waypoint: int, t: float, tolerance: float) -> list[Contact]:
+        p = self.p
+        out = []
+        for body_a, part_of in ((self.tile, None), (self.robot, "robot")):
+            for pt in self._call(p.getContactPoints, bodyA=body_a) or []:
+                other = pt[2]
+                name = self.static.get(other)
+                if name is None or pt[8] > -tolerance:
+                    continue
+                part = "tile" if part_of is None else self.link_names.get(pt[3], str(pt[3]))
+                out.append(Contact(t, waypoint, name, part, -pt[8]))
+        return out
+
+    # --- execution --------------------------------------------------------------------------
+    def execute(self, q_path: np.ndarray, target_cell: tuple[int, int], times: np.ndarray | None = None,
+                robot=None, velocity_scale: float = 1.0, contact_tolerance: float = 0.0005,
+                seat_tolerance: float = 0.004, settle_time: float = 1.5,
+                frame_callback=None, frame_every: float = 0.0) -> Outcome:
+        """Plays a joint path and classifies the run.
+
+        Parameters
+        ----------
+        q_path : (N, dof) joint path; the robot starts at q_path[0] holding the tile.
+        target_cell : (row, col) where the tile should end up.
+        times : (N,) waypoint times; default gco.time_parameterize within the URDF velocity
+            limits (and ACCEL_FACTOR x them as acceleration limits), scaled by velocity_scale.
+        robot : gco.Robot, used to retreat the tool straight down after the release; without
+            it the tool's collisions with the tile are switched off instead.
+        contact_tolerance : penetration (m) below which a touch is not a collision.
+        seat_tolerance : m; contacts of the tile with flanges while within this distance of the
+            seated pose are the intended seating contact.
+        frame_callback : called with (world, time) every frame_every seconds (rendering).
+        """
+        p = self.p
+        q_path = np.asarray(q_path, float)
+        if q_path.ndim != 2 or q_path.shape[1] != len(self.joints) or len(q_path) < 2:
+            raise ValueError(f"q_path: expected (N >= 2, {len(self.joints)}) joints, got {q_path.shape}")
+        if not np.all(np.isfinite(q_path)):
+            raise ValueError("q_path: non-finite joint values")
+        if times is None:
+            times = time_parameterize(q_path, self.velocity_limits, velocity_scale)
+        times = np.asarray(times, float)
+        target_tile, _ = self.ws.cell_target(*target_cell)
+        threshold = self.ws.volumetric_threshold()
+        half = self.ws.tile_size / 2
+        corners = np.array([[sx * half[0], sy * half[1], -half[2]]
+                            for sx in (-1, 1) for sy in (-1, 1)])
+
+        self.set_joints(q_path[0])
+        self.grasp()
+        contacts: list[Contact] = []
+        max_low = -math.inf
+        tilt_first = None
+        forces = [max(float(e), 1000.0) * 2 for e in self.effort_limits]
+        n_steps = int(math.ceil(times[-1] / self.time_step))
+        next_frame = 0.0
+        k = 0
+        for step in range(n_steps + 1):
+            t = min(step * self.time_step, times[-1])
+            while k < len(times) - 2 and times[k + 1] <= t:
+                k += 1
+            span = times[k + 1] - times[k]
+            a = 0.0 if span <= 0 else min(1.0, (t - times[k]) / span)
+            q = (1 - a) * q_path[k] + a * q_path[k + 1]
+            qd = (q_path[k + 1] - q_path[k]) / span if span > 0 else np.zeros_like(q)
+            self._call(p.setJointMotorControlArray, self.robot, self.joints, p.POSITION_CONTROL,
+                       targetPositions=list(q), targetVelocities=list(qd), forces=forces,
+                       positionGains=[0.3] * len(q), velocityGains=[1.0] * len(q))
+            self._call(p.stepSimulation)
+            tp = self.tile_pose()
+            low = float(np.min([tp[2] + quat_rotate(tp[3:], c)[2] for c in corners]))
+            max_low = max(max_low, low)
+            near_seat = (np.linalg.norm(tp[:3] - target_tile[:3]) < seat_tolerance
+                         and quat_angle(tp[3:], target_tile[3:]) < math.radians(3))
+            for c in self._contacts_now(k, t, contact_tolerance):
+                if near_seat and c.part == "tile" and c.body.endswith("_flange"):
+                    continue
+                if tilt_first is None:
+                    tilt_first = quat_angle(tp[3:], np.array([0, 0, 0, 1.0])) if c.part == "tile" else 90.0
+                contacts.append(c)
+            if frame_callback is not None and t >= next_frame:
+                frame_callback(self, t)
+                next_frame += frame_every if frame_every > 0 else math.inf
+        # hold the last pose until the arm has converged
+        for _ in range(int(0.5 / self.time_step)):
+            self._call(p.setJointMotorControlArray, self.robot, self.joints, p.POSITION_CONTROL,
+                       targetPositions=list(q_path[-1]), targetVelocities=[0.0] * len(self.joints),
+                       forces=forces, positionGains=[0.3] * len(self.joints))
+            self._call(p.stepSimulation)
+        self.release()
+        self._retreat(robot, forces)
+        for _ in range(int(settle_time / self.time_step)):
+            self._call(p.stepSimulation)
+        final = self.tile_pose()
+        core = _core()
+        vd = float(core.volumetric_difference(self.ws.tile_box(target_tile, "desired"),
+                                              self.ws.tile_box(final, "placed")))
+        out = Outcome(status=SUCCESS, volumetric_difference=vd, threshold=threshold,
+                      final_tile_pose=final, target_tile_pose=target_tile, contacts=contacts,
+                      max_tile_height=max_low, duration=float(times[-1]))
+        if contacts:
+            out.first_contact = contacts[0]
+            grid_hit = contacts[0].body.startswith(("main_tee", "cross_tee"))
+            never_above = max_low < self.ws.plane_height
+            if grid_hit and never_above and tilt_first is not None and tilt_first < math.radians(15):
+                out.status = UNABLE_TO_PASS
+                out.message = f"the tile never got above the grid plane (first contact {contacts[0]})"
+            else:
+                out.status = COLLIDED
+                out.message = str(contacts[0])
+        elif vd > threshold:
+            out.status = EXCEEDED_THRESHOLD
+            out.message = f"volumetric difference {vd * 1e6:.1f} cm^3 > {threshold * 1e6:.1f} cm^3"
+        return out
+
+    def _retreat(self, robot, forces) -> None:
+        """Moves the tool 0.15 m straight down away from the released tile."""
+        p = self.p
+        q_now = self.joint_positions()
+        if robot is not None:
+            down = self.tool_pose()
+            down[2] -= 0.15
+            res = robot.inverse_kinematics(down, q_now)
+            if res.ok():
+                steps = int(0.6 / self.time_step)
+                for i in range(1, steps + 1):
+                    q = q_now + (np.asarray(res.q) - q_now) * (i / steps)
+                    self._call(p.setJointMotorControlArray, self.robot, self.joints,
+                               p.POSITION_CONTROL, targetPositions=list(q), forces=forces,
+                               positionGains=[0.3] * len(q))
+                    self._call(p.stepSimulation)
+                return
+        for link in list(self.link_names):
+            self._call(p.setCollisionFilterPair, self.robot, self.tile, link, -1, 0)
+
+    # --- rendering --------------------------------------------------------------------------
+    def render(self, width: int = 320, height: int = 240, target=None, distance: float = 3.2,
+               yaw: float = 35.0, pitch: float = 12.0) -> np.ndarray:
+        """An RGB frame (height, width, 3) uint8 from TinyRenderer (works headless)."""
+        p = self.p
+        if target is None:
+            target = self.tile_pose()[:3]
+        view = p.computeViewMatrixFromYawPitchRoll(list(target), distance, yaw, pitch, 0, 2)
+        proj = p.computeProjectionMatrixFOV(50, width / height, 0.05, 30)
+        img = self._call(p.getCameraImage, width, height, view, proj, renderer=p.ER_TINY_RENDERER)
+        rgba = np.reshape(np.asarray(img[2], dtype=np.uint8), (height, width, 4))
+        return rgba[:, :, :3].copy()
+
+
+def strip(frames: Sequence[np.ndarray], gap: int = 4) -> np.ndarray:
+    """Frames side by side with white gaps (the paper's Fig. 24 layout)."""
+    h = max(f.shape[0] for f in frames)
+    cols = []
+    for i, f in enumerate(frames):
+        pad = np.full((h, f.shape[1], 3), 255, np.uint8)
+        pad[: f.shape[0]] = f
+        cols.append(pad)
+        if i + 1 < len(frames):
+            cols.append(np.full((h, gap, 3), 255, np.uint8))
+    return np.concatenate(cols, axis=1)
+
+
+def write_png(path: str | Path, rgb: np.ndarray) -> None:
+    """Writes an RGB uint8 image as PNG (zlib only, atomic)."""
+    import os
+    import tempfile
+
+    rgb = np.ascontiguousarray(rgb, dtype=np.uint8)
+    h, w, _ = rgb.shape
+    raw = b"".join(b"\x00" + rgb[y].tobytes() for y in range(h))
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return (struct.pack(">I", len(data)) + kind + data
+                + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
+
+    png = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
+           + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b""))
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    with os.fdopen(fd, "wb") as f:
+        f.write(png)
+    os.replace(tmp, path)
+
+
+def render_execution(worksite: Worksite, q_path: np.ndarray, target_cell, path: str | Path,
+                     frames: int = 6, robot=None, width: int = 320, height: int = 240) -> Outcome:
+    """Executes q_path in a headless world, grabbing `frames` evenly spread frames, and writes
+    them as one strip PNG (Fig. 24). Returns the outcome."""
+    with World(worksite) as world:
+        times = time_parameterize(q_path, world.velocity_limits)
+        grabbed: list[np.ndarray] = []
+        centre = worksite.cell_center(*target_cell)
+        target = [centre[0], centre[1], centre[2] - 0.5]
+
+        def grab(w: World, t: float) -> None:
+            grabbed.append(w.render(width, height, target=target))
+
+        every = times[-1] / max(1, frames - 1)
+        out = world.execute(q_path, target_cell, times=times, robot=robot, frame_callback=grab,
+                            frame_every=every * 0.999)
+        grabbed.append(world.render(width, height, target=target))
+        write_png(path, strip(grabbed[:frames] if len(grabbed) > frames else grabbed))
+        return out

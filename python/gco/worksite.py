@@ -1,0 +1,393 @@
+"""The ceiling-tile worksite: one TOML description that both engines consume.
+
+A worksite file (``assets/scenes/*.toml``) describes the suspended-ceiling grid, the slab, the
+tile, the robot on its platform and the obstacles. :func:`load_worksite` validates it strictly
+(unknown keys, non-positive sizes, a tile that cannot rest on the flanges, too few cells: a
+``ValueError`` naming the key) and returns a :class:`Worksite`. :meth:`Worksite.boxes` is the
+single list of static bodies that the PyBullet world (:mod:`gco.sim`) and the FCL scene
+(:meth:`Worksite.fcl_scene`) are both built from.
+
+Geometry of a tee (exposed T, inverted): a flange ``tee_width`` wide and ``flange_thickness``
+thick whose underside is the grid plane, and a web ``web_thickness`` wide rising to
+``tee_depth`` above the grid plane. Main tees run along x, cross tees along y, one on every
+module line. Cell (row, col) has its centre at
+``origin + ((col + 0.5) * module, (row + 0.5) * module)``.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ._pose import compose, inverse, pose, quat_rpy
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+ASSETS_DIR = Path(__file__).resolve().parents[2] / "assets"
+SCENES_DIR = ASSETS_DIR / "scenes"
+DEFAULT_SCENE = SCENES_DIR / "ceiling_t24.toml"
+
+Box = tuple[str, np.ndarray, np.ndarray]  # (name, size (3,), pose (7,))
+
+_SCHEMA: dict[str, dict[str, str]] = {
+    "grid": {"module": "pos", "rows": "int", "cols": "int", "origin": "vec2",
+             "plane_height": "num", "tee_width": "pos", "tee_depth": "pos",
+             "flange_thickness": "pos", "web_thickness": "pos"},
+    "slab": {"height": "num", "thickness": "pos"},
+    "tile": {"size": "vec3pos", "mass": "pos"},
+    "robot": {"urdf": "str", "base_link": "str", "tip_link": "str", "base_position": "vec3",
+              "base_yaw": "num", "platform_size": "vec3pos"},
+    "cells": {"demonstration": "cells", "targets": "cells"},
+}
+_OBSTACLE_SCHEMA = {"name": "str", "size": "vec3pos", "position": "vec3", "rpy": "vec3"}
+_OPTIONAL = {("robot", "platform_size"), ("cells", "demonstration"), ("cells", "targets"),
+             ("tile", "mass"), ("robot", "base_link"), ("robot", "tip_link"),
+             ("robot", "base_yaw")}
+
+
+def _check_value(key: str, kind: str, value: Any) -> Any:
+    def num(v: Any) -> float:
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ValueError(f"{key}: expected a finite number, got {v!r}")
+        return float(v)
+
+    if kind == "num":
+        return num(value)
+    if kind == "pos":
+        v = num(value)
+        if v <= 0:
+            raise ValueError(f"{key}: must be > 0, got {v}")
+        return v
+    if kind == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ValueError(f"{key}: expected an integer, got {value!r}")
+        return value
+    if kind == "str":
+        if not isinstance(value, str) or not value:
+            raise ValueError(f"{key}: expected a non-empty string, got {value!r}")
+        return value
+    if kind in ("vec2", "vec3", "vec3pos"):
+        n = 2 if kind == "vec2" else 3
+        if not isinstance(value, list) or len(value) != n:
+            raise ValueError(f"{key}: expected a list of {n} numbers, got {value!r}")
+        arr = np.array([num(v) for v in value])
+        if kind == "vec3pos" and np.any(arr <= 0):
+            raise ValueError(f"{key}: every size must be > 0, got {value!r}")
+        return arr
+    if kind == "cells":
+        if not isinstance(value, list):
+            raise ValueError(f"{key}: expected a list of [row, col], got {value!r}")
+        out = []
+        for item in value:
+            if (not isinstance(item, list) or len(item) != 2
+                    or any(isinstance(v, bool) or not isinstance(v, int) for v in item)):
+                raise ValueError(f"{key}: expected [row, col] integers, got {item!r}")
+            out.append((item[0], item[1]))
+        return out
+    raise AssertionError(kind)
+
+
+@dataclass(frozen=True)
+class Worksite:
+    """A validated worksite. Lengths in metres, the world frame z up."""
+
+    path: Path
+    module: float
+    rows: int
+    cols: int
+    origin: np.ndarray
+    plane_height: float
+    tee_width: float
+    tee_depth: float
+    flange_thickness: float
+    web_thickness: float
+    slab_height: float
+    slab_thickness: float
+    tile_size: np.ndarray
+    tile_mass: float
+    urdf: Path
+    base_link: str
+    tip_link: str
+    base_pose: np.ndarray
+    platform_size: np.ndarray | None
+    demonstration_cells: list[tuple[int, int]]
+    target_cells: list[tuple[int, int]]
+    obstacles: list[Box] = field(default_factory=list)
+
+    # --- derived geometry -------------------------------------------------------------------
+    @property
+    def opening(self) -> float:
+        """Clear opening between flanges."""
+        return self.module - self.tee_width
+
+    @property
+    def bearing(self) -> float:
+        """How far the tile rests on each flange."""
+        return (float(self.tile_size[0]) - self.opening) / 2.0
+
+    @property
+    def seated_height(self) -> float:
+        """z of the underside of a seated tile (the top of the flanges)."""
+        return self.plane_height + self.flange_thickness
+
+    @property
+    def web_top(self) -> float:
+        return self.plane_height + self.tee_depth
+
+    @property
+    def tile_in_tool(self) -> np.ndarray:
+        """Tile centre pose in the tool0 frame: the suction face holds the tile's underside at
+        its centre, tool z along the tile normal."""
+        return pose([0.0, 0.0, float(self.tile_size[2]) / 2.0])
+
+    @property
+    def extent(self) -> tuple[np.ndarray, np.ndarray]:
+        """(x, y) of the grid's lower and upper corners."""
+        lo = self.origin.copy()
+        hi = self.origin + np.array([self.cols * self.module, self.rows * self.module])
+        return lo, hi
+
+    def cell_center(self, row: int, col: int) -> np.ndarray:
+        """(x, y, z) of the cell centre on the grid plane."""
+        self._check_cell(row, col)
+        x = self.origin[0] + (col + 0.5) * self.module
+        y = self.origin[1] + (row + 0.5) * self.module
+        return np.array([x, y, self.plane_height])
+
+    def cell_target(self, row: int, col: int) -> tuple[np.ndarray, np.ndarray]:
+        """The seated tile pose in cell (row, col) and the tool0 pose that holds it there."""
+        c = self.cell_center(row, col)
+        tile = pose([c[0], c[1], self.seated_height + float(self.tile_size[2]) / 2.0])
+        return tile, self.tool_pose_for_tile(tile)
+
+    def tool_pose_for_tile(self, tile_pose: np.ndarray) -> np.ndarray:
+        return compose(np.asarray(tile_pose, float), inverse(self.tile_in_tool))
+
+    def tile_pose_for_tool(self, tool_pose: np.ndarray) -> np.ndarray:
+        return compose(np.asarray(tool_pose, float), self.tile_in_tool)
+
+    def cell_of(self, x: float, y: float) -> tuple[int, int] | None:
+        """The cell whose footprint contains (x, y), or None outside the grid."""
+        col = math.floor((x - self.origin[0]) / self.module)
+        row = math.floor((y - self.origin[1]) / self.module)
+        if 0 <= row < self.rows and 0 <= col < self.cols:
+            return row, col
+        return None
+
+    def _check_cell(self, row: int, col: int) -> None:
+        if not (0 <= row < self.rows and 0 <= col < self.cols):
+            raise ValueError(f"cell ({row}, {col}) outside the {self.rows} x {self.cols} grid")
+
+    # --- the one description of the static world --------------------------------------------
+    def boxes(self) -> list[Box]:
+        """Every static body: flanges and webs of every tee, the slab, the obstacles.
+
+        Each entry is (name, size (3,), pose (7,)) with the box centred at the pose."""
+        lo, hi = self.extent
+        span = hi - lo
+        mid = (lo + hi) / 2.0
+        tf, tw, ww = self.flange_thickness, self.tee_width, self.web_thickness
+        web_h = self.tee_depth - tf
+        z_flange = self.plane_height + tf / 2.0
+        z_web = self.plane_height + tf + web_h / 2.0
+        out: list[Box] = []
+        for k in range(self.rows + 1):  # main tees along x, at y = origin_y + k * module
+            y = lo[1] + k * self.module
+            out.append((f"main_tee_{k}_flange", np.array([span[0] + tw, tw, tf]),
+                        pose([mid[0], y, z_flange])))
+            out.append((f"main_tee_{k}_web", np.array([span[0] + tw, ww, web_h]),
+                        pose([mid[0], y, z_web])))
+        for k in range(self.cols + 1):  # cross tees along y
+            x = lo[0] + k * self.module
+            out.append((f"cross_tee_{k}_flange", np.array([tw, span[1] + tw, tf]),
+                        pose([x, mid[1], z_flange])))
+            out.append((f"cross_tee_{k}_web", np.array([ww, span[1] + tw, web_h]),
+                        pose([x, mid[1], z_web])))
+        out.append(("slab", np.array([span[0] + 1.0, span[1] + 1.0, self.slab_thickness]),
+                    pose([mid[0], mid[1], self.slab_height + self.slab_thickness / 2.0])))
+        out.extend((n, s.copy(), p.copy()) for n, s, p in self.obstacles)
+        return out
+
+    def oriented_boxes(self):
+        """boxes() as gco.OrientedBox values (needs the compiled core)."""
+        from . import _core
+
+        return [_core.OrientedBox(name, size, p) for name, size, p in self.boxes()]
+
+    def tile_box(self, tile_pose: np.ndarray, name: str = "tile"):
+        """The tile at a pose as a gco.OrientedBox."""
+        from . import _core
+
+        return _core.OrientedBox(name, np.asarray(self.tile_size, float), np.asarray(tile_pose, float))
+
+    # --- C++ objects built from the description ---------------------------------------------
+    def robot(self):
+        """gco.Robot from the URDF with the base pose of this worksite."""
+        from . import _core
+
+        robot = _core.Robot.from_urdf_file(str(self.urdf), self.base_link, self.tip_link)
+        if hasattr(robot, "set_base_pose"):
+            robot.set_base_pose(self.base_pose)
+        else:
+            robot.base_pose = self.base_pose
+        return robot
+
+    def fcl_scene(self, robot=None, carry_tile: bool = True):
+        """gco.Scene (FCL) with every box of boxes(), the tile carried at tool0 and, if given,
+        the robot's link shapes."""
+        from . import _core
+
+        scene = _core.Scene()
+        for box in self.oriented_boxes():
+            scene.add_obstacle(box)
+        if carry_tile:
+            scene.set_carried(_core.OrientedBox("tile", np.asarray(self.tile_size, float),
+                                                self.tile_in_tool))
+        if robot is not None:
+            scene.set_robot(robot)
+        return scene
+
+    def volumetric_threshold(self) -> float:
+        """The paper's rule: tile side x thickness x 0.5 cm (m^3)."""
+        from . import _core
+
+        return float(_core.volumetric_threshold(np.asarray(self.tile_size, float)))
+
+
+def load_worksite(path: str | Path | None = None) -> Worksite:
+    """Reads and validates a worksite TOML file (default: assets/scenes/ceiling_t24.toml).
+
+    Raises ValueError naming the offending key for unknown keys, missing keys, wrong types,
+    non-positive sizes, a tile that does not rest on the flanges between the webs, fewer than
+    5 x 5 cells, cells outside the grid, or a slab too low for a tile to tilt under it."""
+    path = Path(path) if path is not None else DEFAULT_SCENE
+    if not path.is_file():
+        raise ValueError(f"worksite file not found: {path}")
+    try:
+        with open(path, "rb") as f:
+            raw = tomllib.load(f)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{path}: not valid TOML: {exc}") from None
+    return parse_worksite(raw, path)
+
+
+def parse_worksite(raw: dict, path: Path) -> Worksite:
+    """Validates an already-parsed TOML table (see load_worksite)."""
+    known = set(_SCHEMA) | {"obstacles"}
+    for key in raw:
+        if key not in known:
+            raise ValueError(f"unknown key '{key}' (expected one of {sorted(known)})")
+    v: dict[str, dict[str, Any]] = {}
+    for section, fields in _SCHEMA.items():
+        table = raw.get(section)
+        if table is None:
+            if section == "cells":
+                table = {}
+            else:
+                raise ValueError(f"missing section '[{section}]'")
+        if not isinstance(table, dict):
+            raise ValueError(f"'{section}' must be a table")
+        for key in table:
+            if key not in fields:
+                raise ValueError(f"unknown key '{section}.{key}' (expected one of {sorted(fields)})")
+        v[section] = {}
+        for key, kind in fields.items():
+            if key not in table:
+                if (section, key) in _OPTIONAL:
+                    continue
+                raise ValueError(f"missing key '{section}.{key}'")
+            v[section][key] = _check_value(f"{section}.{key}", kind, table[key])
+
+    g, t = v["grid"], v["tile"]
+    for key in ("rows", "cols"):
+        if g[key] < 5:
+            raise ValueError(f"grid.{key}: at least 5 cells needed, got {g[key]}")
+    if g["tee_width"] >= g["module"]:
+        raise ValueError("grid.tee_width: must be smaller than grid.module")
+    if g["flange_thickness"] >= g["tee_depth"]:
+        raise ValueError("grid.flange_thickness: must be smaller than grid.tee_depth")
+    if g["web_thickness"] >= g["tee_width"]:
+        raise ValueError("grid.web_thickness: must be smaller than grid.tee_width")
+    size = t["size"]
+    if abs(size[0] - size[1]) > 1e-9:
+        raise ValueError(f"tile.size: the tile must be square in x and y, got {list(size)}")
+    if size[0] > g["module"]:
+        raise ValueError(f"tile.size: {size[0]} is larger than the module {g['module']}")
+    between_webs = g["module"] - g["web_thickness"]
+    if size[0] >= between_webs:
+        raise ValueError(f"tile.size: {size[0]} does not fit between the webs "
+                         f"({between_webs:.4f} apart)")
+    opening = g["module"] - g["tee_width"]
+    if size[0] <= opening:
+        raise ValueError(f"tile.size: {size[0]} is not larger than the opening {opening:.4f}: "
+                         "it would fall through instead of resting on the flanges")
+    if size[2] >= g["tee_depth"] * 4:
+        raise ValueError(f"tile.size: thickness {size[2]} implausible for the tee depth")
+    slab = v["slab"]
+    if slab["height"] <= g["plane_height"] + g["tee_depth"] + size[0] / 2:
+        raise ValueError("slab.height: the plenum is too shallow to tilt a tile above the grid")
+
+    r = v["robot"]
+    urdf = (path.parent / r["urdf"]).resolve()
+    if not urdf.is_file():
+        raise ValueError(f"robot.urdf: file not found: {urdf}")
+    base_pose = pose(r["base_position"], quat_rpy(0.0, 0.0, math.radians(r.get("base_yaw", 0.0))))
+    if r["base_position"][2] >= g["plane_height"]:
+        raise ValueError("robot.base_position: the base must be under the grid plane")
+
+    cells = v["cells"]
+    for key in ("demonstration", "targets"):
+        for row, col in cells.get(key, []):
+            if not (0 <= row < g["rows"] and 0 <= col < g["cols"]):
+                raise ValueError(f"cells.{key}: cell ({row}, {col}) outside the "
+                                 f"{g['rows']} x {g['cols']} grid")
+    overlap = set(cells.get("demonstration", [])) & set(cells.get("targets", []))
+    if overlap:
+        raise ValueError(f"cells.targets: {sorted(overlap)} are also demonstration cells")
+
+    obstacles: list[Box] = []
+    raw_obs = raw.get("obstacles", [])
+    if not isinstance(raw_obs, list):
+        raise ValueError("obstacles: expected an array of tables ([[obstacles]])")
+    names: set[str] = set()
+    for i, ob in enumerate(raw_obs):
+        if not isinstance(ob, dict):
+            raise ValueError(f"obstacles[{i}]: expected a table")
+        for key in ob:
+            if key not in _OBSTACLE_SCHEMA:
+                raise ValueError(f"unknown key 'obstacles[{i}].{key}' "
+                                 f"(expected one of {sorted(_OBSTACLE_SCHEMA)})")
+        vals = {}
+        for key, kind in _OBSTACLE_SCHEMA.items():
+            if key not in ob:
+                if key == "rpy":
+                    vals[key] = np.zeros(3)
+                    continue
+                raise ValueError(f"missing key 'obstacles[{i}].{key}'")
+            vals[key] = _check_value(f"obstacles[{i}].{key}", kind, ob[key])
+        if vals["name"] in names or vals["name"] == "slab" or vals["name"].startswith(
+                ("main_tee_", "cross_tee_")):
+            raise ValueError(f"obstacles[{i}].name: '{vals['name']}' is already used")
+        names.add(vals["name"])
+        rpy = np.radians(vals["rpy"])
+        obstacles.append((vals["name"], vals["size"], pose(vals["position"], quat_rpy(*rpy))))
+
+    return Worksite(
+        path=path.resolve(), module=g["module"], rows=g["rows"], cols=g["cols"],
+        origin=g["origin"], plane_height=g["plane_height"], tee_width=g["tee_width"],
+        tee_depth=g["tee_depth"], flange_thickness=g["flange_thickness"],
+        web_thickness=g["web_thickness"], slab_height=slab["height"],
+        slab_thickness=slab["thickness"], tile_size=size, tile_mass=t.get("mass", 1.6),
+        urdf=urdf, base_link=r.get("base_link", "base_link"), tip_link=r.get("tip_link", "tool0"),
+        base_pose=base_pose, platform_size=r.get("platform_size"),
+        demonstration_cells=cells.get("demonstration", []), target_cells=cells.get("targets", []),
+        obstacles=obstacles,
+    )
