@@ -226,3 +226,129 @@ class Expert:
             if np.dot(P[i, 3:], P[i - 1, 3:]) < 0:
                 P[i, 3:] *= -1
         return T, P
+
+
+@dataclass
+class Attempt:
+    """What happened to one random draw (kept for the report of generate_demos)."""
+
+    params: ExpertParams
+    stage: str        # "fcl_tile", "ik", "fcl_robot", "pybullet", "kept"
+    detail: str = ""
+
+
+class DemonstrationFailed(RuntimeError):
+    pass
+
+
+def _ik_options(core, seed: int):
+    opts = core.IkOptions()
+    opts.seed = int(seed)
+    opts.max_joint_step = 0.35
+    return opts
+
+
+class VerifiedExpert(Expert):
+    """The expert with its checks: FCL (tile and robot links) and a PyBullet execution.
+
+    Parameters
+    ----------
+    worksite : Worksite
+    world : gco.sim.World, optional
+        A PyBullet world to execute in (one is created, headless, when omitted).
+    """
+
+    def __init__(self, worksite: Worksite, world=None):
+        from . import _core as core
+        from .sim import World
+
+        robot = worksite.robot()
+        super().__init__(worksite, robot, worksite.fcl_scene(robot))
+        self.core = core
+        self.tile_scene = worksite.fcl_scene()
+        self.world = world if world is not None else World(worksite)
+        self.attempts: list[Attempt] = []
+
+    def seed_configuration(self, tool_pose: np.ndarray, seed: int = 0) -> np.ndarray:
+        """An elbow-up configuration reaching `tool_pose`, found from the nominal pose turned
+        toward the target (a1) so every demonstration starts in the same arm posture."""
+        r = self.robot
+        q0 = np.asarray(r.nominal_configuration(), float).copy()
+        base = self.ws.base_pose
+        d = np.asarray(tool_pose[:2]) - base[:2]
+        q0[0] = -math.atan2(d[1], d[0])  # a1 turns about -z
+        res = r.inverse_kinematics(np.asarray(tool_pose, float), q0, _ik_options(self.core, seed))
+        if not res.ok():
+            raise DemonstrationFailed(f"IK failed at the start pose: {res.status}")
+        return np.asarray(res.q)
+
+    def check(self, cell, T: np.ndarray, P: np.ndarray, seed: int = 0):
+        """Runs every check; returns (joint path, outcome) or raises DemonstrationFailed with
+        the stage that rejected it."""
+        rep = self.tile_scene.sweep_poses(P, True, False)
+        if not rep.collision_free:
+            f = rep.first
+            raise DemonstrationFailed(f"fcl_tile: tile hits {f.obstacle} at waypoint {f.waypoint}")
+        q_seed = self.seed_configuration(P[0], seed)
+        ik = self.robot.inverse_kinematics_path(P, q_seed, _ik_options(self.core, seed))
+        if not ik.ok():
+            raise DemonstrationFailed(f"ik: waypoint {ik.first_failure}: "
+                                      f"{ik.status[ik.first_failure]}")
+        q = np.asarray(ik.q)
+        rep = self.scene.sweep_joints(q, True, False)
+        if not rep.collision_free:
+            f = rep.first
+            raise DemonstrationFailed(f"fcl_robot: {f.body} hits {f.obstacle} at waypoint {f.waypoint}")
+        out = self.world.execute(q, cell, robot=self.robot)
+        if not out.success:
+            raise DemonstrationFailed(f"pybullet: {out.status}: {out.message}")
+        return q, out
+
+    def demonstrate(self, cell: tuple[int, int], rng: np.random.Generator, max_attempts: int = 25):
+        """One verified demonstration for `cell`: (times, poses, outcome). Each rejected draw is
+        recorded in self.attempts and replaced by the next draw from `rng`."""
+        for k in range(max_attempts):
+            prm = self.draw(rng, cell)
+            T, P = self.nominal_path(cell, prm, rng=rng)
+            try:
+                _, out = self.check(cell, T, P, seed=int(rng.integers(0, 2**31)))
+            except DemonstrationFailed as exc:
+                stage, _, detail = str(exc).partition(": ")
+                self.attempts.append(Attempt(prm, stage, detail))
+                continue
+            self.attempts.append(Attempt(prm, "kept", f"vd {out.volumetric_difference * 1e6:.2f} cm^3"))
+            return T, P, out
+        raise DemonstrationFailed(f"no verified demonstration for cell {cell} in {max_attempts} draws")
+
+
+def generate_demos(worksite: Worksite, seed: int, cells=None, per_cell: int = 4, out_dir=None,
+                   log=print):
+    """The bundled set: `per_cell` verified demonstrations for each demonstration cell.
+
+    Returns (demos, cells, names). With out_dir, writes one CSV per demonstration and
+    demos.npz (atomically). Reproducible byte for byte from `seed`."""
+    from .demos import _demonstration, save_set
+
+    cells = list(cells) if cells is not None else list(worksite.demonstration_cells)
+    expert = VerifiedExpert(worksite)
+    demos, cell_list, names = [], [], []
+    try:
+        for cell in cells:
+            rng = expert_rng(seed, cell)
+            for i in range(per_cell):
+                before = len(expert.attempts)
+                T, P, out = expert.demonstrate(cell, rng)
+                rejected = [a for a in expert.attempts[before:] if a.stage != "kept"]
+                name = f"cell_{cell[0]}_{cell[1]}_demo_{i}"
+                log(f"{name}: {len(P)} samples, {T[-1]:.1f} s, volumetric difference "
+                    f"{out.volumetric_difference * 1e6:.2f} cm^3"
+                    + (f" ({len(rejected)} draws rejected: "
+                       + ", ".join(a.stage for a in rejected) + ")" if rejected else ""))
+                demos.append(_demonstration(T, P[:, :3], P[:, 3:]))
+                cell_list.append(tuple(cell))
+                names.append(name)
+    finally:
+        expert.world.close()
+    if out_dir is not None:
+        save_set(out_dir, demos, cell_list, names, scene=worksite.path.name, seed=seed)
+    return demos, cell_list, names

@@ -1,0 +1,232 @@
+"""The worksite: strict TOML validation, real geometry, and FCL / PyBullet agreement."""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import gco
+from gco._pose import pose, quat_axis_angle, quat_mul, quat_rpy
+from gco.sim import World
+from gco.worksite import DEFAULT_SCENE, load_worksite
+
+pb = pytest.importorskip("pybullet")
+
+
+@pytest.fixture(scope="module")
+def ws():
+    return load_worksite()
+
+
+@pytest.fixture(scope="module")
+def world(ws):
+    w = World(ws)
+    yield w
+    w.close()
+
+
+# --- validation ---------------------------------------------------------------------------
+def _variant(tmp_path: Path, old: str, new: str) -> Path:
+    text = DEFAULT_SCENE.read_text()
+    assert re.search(old, text, flags=re.M), old
+    text = re.sub(old, new, text, count=1, flags=re.M)
+    path = tmp_path / "scene.toml"
+    path.write_text(text.replace('"../urdf/', f'"{DEFAULT_SCENE.parent.parent}/urdf/'))
+    return path
+
+
+@pytest.mark.parametrize("old,new,key", [
+    (r"^rows = 7", "rows = 7\nspacing = 1", "grid.spacing"),
+    (r"^\[slab\]", "[slabs]", "slabs"),
+    (r"^size = \[0.595, 0.595, 0.015\]", "size = [0.595, -0.595, 0.015]", "tile.size"),
+    (r"^size = \[0.595, 0.595, 0.015\]", "size = [0.605, 0.605, 0.015]", "tile.size"),
+    (r"^size = \[0.595, 0.595, 0.015\]", "size = [0.570, 0.570, 0.015]", "tile.size"),
+    (r"^size = \[0.595, 0.595, 0.015\]", "size = [0.5985, 0.5985, 0.015]", "tile.size"),
+    (r"^rows = 7", "rows = 4", "grid.rows"),
+    (r"^cols = 7", "cols = 3", "grid.cols"),
+    (r"^module = 0.600", "module = 0.0", "grid.module"),
+    (r"^tee_width = 0.024", "tee_width = -0.024", "grid.tee_width"),
+    (r"^height = 3.60", "height = 2.9", "slab.height"),
+    (r"^size = \[4.2, 0.40, 0.30\]", "size = [4.2, 0.0, 0.30]", "obstacles[0].size"),
+    (r"^rpy = \[0.0, 0.0, 0.0\]", "rpy = [0.0, 0.0, 0.0]\ncolour = 1", "obstacles[0].colour"),
+    (r"^name = \"duct_row0\"", "", "obstacles[0].name"),
+    (r"^targets = \[\[3, 1\]", "targets = [[3, 5], [3, 1]", "cells.targets"),
+    (r"^demonstration = \[\[3, 5\]", "demonstration = [[3, 9]", "cells.demonstration"),
+    (r"^base_position = \[0.0, 0.0, 0.60\]", "base_position = [0.0, 0.0, 'x']", "robot.base_position"),
+    (r"^plane_height = 2.80", "", "grid.plane_height"),
+])
+def test_bad_scene_names_the_key(tmp_path, old, new, key):
+    path = _variant(tmp_path, old, new)
+    with pytest.raises(ValueError) as info:
+        load_worksite(path)
+    assert key in str(info.value), str(info.value)
+
+
+def test_not_toml_and_missing_file(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[grid\nmodule = ")
+    with pytest.raises(ValueError, match="TOML"):
+        load_worksite(bad)
+    with pytest.raises(ValueError, match="not found"):
+        load_worksite(tmp_path / "nope.toml")
+
+
+# --- geometry -----------------------------------------------------------------------------
+def test_dimensions_as_t24(ws):
+    assert ws.opening == pytest.approx(0.576)
+    assert ws.bearing == pytest.approx(0.0095)
+    assert ws.rows >= 5 and ws.cols >= 5
+    names = [b[0] for b in ws.boxes()]
+    assert len(names) == len(set(names))
+    assert len(names) == 2 * (ws.rows + 1) + 2 * (ws.cols + 1) + 1 + len(ws.obstacles)
+
+
+def test_seated_tile_rests_on_flanges_between_webs(ws, world):
+    for cell in ws.demonstration_cells + ws.target_cells:
+        tile, tool = ws.cell_target(*cell)
+        contacts = dict(world.tile_contacts(tile, tolerance=0.01))
+        flanges = [d for n, d in contacts.items() if n.endswith("_flange")]
+        webs = [d for n, d in contacts.items() if n.endswith("_web")]
+        assert len(flanges) == 4 and max(abs(d) for d in flanges) < 1e-6  # touching all four
+        assert len(webs) == 4 and min(webs) == pytest.approx((0.598 - 0.595) / 2, abs=1e-6)
+        # dropped 1 mm lower it would be inside the flanges, 1 mm higher it floats
+        assert world.tile_collides(pose(tile[:3] - [0, 0, 0.001]))
+        assert not world.tile_collides(pose(tile[:3] + [0, 0, 0.001]))
+        # the tool pose holds the tile's underside centre
+        assert np.allclose(ws.tile_pose_for_tool(tool), tile)
+
+
+def _vertical_push(world, ws, cell, orientation, offset=(0.0, 0.0)):
+    """Tile poses moving straight up through the cell; True when any collides."""
+    c = ws.cell_center(*cell)
+    for z in np.arange(ws.plane_height - 0.35, ws.plane_height + 0.40, 0.003):
+        if world.tile_collides(pose([c[0] + offset[0], c[1] + offset[1], z], orientation)):
+            return True
+    return False
+
+
+@pytest.mark.parametrize("yaw_deg", [0.0, 10.0, 25.0, 45.0])
+def test_level_tile_pushed_straight_up_collides(ws, world, yaw_deg):
+    q = quat_axis_angle((0, 0, 1), math.radians(yaw_deg))
+    for cell in ws.demonstration_cells[:2]:
+        for off in [(0.0, 0.0), (0.004, -0.003), (-0.006, 0.005)]:
+            assert _vertical_push(world, ws, cell, q, off)
+
+
+@pytest.mark.parametrize("axis", [(1, 0, 0), (0, 1, 0)])
+def test_tilt_about_a_tee_parallel_axis_collides_at_every_angle(ws, world, axis):
+    # a tile tilted about a tee-parallel axis keeps a full 595 mm chord along the tee: it can
+    # never fit the 576 mm opening, whatever the tilt and the path offset
+    rng = np.random.default_rng(7)
+    cell = ws.demonstration_cells[0]
+    for theta in np.arange(0.0, 91.0, 7.5):
+        q = quat_axis_angle(axis, math.radians(theta))
+        for off in rng.uniform(-0.1, 0.1, (3, 2)):
+            assert _vertical_push(world, ws, cell, q, off), (theta, off)
+
+
+def test_tilted_and_twisted_tile_can_pass(ws, world):
+    # the negative tests above are not vacuous: tilted ~45 degrees about an axis twisted ~40
+    # degrees off the tees, sliding along its own plane, the tile crosses the grid plane
+    from gco.expert import Expert, expert_rng
+
+    ex = Expert(ws)
+    cell = ws.demonstration_cells[0]
+    prm = ex.draw(expert_rng(1, cell), cell)
+    T, P = ex.nominal_path(cell, prm, noise=False)
+    tiles = [ws.tile_pose_for_tool(p) for p in P[:-30]]
+    assert min(t[2] for t in tiles) < ws.plane_height - 0.2
+    assert max(t[2] for t in tiles) > ws.web_top
+    assert not any(world.tile_collides(t) for t in tiles[::3])
+
+
+# --- FCL and PyBullet agree ---------------------------------------------------------------
+def _random_tile_poses(ws, n, rng):
+    cells = ws.demonstration_cells + ws.target_cells
+    out = []
+    for i in range(n):
+        c = ws.cell_center(*cells[i % len(cells)])
+        p = c + np.array([*rng.uniform(-0.35, 0.35, 2), rng.uniform(-0.30, 0.35)])
+        tilt = rng.uniform(0, math.radians(70))
+        axis_dir = rng.uniform(0, 2 * math.pi)
+        q = quat_mul(quat_axis_angle((math.cos(axis_dir), math.sin(axis_dir), 0), tilt),
+                     quat_axis_angle((0, 0, 1), rng.uniform(-math.pi, math.pi)))
+        out.append(pose(p, q))
+    return out
+
+
+def test_fcl_and_pybullet_agree_on_1000_tile_poses(ws, world):
+    """Tolerance band: PyBullet's signed distance d (exact boxes) decides the truth; poses with
+    -1.5 mm < d < 1 mm (touching, or within FCL's 0.5 mm contact erosion) are not compared.
+    Everything else must agree, and the band may hold at most 5 % of the poses."""
+    scene = ws.fcl_scene()
+    rng = np.random.default_rng(20261213)
+    poses = _random_tile_poses(ws, 1000, rng)
+    compared = collided = 0
+    mismatches = []
+    for tp in poses:
+        near = world.tile_contacts(tp, tolerance=0.002)
+        d = min((dd for _, dd in near), default=1.0)
+        tool = ws.tool_pose_for_tile(tp)
+        fcl_hit = scene.check_pose(tool) is not None
+        if -0.0015 < d < 0.001:
+            continue
+        compared += 1
+        collided += d < 0
+        if fcl_hit != (d < 0):
+            mismatches.append((tp, d, fcl_hit))
+    assert not mismatches, mismatches[:3]
+    assert compared >= 950
+    assert 100 < collided < compared - 100  # both classes well represented
+
+
+def test_fcl_distance_matches_pybullet(ws, world):
+    scene = ws.fcl_scene()
+    rng = np.random.default_rng(5)
+    for tp in _random_tile_poses(ws, 200, rng):
+        near = world.tile_contacts(tp, tolerance=0.05)
+        if not near:
+            continue
+        d_pb = min(d for _, d in near)
+        if d_pb < 0:
+            continue  # penetration depth conventions differ; sign agreement is tested above
+        d_fcl = scene.distance(ws.tool_pose_for_tile(tp))
+        assert d_fcl == pytest.approx(d_pb, abs=2e-4)
+
+
+# --- the robot reaches every cell used ----------------------------------------------------
+def _manipulability(robot, q, h=1e-6):
+    """Yoshikawa's measure from a finite-difference Jacobian (position + rotation rows)."""
+    from gco._pose import quat_conj
+
+    p0 = np.asarray(robot.forward_kinematics(q))
+    J = np.zeros((6, len(q)))
+    for j in range(len(q)):
+        dq = np.array(q, float)
+        dq[j] += h
+        p1 = np.asarray(robot.forward_kinematics(dq))
+        J[:3, j] = (p1[:3] - p0[:3]) / h
+        dr = quat_mul(p1[3:], quat_conj(p0[3:]))
+        J[3:, j] = 2 * dr[:3] * np.sign(dr[3]) / h
+    return math.sqrt(max(0.0, np.linalg.det(J @ J.T)))
+
+
+def test_robot_reaches_every_cell_with_manipulability(ws):
+    from gco.expert import VerifiedExpert
+
+    robot = ws.robot()
+    ex = VerifiedExpert.__new__(VerifiedExpert)  # only for seed_configuration
+    ex.ws, ex.robot, ex.core = ws, robot, gco._core
+    for cell in ws.demonstration_cells + ws.target_cells:
+        _, tool = ws.cell_target(*cell)
+        for dz, tilt in [(0.0, 0.0), (-0.25, 45.0)]:
+            target = tool.copy()
+            target[2] += dz
+            target[3:] = quat_axis_angle((1, 1, 0), math.radians(tilt))
+            q = ex.seed_configuration(target)
+            assert np.allclose(np.asarray(robot.forward_kinematics(q))[:3], target[:3], atol=1e-5)
+            assert _manipulability(robot, q) > 0.05, (cell, dz, tilt)
