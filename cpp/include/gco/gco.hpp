@@ -4,3 +4,5 @@
 #include "gco/types.hpp"
 #include "gco/shapes.hpp"
 #include "gco/robot.hpp"
+#include "gco/volume.hpp"
+#include "gco/scene.hpp"
