@@ -241,11 +241,8 @@ class DemonstrationFailed(RuntimeError):
     pass
 
 
-def _ik_options(core, seed: int):
-    opts = core.IkOptions()
-    opts.seed = int(seed)
-    opts.max_joint_step = 0.35
-    return opts
+def _ik_options(seed: int) -> dict:
+    return {"rng_seed": int(seed) % (2**63), "max_joint_step": 0.35}
 
 
 class VerifiedExpert(Expert):
@@ -277,7 +274,7 @@ class VerifiedExpert(Expert):
         base = self.ws.base_pose
         d = np.asarray(tool_pose[:2]) - base[:2]
         q0[0] = -math.atan2(d[1], d[0])  # a1 turns about -z
-        res = r.inverse_kinematics(np.asarray(tool_pose, float), q0, _ik_options(self.core, seed))
+        res = r.inverse_kinematics(np.asarray(tool_pose, float), q0, **_ik_options(seed))
         if not res.ok():
             raise DemonstrationFailed(f"IK failed at the start pose: {res.status}")
         return np.asarray(res.q)
@@ -290,7 +287,7 @@ class VerifiedExpert(Expert):
             f = rep.first
             raise DemonstrationFailed(f"fcl_tile: tile hits {f.obstacle} at waypoint {f.waypoint}")
         q_seed = self.seed_configuration(P[0], seed)
-        ik = self.robot.inverse_kinematics_path(P, q_seed, _ik_options(self.core, seed))
+        ik = self.robot.inverse_kinematics_path(P, q_seed, **_ik_options(seed))
         if not ik.ok():
             raise DemonstrationFailed(f"ik: waypoint {ik.first_failure}: "
                                       f"{ik.status[ik.first_failure]}")
