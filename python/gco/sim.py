@@ -422,8 +422,7 @@ def strip(frames: Sequence[np.ndarray], gap: int = 4) -> np.ndarray:
 
 def write_png(path: str | Path, rgb: np.ndarray) -> None:
     """Writes an RGB uint8 image as PNG (zlib only, atomic)."""
-    import os
-    import tempfile
+    from .demos import _atomic_write_bytes
 
     rgb = np.ascontiguousarray(rgb, dtype=np.uint8)
     h, w, _ = rgb.shape
@@ -435,12 +434,7 @@ def write_png(path: str | Path, rgb: np.ndarray) -> None:
 
     png = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
            + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b""))
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    with os.fdopen(fd, "wb") as f:
-        f.write(png)
-    os.replace(tmp, path)
+    _atomic_write_bytes(Path(path), png)
 
 
 def render_execution(worksite: Worksite, q_path: np.ndarray, target_cell, path: str | Path,
