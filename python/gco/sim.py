@@ -456,3 +456,22 @@ def render_execution(worksite: Worksite, q_path: np.ndarray, target_cell, path: 
         grabbed.append(world.render(width, height, target=target))
         write_png(path, strip(grabbed[:frames] if len(grabbed) > frames else grabbed))
         return out
+
+
+def execute_tool_path(world: World, robot, poses: np.ndarray, target_cell, seed_q=None,
+                      rng_seed: int = 0, **execute_kwargs) -> Outcome:
+    """IK (gco.Robot.inverse_kinematics_path) for a tool0 pose path, then World.execute.
+
+    Returns an ``ik_failed`` outcome, with the first failing waypoint, when any waypoint has no
+    converged solution (nothing is executed then)."""
+    poses = np.asarray(poses, float)
+    if seed_q is None:
+        seed_q = robot.nominal_configuration()
+    ik = robot.inverse_kinematics_path(poses, np.asarray(seed_q, float), rng_seed=rng_seed)
+    if not ik.ok():
+        target_tile, _ = world.ws.cell_target(*target_cell)
+        return Outcome(status=IK_FAILED, target_tile_pose=target_tile,
+                       ik_failure=int(ik.first_failure),
+                       message=f"IK failed at waypoint {ik.first_failure}: "
+                               f"{ik.status[ik.first_failure]}")
+    return world.execute(np.asarray(ik.q), target_cell, robot=robot, **execute_kwargs)

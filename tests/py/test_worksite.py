@@ -160,8 +160,9 @@ def _random_tile_poses(ws, n, rng):
 
 
 def test_fcl_and_pybullet_agree_on_1000_tile_poses(ws, world):
-    """Tolerance band: PyBullet's signed distance d (exact boxes) decides the truth; poses with
-    -1.5 mm < d < 1 mm (touching, or within FCL's 0.5 mm contact erosion) are not compared.
+    """Tolerance band: PyBullet's signed distance d decides; poses with -1.5 mm < d < 1.5 mm
+    (touching, within FCL's 0.5 mm contact erosion, or within PyBullet's up to 0.8 mm
+    over-estimate of clearances, see the next test) are not compared.
     Everything else must agree, and the band may hold at most 5 % of the poses."""
     scene = ws.fcl_scene()
     rng = np.random.default_rng(20261213)
@@ -173,7 +174,7 @@ def test_fcl_and_pybullet_agree_on_1000_tile_poses(ws, world):
         d = min((dd for _, dd in near), default=1.0)
         tool = ws.tool_pose_for_tile(tp)
         fcl_hit = scene.check_pose(tool) is not None
-        if -0.0015 < d < 0.001:
+        if -0.0015 < d < 0.0015:
             continue
         compared += 1
         collided += d < 0
@@ -184,18 +185,50 @@ def test_fcl_and_pybullet_agree_on_1000_tile_poses(ws, world):
     assert 100 < collided < compared - 100  # both classes well represented
 
 
-def test_fcl_distance_matches_pybullet(ws, world):
+def _exact_box_distance(s1, p1, s2, p2):
+    """Reference: min |x - y| over two boxes, a bounded convex QP (scipy L-BFGS-B, restarts)."""
+    from scipy.optimize import minimize
+
+    from gco._pose import quat_rotate
+
+    def rot(q):
+        return np.column_stack([quat_rotate(q, e) for e in np.eye(3)])
+
+    R1, R2 = rot(p1[3:]), rot(p2[3:])
+    h = np.concatenate([np.asarray(s1) / 2, np.asarray(s2) / 2])
+
+    def f(x):
+        d = p1[:3] + R1 @ x[:3] - p2[:3] - R2 @ x[3:]
+        return d @ d, np.concatenate([2 * R1.T @ d, -2 * R2.T @ d])
+
+    rng = np.random.default_rng(0)
+    best = math.inf
+    for x0 in [np.zeros(6)] + [rng.uniform(-h, h) for _ in range(3)]:
+        r = minimize(f, x0, jac=True, bounds=list(zip(-h, h)), method="L-BFGS-B",
+                     options=dict(ftol=1e-15, gtol=1e-12, maxiter=1000))
+        best = min(best, math.sqrt(max(r.fun, 0.0)))
+    return best
+
+
+def test_fcl_and_pybullet_distances_against_exact_reference(ws, world):
+    """FCL's distance is exact (1e-5 m of the QP reference); PyBullet's getClosestPoints
+    over-estimates box-box clearances by up to ~0.8 mm, which is why the agreement test above
+    leaves a band of 1.5 mm on each side."""
     scene = ws.fcl_scene()
+    boxes = {n: (s, p) for n, s, p in ws.boxes()}
     rng = np.random.default_rng(5)
-    for tp in _random_tile_poses(ws, 200, rng):
+    checked = 0
+    for tp in _random_tile_poses(ws, 120, rng):
         near = world.tile_contacts(tp, tolerance=0.05)
-        if not near:
+        if not near or min(d for _, d in near) < 0:
             continue
+        exact = min(_exact_box_distance(ws.tile_size, tp, *boxes[n]) for n, _ in near)
         d_pb = min(d for _, d in near)
-        if d_pb < 0:
-            continue  # penetration depth conventions differ; sign agreement is tested above
         d_fcl = scene.distance(ws.tool_pose_for_tile(tp))
-        assert d_fcl == pytest.approx(d_pb, abs=2e-4)
+        assert d_fcl == pytest.approx(exact, abs=1e-5)
+        assert -1e-5 < d_pb - exact < 1.0e-3
+        checked += 1
+    assert checked >= 15
 
 
 # --- the robot reaches every cell used ----------------------------------------------------
