@@ -1,0 +1,182 @@
+"""Execution in PyBullet: expert demonstrations seat the tile; wrong motions fail in the right
+class; time-parameterization; rendering."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gco import demos
+from gco._pose import pose, quat_axis_angle
+from gco.sim import (COLLIDED, EXCEEDED_THRESHOLD, IK_FAILED, SUCCESS, UNABLE_TO_PASS, World,
+                     execute_tool_path, render_execution, time_parameterize)
+from gco.worksite import load_worksite
+
+pytest.importorskip("pybullet")
+DATA = Path(__file__).resolve().parents[2] / "data" / "demos"
+
+
+@pytest.fixture(scope="module")
+def ws():
+    return load_worksite()
+
+
+@pytest.fixture(scope="module")
+def robot(ws):
+    return ws.robot()
+
+
+@pytest.fixture(scope="module")
+def world(ws):
+    w = World(ws)
+    yield w
+    w.close()
+
+
+@pytest.fixture(scope="module")
+def bundle():
+    return demos.load_bundle(DATA / "demos.npz")
+
+
+def _poses(d):
+    return np.column_stack([d.positions, d.orientations])
+
+
+def _seed(ws, robot, tool_pose):
+    q0 = np.asarray(robot.nominal_configuration(), float).copy()
+    d = tool_pose[:2] - ws.base_pose[:2]
+    q0[0] = -math.atan2(d[1], d[0])
+    res = robot.inverse_kinematics(tool_pose, q0)
+    assert res.ok()
+    return np.asarray(res.q)
+
+
+def test_recorded_expert_demonstrations_seat_the_tile(ws, robot, world, bundle):
+    """One recorded demonstration per cell, read back from data/demos, through IK and played
+    with position control: seated, no contact, volumetric difference under the threshold."""
+    for i in (0, 5, 10):
+        d, cell = bundle.demonstrations[i], bundle.cells[i]
+        P = _poses(d)
+        out = execute_tool_path(world, robot, P, cell, seed_q=_seed(ws, robot, P[0]))
+        assert out.status == SUCCESS, out.message
+        assert out.contacts == []
+        assert out.volumetric_difference <= out.threshold
+        assert out.threshold == pytest.approx(0.595 * 0.015 * 0.005)
+        # independent check of the seat: the settled tile sits on the flange tops, level
+        tile, _ = ws.cell_target(*cell)
+        assert abs(out.final_tile_pose[2] - tile[2]) < 1e-3
+        assert np.linalg.norm(out.final_tile_pose[:2] - tile[:2]) < 2e-3
+        assert out.max_tile_height > ws.plane_height
+
+
+def _straight_up(ws, cell, orientation, n=200):
+    _, tool = ws.cell_target(*cell)
+    start = tool[:3] - [0, 0, 0.35]
+    return np.array([pose(start + s * (tool[:3] - start), orientation) for s in np.linspace(0, 1, n)])
+
+
+def test_level_tile_pushed_up_is_unable_to_pass(ws, robot, world):
+    cell = ws.demonstration_cells[0]
+    P = _straight_up(ws, cell, [0, 0, 0, 1])
+    out = execute_tool_path(world, robot, P, cell, seed_q=_seed(ws, robot, P[0]))
+    assert out.status == UNABLE_TO_PASS, out.message
+    assert out.first_contact.part == "tile"
+    assert out.first_contact.body.startswith(("main_tee", "cross_tee"))
+    assert out.max_tile_height < ws.plane_height
+    # the FCL scene finds the same collision before execution
+    scene = ws.fcl_scene(robot)
+    q = np.asarray(robot.inverse_kinematics_path(P, _seed(ws, robot, P[0])).q)
+    rep = scene.sweep_joints(q, True, False)
+    assert not rep.collision_free and rep.first.obstacle.startswith(("main_tee", "cross_tee"))
+
+
+def test_tilt_about_a_tee_axis_collides(ws, robot, world):
+    cell = ws.demonstration_cells[1]
+    q = quat_axis_angle((1, 0, 0), math.radians(45))
+    P = _straight_up(ws, cell, q)
+    P[-1, 3:] = q  # stays tilted: it never gets the chance to seat
+    out = execute_tool_path(world, robot, P, cell, seed_q=_seed(ws, robot, P[0]))
+    assert out.status == COLLIDED, out.message
+    assert out.first_contact.body.startswith(("main_tee", "cross_tee"))
+
+
+def test_seated_in_the_wrong_cell_exceeds_the_threshold(ws, robot, world, bundle):
+    d, cell = bundle.demonstrations[0], bundle.cells[0]
+    P = _poses(d)
+    wrong = (cell[0], cell[1] - 1)
+    out = execute_tool_path(world, robot, P, wrong, seed_q=_seed(ws, robot, P[0]))
+    assert out.status == EXCEEDED_THRESHOLD, out.message
+    assert out.volumetric_difference == pytest.approx(0.595 * 0.595 * 0.015, rel=1e-6)
+
+
+def test_unreachable_path_is_ik_failed(ws, robot, world):
+    cell = ws.demonstration_cells[0]
+    _, tool = ws.cell_target(*cell)
+    P = np.array([pose(tool[:3] + [s * 3.0, 0, 0]) for s in np.linspace(0, 1, 30)])
+    out = execute_tool_path(world, robot, P, cell)
+    assert out.status == IK_FAILED
+    assert 0 < out.ik_failure < 30
+
+
+def test_time_parameterization_within_velocity_limits(ws, robot, bundle):
+    P = _poses(bundle.demonstrations[3])
+    q = np.asarray(robot.inverse_kinematics_path(P, _seed(ws, robot, P[0])).q)
+    vel = np.asarray(robot.velocity_limits)
+    t = time_parameterize(q, vel)
+    dt = np.diff(t)
+    assert t[0] == 0 and np.all(dt >= 0)
+    moving = dt > 0
+    speed = np.abs(np.diff(q, axis=0))[moving] / dt[moving, None]
+    assert np.all(speed <= vel * (1 + 1e-6))
+    assert np.all(np.abs(np.diff(q, axis=0))[~moving] < 1e-12)
+
+
+def test_render_strip(tmp_path, ws, robot, bundle):
+    d, cell = bundle.demonstrations[6], bundle.cells[6]
+    P = _poses(d)[::4]
+    q = np.asarray(robot.inverse_kinematics_path(P, _seed(ws, robot, P[0])).q)
+    path = tmp_path / "strip.png"
+    out = render_execution(ws, q, cell, path, frames=4, robot=robot, width=160, height=120)
+    assert out.status == SUCCESS
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    import struct
+    import zlib
+    w, h = struct.unpack(">II", data[16:24])
+    assert (w, h) == (4 * 160 + 3 * 4, 120)
+    # decode (filter type 0 rows) and check that the frames differ: the robot moved
+    idat = data[data.index(b"IDAT") + 4:]
+    raw = zlib.decompress(idat[: struct.unpack(">I", data[data.index(b"IDAT") - 4:data.index(b"IDAT")])[0]])
+    img = np.frombuffer(raw, np.uint8).reshape(h, 1 + 3 * w)[:, 1:].reshape(h, w, 3)
+    f0, f3 = img[:, :160], img[:, 3 * 164:3 * 164 + 160]
+    assert np.mean(np.abs(f0.astype(int) - f3.astype(int))) > 1.0
+
+
+@pytest.mark.parametrize("seed", [101, 202])
+def test_expert_demonstrations_pass_and_seat(ws, seed):
+    """Fresh expert draws (seeds other than the bundled one): each kept demonstration is
+    collision free in FCL, seats in PyBullet, and really tilts (>= 42 degrees) and twists."""
+    from gco._pose import quat_angle
+    from gco.expert import VerifiedExpert, expert_rng
+
+    ex = VerifiedExpert(ws)
+    try:
+        for cell in ws.demonstration_cells:
+            rng = expert_rng(seed, cell)
+            T, P, out = ex.demonstrate(cell, rng, max_attempts=4)
+            assert out.success and out.volumetric_difference <= out.threshold
+            assert ws.fcl_scene().sweep_poses(P, True, False).collision_free
+            tilts = [math.degrees(quat_angle(q, np.array([0, 0, 0, 1.0]))) for q in P[:, 3:]]
+            assert max(tilts) >= 42.0
+            # the tilt axis is twisted off the tees: the tile crosses the grid plane with
+            # yaw (about the normal) well away from 0 and 90 degrees
+            crossing = [i for i in range(len(P)) if abs(P[i, 2] - ws.plane_height) < 0.01
+                        and tilts[i] > 20]
+            assert crossing
+        kept = [a for a in ex.attempts if a.stage == "kept"]
+        assert len(kept) == len(ws.demonstration_cells)
+    finally:
+        ex.world.close()
