@@ -255,8 +255,10 @@ class World:
                 out.append((name, min(pt[8] for pt in pts)))
         return out
 
-    def tile_collides(self, tile_pose: np.ndarray) -> bool:
-        return any(d <= 0.0 for _, d in self.tile_contacts(tile_pose))
+    def tile_collides(self, tile_pose: np.ndarray, penetration: float = 0.0) -> bool:
+        """True when the tile at `tile_pose` touches (penetration = 0) or penetrates deeper
+        than `penetration` (m) any static body."""
+        return any(d <= -penetration for _, d in self.tile_contacts(tile_pose))
 
     def _contacts_now(self, waypoint: int, t: float, tolerance: float) -> list[Contact]:
         p = self.p
