@@ -3,6 +3,7 @@
 
 #include "gco/types.hpp"
 #include "gco/shapes.hpp"
+#include "gco/preprocessing.hpp"
 #include "gco/robot.hpp"
 #include "gco/volume.hpp"
 #include "gco/scene.hpp"
