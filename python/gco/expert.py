@@ -47,6 +47,10 @@ from ._pose import pose, quat_axis_angle, quat_mul, slerp
 from .worksite import Worksite
 
 EXPERT_STREAM = 0x6578_7065  # "expe": spawn key that separates the expert's random stream
+#: Where the expert starts (tool0): horizontal distance from the target cell centre toward the
+#: robot (m), angle off that direction (rad), and depth of the tile top under the grid plane (m).
+#: Experiment samplers should stay out of it (or at least use their own seed streams).
+START_REGION = {"radius": (0.10, 0.30), "angle": (-0.6, 0.6), "depth": (0.26, 0.34)}
 RATE = 50.0                  # Hz, recording rate
 
 
@@ -108,10 +112,10 @@ class Expert:
         band = np.array([rng.uniform(-0.053, -0.037), rng.uniform(-0.024, -0.012)])
         u, n, _ = self.cell_axes(cell, psi)
         c = self.ws.cell_center(*cell)
-        r = rng.uniform(0.10, 0.30)
-        ang = rng.uniform(-0.6, 0.6)
+        r = rng.uniform(*START_REGION["radius"])
+        ang = rng.uniform(*START_REGION["angle"])
         dirn = n * math.cos(ang) + u * math.sin(ang)
-        depth = rng.uniform(0.26, 0.34)
+        depth = rng.uniform(*START_REGION["depth"])
         start = c + r * dirn
         start[2] = self.ws.plane_height - depth - float(self.ws.tile_size[2])
         return ExpertParams(

@@ -9,8 +9,9 @@ lets the tile settle under gravity and classifies the run (:class:`Outcome`).
 
 Outcome classes (the paper's Table 1):
 - ``ik_failed``: the joint path has waypoints whose IK did not converge (nothing is executed).
-- ``unable_to_pass``: the tile touched the grid while still nearly level (tilt < 15 degrees)
-  and never got above the grid plane: pressed against the tees as a level tile would be.
+- ``unable_to_pass``: the tile first touched the grid while still nearly level (tilt below
+  ``level_tilt``, default 15 degrees) and never got above the grid plane: pressed against the
+  tees as a level tile is (the paper's GC failures).
 - ``collided``: any other contact of the tile or a robot link with a tee, the slab or an
   obstacle (the first one is reported with its waypoint).
 - ``exceeded_threshold``: no collision, but the settled tile's volumetric difference to the
@@ -277,6 +278,7 @@ class World:
     def execute(self, q_path: np.ndarray, target_cell: tuple[int, int], times: np.ndarray | None = None,
                 robot=None, velocity_scale: float = 1.0, contact_tolerance: float = 0.0005,
                 seat_tolerance: float = 0.004, settle_time: float = 1.5,
+                level_tilt: float = math.radians(15.0),
                 frame_callback=None, frame_every: float = 0.0) -> Outcome:
         """Plays a joint path and classifies the run.
 
@@ -291,6 +293,9 @@ class World:
         contact_tolerance : penetration (m) below which a touch is not a collision.
         seat_tolerance : m; contacts of the tile with flanges while within this distance of the
             seated pose are the intended seating contact.
+        level_tilt : rad; a first grid contact of a tile tilted less than this, which never got
+            above the grid plane, is ``unable_to_pass`` (pressed flat against the tees) rather
+            than ``collided``.
         frame_callback : called with (world, time) every frame_every seconds (rendering).
         """
         p = self.p
@@ -364,7 +369,7 @@ class World:
             out.first_contact = contacts[0]
             grid_hit = contacts[0].body.startswith(("main_tee", "cross_tee"))
             never_above = max_low < self.ws.plane_height
-            if grid_hit and never_above and tilt_first is not None and tilt_first < math.radians(15):
+            if grid_hit and never_above and tilt_first is not None and tilt_first < level_tilt:
                 out.status = UNABLE_TO_PASS
                 out.message = f"the tile never got above the grid plane (first contact {contacts[0]})"
             else:
