@@ -182,6 +182,25 @@ class Worksite:
             return row, col
         return None
 
+    def robot_side(self, row: int, col: int) -> int:
+        """Which side of the robot the cell is on, as the quarter turn k (0: +x, 1: +y, 2: -x,
+        3: -y) of the direction from the robot base to the cell centre. The expert tilts the
+        tile toward the robot, so demonstrations transfer between cells on the same side."""
+        c = self.cell_center(row, col)
+        d = c[:2] - self.base_pose[:2]
+        return int(round(math.atan2(d[1], d[0]) / (math.pi / 2))) % 4
+
+    def demonstration_cell_for(self, row: int, col: int) -> tuple[int, int]:
+        """The demonstration cell on the same side of the robot as (row, col) (the nearest one
+        when several are), to adapt demonstrations from. ValueError when there is none."""
+        side = self.robot_side(row, col)
+        same = [c for c in self.demonstration_cells if self.robot_side(*c) == side]
+        if not same:
+            raise ValueError(f"cell ({row}, {col}): no demonstration cell on the same side of the "
+                             f"robot (side {side}); demonstration cells: {self.demonstration_cells}")
+        here = self.cell_center(row, col)
+        return min(same, key=lambda c: float(np.linalg.norm(self.cell_center(*c) - here)))
+
     def _check_cell(self, row: int, col: int) -> None:
         if not (0 <= row < self.rows and 0 <= col < self.cols):
             raise ValueError(f"cell ({row}, {col}) outside the {self.rows} x {self.cols} grid")

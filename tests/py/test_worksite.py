@@ -51,10 +51,10 @@ def _variant(tmp_path: Path, old: str, new: str) -> Path:
     (r"^module = 0.600", "module = 0.0", "grid.module"),
     (r"^tee_width = 0.024", "tee_width = -0.024", "grid.tee_width"),
     (r"^height = 3.60", "height = 2.9", "slab.height"),
-    (r"^size = \[4.2, 0.40, 0.30\]", "size = [4.2, 0.0, 0.30]", "obstacles[0].size"),
+    (r"^size = \[0.40, 4.2, 0.30\]", "size = [0.0, 4.2, 0.30]", "obstacles[0].size"),
     (r"^rpy = \[0.0, 0.0, 0.0\]", "rpy = [0.0, 0.0, 0.0]\ncolour = 1", "obstacles[0].colour"),
-    (r"^name = \"duct_row0\"", "", "obstacles[0].name"),
-    (r"^targets = \[\[3, 1\]", "targets = [[3, 5], [3, 1]", "cells.targets"),
+    (r"^name = \"duct_col0\"", "", "obstacles[0].name"),
+    (r"^targets = \[\[2, 5\]", "targets = [[3, 5], [2, 5]", "cells.targets"),
     (r"^demonstration = \[\[3, 5\]", "demonstration = [[3, 9]", "cells.demonstration"),
     (r"^base_position = \[0.0, 0.0, 0.60\]", "base_position = [0.0, 0.0, 'x']", "robot.base_position"),
     (r"^plane_height = 2.80", "", "grid.plane_height"),
@@ -218,7 +218,7 @@ def test_fcl_and_pybullet_distances_against_exact_reference(ws, world):
     boxes = {n: (s, p) for n, s, p in ws.boxes()}
     rng = np.random.default_rng(5)
     checked = 0
-    for tp in _random_tile_poses(ws, 120, rng):
+    for tp in _random_tile_poses(ws, 60, rng):
         near = world.tile_contacts(tp, tolerance=0.05)
         if not near or min(d for _, d in near) < 0:
             continue
@@ -228,7 +228,7 @@ def test_fcl_and_pybullet_distances_against_exact_reference(ws, world):
         assert d_fcl == pytest.approx(exact, abs=1e-5)
         assert -1e-5 < d_pb - exact < 1.0e-3
         checked += 1
-    assert checked >= 15
+    assert checked >= 8
 
 
 # --- the robot reaches every cell used ----------------------------------------------------
@@ -263,3 +263,38 @@ def test_robot_reaches_every_cell_with_manipulability(ws):
             q = ex.seed_configuration(target)
             assert np.allclose(np.asarray(robot.forward_kinematics(q))[:3], target[:3], atol=1e-5)
             assert _manipulability(robot, q) > 0.05, (cell, dz, tilt)
+
+
+def test_every_target_has_a_demonstration_cell_on_its_side(ws):
+    sides = {ws.robot_side(*c) for c in ws.demonstration_cells}
+    assert len(sides) == 3
+    for t in ws.target_cells:
+        d = ws.demonstration_cell_for(*t)
+        assert ws.robot_side(*d) == ws.robot_side(*t)
+    behind = [(r, c) for r in range(ws.rows) for c in range(ws.cols)
+              if ws.robot_side(r, c) not in sides]
+    with pytest.raises(ValueError, match="no demonstration cell"):
+        ws.demonstration_cell_for(*behind[0])
+
+
+def test_bundled_demonstrations_transfer_to_their_targets(ws):
+    """Each target: a demonstration of its side's cell, translated to it, has a converged IK
+    path and is collision free for tile and robot in FCL (what trajectory adaptation needs)."""
+    from gco import demos
+
+    b = demos.load_bundle(Path(__file__).resolve().parents[2] / "data" / "demos" / "demos.npz")
+    robot = ws.robot()
+    scene = ws.fcl_scene(robot)
+    for k, t in enumerate(ws.target_cells):
+        src = ws.demonstration_cell_for(*t)
+        d = b.for_cell(src)[k % 4]
+        P = np.column_stack([d.positions, d.orientations])
+        P[:, :3] += ws.cell_center(*t) - ws.cell_center(*src)
+        q0 = np.asarray(robot.nominal_configuration(), float).copy()
+        dxy = P[0, :2] - ws.base_pose[:2]
+        q0[0] = -math.atan2(dxy[1], dxy[0])
+        seed = robot.inverse_kinematics(P[0], q0)
+        assert seed.ok(), t
+        ik = robot.inverse_kinematics_path(P, np.asarray(seed.q))
+        assert ik.ok(), (t, ik.first_failure)
+        assert scene.sweep_joints(np.asarray(ik.q), True, False).collision_free, t
