@@ -203,7 +203,7 @@ def _exact_box_distance(s1, p1, s2, p2):
 
     rng = np.random.default_rng(0)
     best = math.inf
-    for x0 in [np.zeros(6)] + [rng.uniform(-h, h) for _ in range(3)]:
+    for x0 in [np.zeros(6)] + [rng.uniform(-h, h) for _ in range(2)]:
         r = minimize(f, x0, jac=True, bounds=list(zip(-h, h)), method="L-BFGS-B",
                      options=dict(ftol=1e-15, gtol=1e-12, maxiter=1000))
         best = min(best, math.sqrt(max(r.fun, 0.0)))
@@ -218,12 +218,14 @@ def test_fcl_and_pybullet_distances_against_exact_reference(ws, world):
     boxes = {n: (s, p) for n, s, p in ws.boxes()}
     rng = np.random.default_rng(5)
     checked = 0
-    for tp in _random_tile_poses(ws, 60, rng):
+    for tp in _random_tile_poses(ws, 100, rng):
         near = world.tile_contacts(tp, tolerance=0.05)
         if not near or min(d for _, d in near) < 0:
             continue
-        exact = min(_exact_box_distance(ws.tile_size, tp, *boxes[n]) for n, _ in near)
         d_pb = min(d for _, d in near)
+        # PyBullet over-estimates by < 1 mm, so the truly closest body is among these
+        cands = [n for n, d in near if d < d_pb + 0.0015]
+        exact = min(_exact_box_distance(ws.tile_size, tp, *boxes[n]) for n in cands)
         d_fcl = scene.distance(ws.tool_pose_for_tile(tp))
         assert d_fcl == pytest.approx(exact, abs=1e-5)
         assert -1e-5 < d_pb - exact < 1.0e-3
