@@ -71,6 +71,8 @@ class Recorder:
             raise RuntimeError("the start pose is not reachable by the robot")
         world.set_joints(self.q)
         self.messages: list[str] = []
+        self._unreachable = False
+        self.in_contact = False
 
     @property
     def speed(self) -> float:
@@ -128,10 +130,27 @@ class Recorder:
         if np.any(move) or not np.allclose(rot, [0, 0, 0, 1]):
             cand = pose(self.target[:3] + v * move, quat_mul(rot, self.target[3:]))
             q = self._solve(cand, self.q)
-            if q is not None:
+            if q is None:
+                if not self._unreachable:
+                    self._say("unreachable: the robot cannot follow there")
+                self._unreachable = True
+            else:
+                self._unreachable = False
                 self.target, self.q = cand, q
                 self.world.set_joints(q)
+                self._show_contacts()
         self.tick()
+
+    def _show_contacts(self) -> None:
+        """Tints the tile red while it (or the robot) touches the grid or an obstacle."""
+        w, p = self.world, self.world.p
+        w._call(p.performCollisionDetection)
+        hits = w._contacts_now(-1, self.t, 0.0005)
+        colour = [0.9, 0.2, 0.2, 1] if hits else [0.93, 0.92, 0.86, 1]
+        if hits and not self.in_contact:
+            self._say(f"contact: {hits[0].part} touches {hits[0].body}")
+        self.in_contact = bool(hits)
+        w._call(p.changeVisualShape, w.tile, -1, rgbaColor=colour)
 
     def tick(self) -> None:
         """Advances the clock by one period and records the reached pose if recording."""

@@ -70,7 +70,18 @@ def test_unreachable_command_is_refused(rec):
     far = rec.target.copy()
     rec.handle(_hold(pb.B3G_UP_ARROW))
     assert np.allclose(rec.target, far)
+    assert any("unreachable" in m for m in rec.messages)
     rec.target = before
+
+
+def test_contact_is_shown(rec):
+    """Driving the level tile straight up into the grid: the recorder reports the contact."""
+    for _ in range(200):
+        rec.handle(_hold(pb.B3G_PAGE_UP))
+        if rec.in_contact:
+            break
+    assert rec.in_contact
+    assert any("touches" in m and "tee" in m for m in rec.messages)
 
 
 def test_no_display_exits_non_zero(monkeypatch, capsys, tmp_path):
