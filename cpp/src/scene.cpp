@@ -1,10 +1,7 @@
 #include "gco/scene.hpp"
 
-#include "gco/volume.hpp"
-#if __has_include("gco/robot.hpp")
 #include "gco/robot.hpp"
-#define GCO_SCENE_HAS_ROBOT 1
-#endif
+#include "gco/volume.hpp"
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/shape/box.h>
@@ -201,9 +198,7 @@ struct Scene::Impl {
   std::optional<OrientedBox> carried;
   std::vector<LinkShape> link_shapes;
   std::vector<std::string> link_names;
-#ifdef GCO_SCENE_HAS_ROBOT
   std::optional<Robot> robot;
-#endif
   double tolerance = 5e-4;
   double resolution = 1e-4;
   // Derived from the above by rebuild_bodies(): carried first (if any), then link shapes.
@@ -253,13 +248,7 @@ struct Scene::Impl {
     }
   }
 
-  bool has_robot() const {
-#ifdef GCO_SCENE_HAS_ROBOT
-    return robot.has_value();
-#else
-    return false;
-#endif
-  }
+  bool has_robot() const { return robot.has_value(); }
 
   /// First obstacle hit by `geometry` at `pose`, or −1.
   int collide(const Geometry& geometry, const Eigen::Isometry3d& pose) const {
@@ -299,6 +288,8 @@ struct Scene::Impl {
         out[i] = tool * b.offset;
       } else if (!carried_only) {
         out[i] = to_isometry(links[static_cast<std::size_t>(b.frame)]) * b.offset;
+      } else {
+        out[i] = Eigen::Isometry3d::Identity();  // not checked in pose sweeps
       }
     }
   }
@@ -421,9 +412,7 @@ Scene::Scene(const Scene& other) : impl_(std::make_unique<Impl>()) {
   impl_->carried = other.impl_->carried;
   impl_->link_shapes = other.impl_->link_shapes;
   impl_->link_names = other.impl_->link_names;
-#ifdef GCO_SCENE_HAS_ROBOT
   impl_->robot = other.impl_->robot;
-#endif
   impl_->tolerance = other.impl_->tolerance;
   impl_->resolution = other.impl_->resolution;
   impl_->rebuild_bodies();
@@ -543,8 +532,6 @@ SweepReport Scene::sweep_poses(const std::vector<Pose>& tool_path, bool continuo
                     at, bound);
 }
 
-#ifdef GCO_SCENE_HAS_ROBOT
-
 void Scene::set_robot(const Robot& robot) {
   impl_->robot = robot;
   impl_->link_shapes = robot.collision_shapes();
@@ -640,23 +627,5 @@ SweepReport Scene::sweep_joints(const Eigen::MatrixXd& q_path, bool continuous,
   return impl.sweep(q_path.rows(), continuous, measure_distance, false, at, bound);
 }
 
-#else
-
-void Scene::set_robot(const Robot&) {
-  throw std::runtime_error("Scene.set_robot: gco was built without gco::Robot");
-}
-bool Scene::has_robot() const { return false; }
-void Scene::clear_robot() {}
-std::optional<Collision> Scene::check_configuration(const Eigen::VectorXd&) const {
-  throw std::runtime_error("Scene.check_configuration: no robot (call set_robot)");
-}
-double Scene::distance_configuration(const Eigen::VectorXd&) const {
-  throw std::runtime_error("Scene.distance_configuration: no robot (call set_robot)");
-}
-SweepReport Scene::sweep_joints(const Eigen::MatrixXd&, bool, bool) const {
-  throw std::runtime_error("Scene.sweep_joints: no robot (call set_robot)");
-}
-
-#endif
 
 }  // namespace gco

@@ -7,3 +7,5 @@
 #include "gco/robot.hpp"
 #include "gco/volume.hpp"
 #include "gco/scene.hpp"
+#include "gco/generalized_cylinder.hpp"
+#include "gco/orientation.hpp"
