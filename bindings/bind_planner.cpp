@@ -117,6 +117,8 @@ ik_position_tolerance, ik_orientation_tolerance, ik_max_iterations, ik_restarts,
             if (!(v > 0)) throw py::value_error("minimum_radius must be > 0");
             o.cylinder.minimum_radius = v;
           })
+      .def_readwrite("insertion_before_plane", &PlannerOptions::insertion_before_plane,
+                     "search the insertion point only before the axis reaches the plane")
       .def_readwrite("coplanar_tolerance", &PlannerOptions::coplanar_tolerance)
       .def_readwrite("connection_spacing", &PlannerOptions::connection_spacing)
       .def_readwrite("guide", &PlannerOptions::guide,

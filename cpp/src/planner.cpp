@@ -243,8 +243,23 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
   t = Clock::now();
   const Eigen::Index n = positions.rows();
   Quaternions orientations(n, 4);
+  CriticalOptions critical_options = options.critical;
+  if (options.insertion_before_plane) {
+    const Eigen::Vector3d normal = options.critical.plane_normal.normalized();
+    const Eigen::Index last = gc.sections() - 1;
+    for (Eigen::Index s = 0; s <= last; ++s) {
+      const Eigen::Vector3d a = gc.axis().row(s).transpose();
+      if (normal.dot(a - options.critical.plane_point) >= 0) {
+        const double end = static_cast<double>(s) / static_cast<double>(std::max<Eigen::Index>(last, 1));
+        if (end > critical_options.window.begin) {
+          critical_options.window.end = std::min(critical_options.window.end, end);
+        }
+        break;
+      }
+    }
+  }
   CriticalOrientations critical =
-      critical_orientations(gc, options.critical, &reproduction.positions);
+      critical_orientations(gc, critical_options, &reproduction.positions);
   plan.insertion = critical.insertion >= 0 ? critical.insertion + plan.connection : -1;
   if (oriented) {
     for (auto& index : critical.indices) index += plan.connection;

@@ -45,6 +45,10 @@ struct PlannerOptions {
   CriticalOptions critical;  ///< policy, k, installation plane, component half diagonal
   CylinderOptions cylinder;
   IkOptions ik;
+  /// Search the insertion point only before the axis first reaches the installation plane
+  /// (critical.plane_*): the component must pass the opening there, while past it the demos
+  /// converge on the seated target by construction and the area shrinks to nothing.
+  bool insertion_before_plane = true;
   /// Start within this distance (m) of section 0's plane counts as coplanar with it.
   double coplanar_tolerance = 0.01;
   /// Spacing (m) of the straight connecting lines of the adaptation; 0 = the demos' mean spacing.
