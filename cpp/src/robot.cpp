@@ -19,6 +19,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 #include <sstream>
@@ -84,7 +85,8 @@ const char* to_string(IkStatus status) {
 
 struct Robot::Model {
   std::string name, base_link, tip_link;
-  KDL::Chain chain;
+  KDL::Chain chain;        ///< one segment per URDF joint (link poses)
+  KDL::Chain solver_chain; ///< the same kinematics, fixed segments folded into their parent (FK/IK)
   std::vector<std::string> joint_names;
   Eigen::VectorXd lower, upper, velocity;
   Eigen::VectorXd sample_lower, sample_upper;  ///< finite ranges for random restarts
@@ -216,6 +218,22 @@ ModelPtr build_model(const urdf::ModelInterfaceSharedPtr& urdf_model, const std:
     throw std::invalid_argument("the chain from '" + base + "' to '" + tip +
                                 "' has no movable joints");
   }
+  // Fold each fixed segment into the one before it: Segment::pose(q) = joint(q) · f_tip, so a
+  // fixed child only extends f_tip. Fewer frame products per FK/Jacobian, identical results.
+  {
+    std::vector<KDL::Segment> folded;
+    for (unsigned s = 0; s < model->chain.getNrOfSegments(); ++s) {
+      const KDL::Segment& seg = model->chain.getSegment(s);
+      if (seg.getJoint().getType() == KDL::Joint::None && !folded.empty()) {
+        const KDL::Segment& prev = folded.back();
+        folded.back() = KDL::Segment(seg.getName(), prev.getJoint(),
+                                     prev.getFrameToTip() * seg.getFrameToTip());
+      } else {
+        folded.push_back(seg);
+      }
+    }
+    for (const auto& seg : folded) model->solver_chain.addSegment(seg);
+  }
   const auto n = static_cast<Eigen::Index>(lower.size());
   model->lower = Eigen::Map<Eigen::VectorXd>(lower.data(), n);
   model->upper = Eigen::Map<Eigen::VectorXd>(upper.data(), n);
@@ -292,8 +310,8 @@ struct Workspace {
   KDL::Jacobian J;
   KDL::Frame F;
   explicit Workspace(const Robot::Model& model)
-      : m(model), fk(model.chain), jac(model.chain), q(model.chain.getNrOfJoints()),
-        J(model.chain.getNrOfJoints()) {}
+      : m(model), fk(model.solver_chain), jac(model.solver_chain),
+        q(model.solver_chain.getNrOfJoints()), J(model.solver_chain.getNrOfJoints()) {}
 
   int fk_at(const Eigen::VectorXd& x) {
     q.data = x;
@@ -379,24 +397,29 @@ Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorX
   Eigen::VectorXd candidate(n), dq(n);
   Eigen::Matrix<double, 6, 1> e_new;
   int stalls = 0;
+  // Chord steps: once the error falls fast (the quadratic regime near a solution), the last
+  // Jacobian is reused for the next step; a chord step that fails just recomputes it.
+  bool reuse = false;
   while (a.iterations < opt.max_iterations) {
     if (converged(a.position_error, a.orientation_error)) {
       a.converged = true;
       return a;
     }
-    ws.q.data = a.q;
-    if (ws.jac.JntToJac(ws.q, ws.J) < 0) {
-      a.solver_error = true;
-      return a;
+    const bool fresh = !reuse;
+    if (fresh) {
+      ws.q.data = a.q;
+      if (ws.jac.JntToJac(ws.q, ws.J) < 0) {
+        a.solver_error = true;
+        return a;
+      }
+      Jw = ws.J.data.topRows(rows);
+      if (!position_only) Jw.bottomRows(3) *= w;
+      JJt.noalias() = Jw * Jw.transpose();
     }
-    Jw = ws.J.data.topRows(rows);
     ew = e.head(rows);
-    if (!position_only) {
-      Jw.bottomRows(3) *= w;
-      ew.tail(3) *= w;
-    }
-    JJt.noalias() = Jw * Jw.transpose();
+    if (!position_only) ew.tail(3) *= w;
     bool improved = false;
+    reuse = false;
     while (a.iterations < opt.max_iterations) {
       ++a.iterations;
       A = JJt;
@@ -414,6 +437,7 @@ Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorX
       }
       if (cost < a.cost) {
         stalls = (a.cost - cost) < 1e-14 * a.cost + 1e-30 ? stalls + 1 : 0;
+        reuse = cost < 1e-2 * a.cost;
         a.q = candidate;
         a.cost = cost;
         a.position_error = pe;
@@ -423,9 +447,11 @@ Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorX
         improved = true;
         break;
       }
+      if (!fresh) break;  // a stale Jacobian: recompute it before damping harder
       lambda *= 10.0;
       if (lambda > 1e8) break;
     }
+    if (!improved && !fresh) continue;
     // A local minimum (often pinned at a limit): give the iterations to a restart instead.
     if (!improved || stalls > 5) break;
   }
@@ -433,8 +459,23 @@ Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorX
   return a;
 }
 
+/// The restart generator, seeded on first use: seeding a mt19937_64 costs about as much as a
+/// warm-started solve, and most solves never restart.
+class LazyRng {
+ public:
+  explicit LazyRng(std::uint64_t seed) : seed_(seed) {}
+  std::mt19937_64& get() {
+    if (!rng_) rng_.emplace(seed_);
+    return *rng_;
+  }
+
+ private:
+  std::uint64_t seed_;
+  std::optional<std::mt19937_64> rng_;
+};
+
 IkResult solve(Workspace& ws, const KDL::Frame& target, const Eigen::VectorXd& seed,
-               const IkOptions& opt, std::mt19937_64& rng) {
+               const IkOptions& opt, LazyRng& lazy_rng) {
   const Robot::Model& m = ws.m;
   IkResult result;
   const Eigen::Vector3d tp(target.p.x(), target.p.y(), target.p.z());
@@ -446,6 +487,7 @@ IkResult solve(Workspace& ws, const KDL::Frame& target, const Eigen::VectorXd& s
     std::uniform_real_distribution<double> u(0.0, 1.0);
     Eigen::VectorXd start(m.lower.size());
     for (int r = 0; r < opt.restarts; ++r) {
+      std::mt19937_64& rng = lazy_rng.get();
       for (Eigen::Index i = 0; i < start.size(); ++i) {
         start(i) = m.sample_lower(i) + u(rng) * (m.sample_upper(i) - m.sample_lower(i));
       }
@@ -612,7 +654,7 @@ IkResult Robot::inverse_kinematics(const Pose& target, const Eigen::VectorXd& se
   check_q(seed, dof(), "IK seed");
   check_options(options);
   Workspace ws(*model_);
-  std::mt19937_64 rng(options.seed);
+  LazyRng rng(options.seed);
   const KDL::Frame base_target = to_kdl(base_).Inverse() * to_kdl(target);
   return solve(ws, base_target, seed, options, rng);
 }
@@ -627,7 +669,7 @@ PathIkResult Robot::inverse_kinematics_path(const std::vector<Pose>& waypoints,
   check_q(seed, dof(), "IK seed");
   check_options(options);
   Workspace ws(*model_);
-  std::mt19937_64 rng(options.seed);
+  LazyRng rng(options.seed);
   const KDL::Frame base_inv = to_kdl(base_).Inverse();
   const auto n = static_cast<Eigen::Index>(waypoints.size());
   PathIkResult out;
