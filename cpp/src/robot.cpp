@@ -390,7 +390,8 @@ Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorX
   // Task-space matrices have at most 6 rows: fixed capacity, no heap traffic per iteration.
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
   using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
-  Eigen::MatrixXd Jw(rows, n);
+  Eigen::MatrixXd Jw(rows, n), Jm(rows, n);
+  Eigen::VectorXi blocked(n);
   SmallVec ew(rows);
   Small JJt(rows, rows), A(rows, rows);
   Eigen::LDLT<Small> ldlt(rows);
@@ -426,6 +427,27 @@ Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorX
       A.diagonal().array() += lambda;
       ldlt.compute(A);
       dq.noalias() = Jw.transpose() * ldlt.solve(ew);
+      // Active set: a joint sitting on a limit that the step pushes outward is frozen and the
+      // step re-solved without it (clamping alone would throw that part of the step away).
+      blocked.setZero();
+      for (int pass = 0; pass < 3; ++pass) {
+        bool any = false;
+        for (Eigen::Index j = 0; j < n; ++j) {
+          if (blocked(j)) continue;
+          if ((a.q(j) <= m.lower(j) + 1e-12 && dq(j) < 0) || (a.q(j) >= m.upper(j) - 1e-12 && dq(j) > 0)) {
+            blocked(j) = 1;
+            any = true;
+          }
+        }
+        if (!any) break;
+        Jm = Jw;
+        for (Eigen::Index j = 0; j < n; ++j)
+          if (blocked(j)) Jm.col(j).setZero();
+        A.noalias() = Jm * Jm.transpose();
+        A.diagonal().array() += lambda;
+        ldlt.compute(A);
+        dq.noalias() = Jm.transpose() * ldlt.solve(ew);
+      }
       const double big = dq.cwiseAbs().maxCoeff();
       if (big > max_step) dq *= max_step / big;
       candidate = (a.q + dq).cwiseMax(m.lower).cwiseMin(m.upper);
