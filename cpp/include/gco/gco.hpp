@@ -3,4 +3,5 @@
 
 #include "gco/types.hpp"
 #include "gco/shapes.hpp"
+#include "gco/preprocessing.hpp"
 #include "gco/robot.hpp"
