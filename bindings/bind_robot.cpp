@@ -165,9 +165,7 @@ ValueError
       .def_property_readonly("reach", &Robot::reach,
                              "largest distance from the first joint the tip can reach, m")
       .def("nominal_configuration", &Robot::nominal_configuration, R"doc(
-The default IK seed, (dof,): the middle of each joint's limits, except that a joint whose middle
-is 0 with a symmetric range sits at -1/8 of its half range (moves a KUKA wrist off the a4/a6
-singularity).
+The default IK seed, (dof,): the middle of each joint's limits (0 for continuous joints).
 )doc")
       .def_property(
           "base_pose", [](const Robot& r) { return pose_to_array(r.base_pose()); },

@@ -617,9 +617,8 @@ Eigen::VectorXd Robot::nominal_configuration() const {
   const Model& m = *model_;
   Eigen::VectorXd q(m.lower.size());
   for (Eigen::Index i = 0; i < q.size(); ++i) {
-    const bool finite = std::isfinite(m.lower(i)) && std::isfinite(m.upper(i));
-    q(i) = finite ? 0.5 * (m.lower(i) + m.upper(i)) : (std::isfinite(m.lower(i)) ? m.lower(i) : (std::isfinite(m.upper(i)) ? m.upper(i) : 0.0));
-    if (finite && std::abs(q(i)) < 1e-12 && m.upper(i) > 0) q(i) = -0.125 * m.upper(i);
+    const bool lo = std::isfinite(m.lower(i)), hi = std::isfinite(m.upper(i));
+    q(i) = lo && hi ? 0.5 * (m.lower(i) + m.upper(i)) : (lo ? m.lower(i) : (hi ? m.upper(i) : 0.0));
   }
   return q;
 }

@@ -146,6 +146,7 @@ def test_path_ik_returns_arrays(loaded):
     robot = loaded.robot
     s = np.linspace(0.0, 1.0, 200)[:, None]
     q0 = robot.nominal_configuration()
+    q0[4] = 0.8  # keep the wrist off its a4/a6 singularity, where the branch is ambiguous
     qs = q0 + 0.3 * np.sin(2 * np.pi * s) * np.array([1, 0.5, -0.5, 0.3, 0.2, 0.4])
     waypoints = robot.forward_kinematics(qs)
     r = robot.inverse_kinematics_path(waypoints, qs[0])

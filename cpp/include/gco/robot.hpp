@@ -82,9 +82,10 @@ class Robot {
   Eigen::VectorXd lower_limits() const;     ///< rad (m for prismatic); −inf for continuous joints
   Eigen::VectorXd upper_limits() const;
   Eigen::VectorXd velocity_limits() const;  ///< rad/s from the URDF; +inf when absent
-  /// The default IK seed: the middle of each joint's limits (0 for continuous joints), except
-  /// that a joint whose middle is 0 with a symmetric range is set to −1/8 of its half range.
-  /// For a KUKA wrist this moves a5 off the a4/a6 alignment singularity, where a seed is weak.
+  /// The default IK seed: the middle of each joint's limits (a finite limit if only one is,
+  /// 0 for continuous joints); the same rule for any URDF. For the KUKA arms this is the arm
+  /// raised forward with a straight wrist; that wrist is singular (a4 ∥ a6), which the damped
+  /// solver handles (the 10,000-pose round trip test starts from it).
   Eigen::VectorXd nominal_configuration() const;
   /// Largest distance from the first movable joint's origin the tip can reach (inf with
   /// prismatic joints): targets beyond it are reported Unreachable without restarts.
