@@ -190,7 +190,10 @@ def main() -> int:
         "tolerance_practical_pybullet": {"position_m": PRACTICAL[0], "orientation_rad": PRACTICAL[1]},
         "machine": machine(),
     }
+    # Per call from Python on both sides (the like-for-like figure), and for gco's path mode.
     figures["speedup_vs_pybullet"] = figures["pybullet_us"] / figures["gco_warm_us"]
+    figures["speedup_path_mode_vs_pybullet"] = figures["pybullet_us"] / figures["gco_path_mode_us"]
+    figures["load_average"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
 
     m = figures["machine"]
     print(f"IK benchmark: {robot.name}, {N}-waypoint smooth path, median of {args.runs} runs")
@@ -206,7 +209,10 @@ def main() -> int:
           f" within 1e-6 m/1e-5 rad {100 * figures['pybullet_success_rate_strict']:.2f} %")
     print(f"PyBullet median error:    {figures['pybullet_median_position_error_m']:.2e} m,"
           f" {figures['pybullet_median_orientation_error_rad']:.2e} rad")
-    print(f"speedup (PyBullet warm / gco warm): {figures['speedup_vs_pybullet']:.1f}x")
+    print(f"speedup (PyBullet warm / gco warm, per call): {figures['speedup_vs_pybullet']:.1f}x;"
+          f" vs gco path mode: {figures['speedup_path_mode_vs_pybullet']:.1f}x")
+    if figures["load_average"] is not None:
+        print(f"load average during the run: {figures['load_average']:.2f}")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(figures, indent=2) + "\n")

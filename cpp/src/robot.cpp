@@ -565,6 +565,24 @@ void check_options(const IkOptions& o) {
 
 }  // namespace
 
+namespace {
+/// KDL's solvers allocate on construction, which is a measurable share of a warm-started
+/// solve; each thread keeps the last one it built. Keyed by a weak_ptr, so a workspace is only
+/// reused while the model whose chain it references is alive.
+Workspace& workspace_for(const std::shared_ptr<const Robot::Model>& model) {
+  struct Cache {
+    std::weak_ptr<const Robot::Model> owner;
+    std::unique_ptr<Workspace> ws;
+  };
+  thread_local Cache cache;
+  if (!cache.ws || cache.owner.lock() != model) {
+    cache.ws = std::make_unique<Workspace>(*model);
+    cache.owner = model;
+  }
+  return *cache.ws;
+}
+}  // namespace
+
 // ---------------------------------------------------------------- construction
 
 Robot::Robot(std::shared_ptr<const Model> model) : model_(std::move(model)) {}
@@ -648,7 +666,7 @@ void check_q(const Eigen::VectorXd& q, int dof, const std::string& what) {
 
 Pose Robot::forward_kinematics(const Eigen::VectorXd& q) const {
   check_q(q, dof(), "joint vector q");
-  Workspace ws(*model_);
+  Workspace& ws = workspace_for(model_);
   if (ws.fk_at(q) < 0) throw std::runtime_error("KDL forward kinematics failed");
   return to_pose(to_kdl(base_) * ws.F);
 }
@@ -659,7 +677,7 @@ std::vector<Pose> Robot::forward_kinematics(const Eigen::MatrixXd& q) const {
                                 std::to_string(q.rows()) + " x " + std::to_string(q.cols()));
   }
   if (!q.allFinite()) throw std::invalid_argument("joint matrix q has a non-finite value");
-  Workspace ws(*model_);
+  Workspace& ws = workspace_for(model_);
   const KDL::Frame base = to_kdl(base_);
   std::vector<Pose> out(static_cast<std::size_t>(q.rows()));
   for (Eigen::Index i = 0; i < q.rows(); ++i) {
@@ -674,7 +692,7 @@ IkResult Robot::inverse_kinematics(const Pose& target, const Eigen::VectorXd& se
   check_pose(target, "IK target");
   check_q(seed, dof(), "IK seed");
   check_options(options);
-  Workspace ws(*model_);
+  Workspace& ws = workspace_for(model_);
   LazyRng rng(options.seed);
   const KDL::Frame base_target = to_kdl(base_).Inverse() * to_kdl(target);
   return solve(ws, base_target, seed, options, rng);
@@ -689,7 +707,7 @@ PathIkResult Robot::inverse_kinematics_path(const std::vector<Pose>& waypoints,
   }
   check_q(seed, dof(), "IK seed");
   check_options(options);
-  Workspace ws(*model_);
+  Workspace& ws = workspace_for(model_);
   LazyRng rng(options.seed);
   const KDL::Frame base_inv = to_kdl(base_).Inverse();
   const auto n = static_cast<Eigen::Index>(waypoints.size());
@@ -698,10 +716,24 @@ PathIkResult Robot::inverse_kinematics_path(const std::vector<Pose>& waypoints,
   out.status.resize(waypoints.size());
   out.position_error.resize(n);
   out.orientation_error.resize(n);
-  Eigen::VectorXd previous = seed;
+  Eigen::VectorXd previous = seed, before = seed, predicted(seed.size());
+  IkOptions quick = options;  // the predicted seed gets one attempt, no restarts
+  quick.restarts = 0;
+  const Eigen::VectorXd& lo = model_->lower;
+  const Eigen::VectorXd& hi = model_->upper;
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    IkResult r = solve(ws, base_inv * to_kdl(waypoints[k]), previous, options, rng);
+    const KDL::Frame target = base_inv * to_kdl(waypoints[k]);
+    IkResult r;
+    bool done = false;
+    if (i >= 2 && out.status[k - 1] == IkStatus::Converged && out.status[k - 2] == IkStatus::Converged) {
+      // Linear prediction from the last two solutions: on a smooth path the start error drops
+      // from O(step) to O(step²), usually saving an iteration. If it fails, fall back below.
+      predicted = (2.0 * previous - before).cwiseMax(lo).cwiseMin(hi);
+      r = solve(ws, target, predicted, quick, rng);
+      done = r.status == IkStatus::Converged;
+    }
+    if (!done) r = solve(ws, target, previous, options, rng);
     if (i > 0) {
       const double step = (r.q - previous).cwiseAbs().maxCoeff();
       out.max_joint_step = std::max(out.max_joint_step, step);
@@ -714,6 +746,7 @@ PathIkResult Robot::inverse_kinematics_path(const std::vector<Pose>& waypoints,
     out.position_error(i) = r.position_error;
     out.orientation_error(i) = r.orientation_error;
     if (r.status != IkStatus::Converged && out.first_failure < 0) out.first_failure = i;
+    before = previous;
     previous = r.q;
   }
   return out;
