@@ -84,9 +84,12 @@ def run_gco(robot: gco.Robot, targets: np.ndarray, start: np.ndarray) -> dict:
         warm_us[i] = (time.perf_counter() - t0) * 1e6
         warm_q[i], warm_ok[i] = r.q, r.ok()
         prev = r.q
-    t0 = time.perf_counter()
-    path = robot.inverse_kinematics_path(targets, start)
-    path_us = (time.perf_counter() - t0) * 1e6 / N
+    path_times = []
+    for _ in range(5):  # one call is a few ms: repeat it so a preemption does not decide
+        t0 = time.perf_counter()
+        path = robot.inverse_kinematics_path(targets, start)
+        path_times.append((time.perf_counter() - t0) * 1e6 / N)
+    path_us = float(np.median(path_times))
     cp, ca = pose_errors(robot, cold_q, targets)
     wp, wa = pose_errors(robot, warm_q, targets)
     pp, pa = pose_errors(robot, path.q, targets)
