@@ -5,3 +5,7 @@
 #include "gco/shapes.hpp"
 #include "gco/preprocessing.hpp"
 #include "gco/robot.hpp"
+#include "gco/volume.hpp"
+#include "gco/scene.hpp"
+#include "gco/generalized_cylinder.hpp"
+#include "gco/orientation.hpp"
