@@ -19,6 +19,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 #include <sstream>
@@ -84,7 +85,8 @@ const char* to_string(IkStatus status) {
 
 struct Robot::Model {
   std::string name, base_link, tip_link;
-  KDL::Chain chain;
+  KDL::Chain chain;        ///< one segment per URDF joint (link poses)
+  KDL::Chain solver_chain; ///< the same kinematics, fixed segments folded into their parent (FK/IK)
   std::vector<std::string> joint_names;
   Eigen::VectorXd lower, upper, velocity;
   Eigen::VectorXd sample_lower, sample_upper;  ///< finite ranges for random restarts
@@ -216,6 +218,22 @@ ModelPtr build_model(const urdf::ModelInterfaceSharedPtr& urdf_model, const std:
     throw std::invalid_argument("the chain from '" + base + "' to '" + tip +
                                 "' has no movable joints");
   }
+  // Fold each fixed segment into the one before it: Segment::pose(q) = joint(q) · f_tip, so a
+  // fixed child only extends f_tip. Fewer frame products per FK/Jacobian, identical results.
+  {
+    std::vector<KDL::Segment> folded;
+    for (unsigned s = 0; s < model->chain.getNrOfSegments(); ++s) {
+      const KDL::Segment& seg = model->chain.getSegment(s);
+      if (seg.getJoint().getType() == KDL::Joint::None && !folded.empty()) {
+        const KDL::Segment& prev = folded.back();
+        folded.back() = KDL::Segment(seg.getName(), prev.getJoint(),
+                                     prev.getFrameToTip() * seg.getFrameToTip());
+      } else {
+        folded.push_back(seg);
+      }
+    }
+    for (const auto& seg : folded) model->solver_chain.addSegment(seg);
+  }
   const auto n = static_cast<Eigen::Index>(lower.size());
   model->lower = Eigen::Map<Eigen::VectorXd>(lower.data(), n);
   model->upper = Eigen::Map<Eigen::VectorXd>(upper.data(), n);
@@ -292,8 +310,8 @@ struct Workspace {
   KDL::Jacobian J;
   KDL::Frame F;
   explicit Workspace(const Robot::Model& model)
-      : m(model), fk(model.chain), jac(model.chain), q(model.chain.getNrOfJoints()),
-        J(model.chain.getNrOfJoints()) {}
+      : m(model), fk(model.solver_chain), jac(model.solver_chain),
+        q(model.solver_chain.getNrOfJoints()), J(model.solver_chain.getNrOfJoints()) {}
 
   int fk_at(const Eigen::VectorXd& x) {
     q.data = x;
@@ -372,37 +390,64 @@ Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorX
   // Task-space matrices have at most 6 rows: fixed capacity, no heap traffic per iteration.
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
   using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
-  Eigen::MatrixXd Jw(rows, n);
+  Eigen::MatrixXd Jw(rows, n), Jm(rows, n);
+  Eigen::VectorXi blocked(n);
   SmallVec ew(rows);
   Small JJt(rows, rows), A(rows, rows);
   Eigen::LDLT<Small> ldlt(rows);
   Eigen::VectorXd candidate(n), dq(n);
   Eigen::Matrix<double, 6, 1> e_new;
   int stalls = 0;
+  // Chord steps: once the error falls fast (the quadratic regime near a solution), the last
+  // Jacobian is reused for the next step; a chord step that fails just recomputes it.
+  bool reuse = false;
   while (a.iterations < opt.max_iterations) {
     if (converged(a.position_error, a.orientation_error)) {
       a.converged = true;
       return a;
     }
-    ws.q.data = a.q;
-    if (ws.jac.JntToJac(ws.q, ws.J) < 0) {
-      a.solver_error = true;
-      return a;
+    const bool fresh = !reuse;
+    if (fresh) {
+      ws.q.data = a.q;
+      if (ws.jac.JntToJac(ws.q, ws.J) < 0) {
+        a.solver_error = true;
+        return a;
+      }
+      Jw = ws.J.data.topRows(rows);
+      if (!position_only) Jw.bottomRows(3) *= w;
+      JJt.noalias() = Jw * Jw.transpose();
     }
-    Jw = ws.J.data.topRows(rows);
     ew = e.head(rows);
-    if (!position_only) {
-      Jw.bottomRows(3) *= w;
-      ew.tail(3) *= w;
-    }
-    JJt.noalias() = Jw * Jw.transpose();
+    if (!position_only) ew.tail(3) *= w;
     bool improved = false;
+    reuse = false;
     while (a.iterations < opt.max_iterations) {
       ++a.iterations;
       A = JJt;
       A.diagonal().array() += lambda;
       ldlt.compute(A);
       dq.noalias() = Jw.transpose() * ldlt.solve(ew);
+      // Active set: a joint sitting on a limit that the step pushes outward is frozen and the
+      // step re-solved without it (clamping alone would throw that part of the step away).
+      blocked.setZero();
+      for (int pass = 0; pass < 3; ++pass) {
+        bool any = false;
+        for (Eigen::Index j = 0; j < n; ++j) {
+          if (blocked(j)) continue;
+          if ((a.q(j) <= m.lower(j) + 1e-12 && dq(j) < 0) || (a.q(j) >= m.upper(j) - 1e-12 && dq(j) > 0)) {
+            blocked(j) = 1;
+            any = true;
+          }
+        }
+        if (!any) break;
+        Jm = Jw;
+        for (Eigen::Index j = 0; j < n; ++j)
+          if (blocked(j)) Jm.col(j).setZero();
+        A.noalias() = Jm * Jm.transpose();
+        A.diagonal().array() += lambda;
+        ldlt.compute(A);
+        dq.noalias() = Jm.transpose() * ldlt.solve(ew);
+      }
       const double big = dq.cwiseAbs().maxCoeff();
       if (big > max_step) dq *= max_step / big;
       candidate = (a.q + dq).cwiseMax(m.lower).cwiseMin(m.upper);
@@ -414,6 +459,7 @@ Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorX
       }
       if (cost < a.cost) {
         stalls = (a.cost - cost) < 1e-14 * a.cost + 1e-30 ? stalls + 1 : 0;
+        reuse = cost < 1e-2 * a.cost;
         a.q = candidate;
         a.cost = cost;
         a.position_error = pe;
@@ -423,9 +469,11 @@ Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorX
         improved = true;
         break;
       }
+      if (!fresh) break;  // a stale Jacobian: recompute it before damping harder
       lambda *= 10.0;
       if (lambda > 1e8) break;
     }
+    if (!improved && !fresh) continue;
     // A local minimum (often pinned at a limit): give the iterations to a restart instead.
     if (!improved || stalls > 5) break;
   }
@@ -433,8 +481,23 @@ Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorX
   return a;
 }
 
+/// The restart generator, seeded on first use: seeding a mt19937_64 costs about as much as a
+/// warm-started solve, and most solves never restart.
+class LazyRng {
+ public:
+  explicit LazyRng(std::uint64_t seed) : seed_(seed) {}
+  std::mt19937_64& get() {
+    if (!rng_) rng_.emplace(seed_);
+    return *rng_;
+  }
+
+ private:
+  std::uint64_t seed_;
+  std::optional<std::mt19937_64> rng_;
+};
+
 IkResult solve(Workspace& ws, const KDL::Frame& target, const Eigen::VectorXd& seed,
-               const IkOptions& opt, std::mt19937_64& rng) {
+               const IkOptions& opt, LazyRng& lazy_rng) {
   const Robot::Model& m = ws.m;
   IkResult result;
   const Eigen::Vector3d tp(target.p.x(), target.p.y(), target.p.z());
@@ -446,6 +509,7 @@ IkResult solve(Workspace& ws, const KDL::Frame& target, const Eigen::VectorXd& s
     std::uniform_real_distribution<double> u(0.0, 1.0);
     Eigen::VectorXd start(m.lower.size());
     for (int r = 0; r < opt.restarts; ++r) {
+      std::mt19937_64& rng = lazy_rng.get();
       for (Eigen::Index i = 0; i < start.size(); ++i) {
         start(i) = m.sample_lower(i) + u(rng) * (m.sample_upper(i) - m.sample_lower(i));
       }
@@ -501,6 +565,24 @@ void check_options(const IkOptions& o) {
 
 }  // namespace
 
+namespace {
+/// KDL's solvers allocate on construction, which is a measurable share of a warm-started
+/// solve; each thread keeps the last one it built. Keyed by a weak_ptr, so a workspace is only
+/// reused while the model whose chain it references is alive.
+Workspace& workspace_for(const std::shared_ptr<const Robot::Model>& model) {
+  struct Cache {
+    std::weak_ptr<const Robot::Model> owner;
+    std::unique_ptr<Workspace> ws;
+  };
+  thread_local Cache cache;
+  if (!cache.ws || cache.owner.lock() != model) {
+    cache.ws = std::make_unique<Workspace>(*model);
+    cache.owner = model;
+  }
+  return *cache.ws;
+}
+}  // namespace
+
 // ---------------------------------------------------------------- construction
 
 Robot::Robot(std::shared_ptr<const Model> model) : model_(std::move(model)) {}
@@ -553,9 +635,8 @@ Eigen::VectorXd Robot::nominal_configuration() const {
   const Model& m = *model_;
   Eigen::VectorXd q(m.lower.size());
   for (Eigen::Index i = 0; i < q.size(); ++i) {
-    const bool finite = std::isfinite(m.lower(i)) && std::isfinite(m.upper(i));
-    q(i) = finite ? 0.5 * (m.lower(i) + m.upper(i)) : (std::isfinite(m.lower(i)) ? m.lower(i) : (std::isfinite(m.upper(i)) ? m.upper(i) : 0.0));
-    if (finite && std::abs(q(i)) < 1e-12 && m.upper(i) > 0) q(i) = -0.125 * m.upper(i);
+    const bool lo = std::isfinite(m.lower(i)), hi = std::isfinite(m.upper(i));
+    q(i) = lo && hi ? 0.5 * (m.lower(i) + m.upper(i)) : (lo ? m.lower(i) : (hi ? m.upper(i) : 0.0));
   }
   return q;
 }
@@ -585,7 +666,7 @@ void check_q(const Eigen::VectorXd& q, int dof, const std::string& what) {
 
 Pose Robot::forward_kinematics(const Eigen::VectorXd& q) const {
   check_q(q, dof(), "joint vector q");
-  Workspace ws(*model_);
+  Workspace& ws = workspace_for(model_);
   if (ws.fk_at(q) < 0) throw std::runtime_error("KDL forward kinematics failed");
   return to_pose(to_kdl(base_) * ws.F);
 }
@@ -596,7 +677,7 @@ std::vector<Pose> Robot::forward_kinematics(const Eigen::MatrixXd& q) const {
                                 std::to_string(q.rows()) + " x " + std::to_string(q.cols()));
   }
   if (!q.allFinite()) throw std::invalid_argument("joint matrix q has a non-finite value");
-  Workspace ws(*model_);
+  Workspace& ws = workspace_for(model_);
   const KDL::Frame base = to_kdl(base_);
   std::vector<Pose> out(static_cast<std::size_t>(q.rows()));
   for (Eigen::Index i = 0; i < q.rows(); ++i) {
@@ -611,8 +692,8 @@ IkResult Robot::inverse_kinematics(const Pose& target, const Eigen::VectorXd& se
   check_pose(target, "IK target");
   check_q(seed, dof(), "IK seed");
   check_options(options);
-  Workspace ws(*model_);
-  std::mt19937_64 rng(options.seed);
+  Workspace& ws = workspace_for(model_);
+  LazyRng rng(options.seed);
   const KDL::Frame base_target = to_kdl(base_).Inverse() * to_kdl(target);
   return solve(ws, base_target, seed, options, rng);
 }
@@ -626,8 +707,8 @@ PathIkResult Robot::inverse_kinematics_path(const std::vector<Pose>& waypoints,
   }
   check_q(seed, dof(), "IK seed");
   check_options(options);
-  Workspace ws(*model_);
-  std::mt19937_64 rng(options.seed);
+  Workspace& ws = workspace_for(model_);
+  LazyRng rng(options.seed);
   const KDL::Frame base_inv = to_kdl(base_).Inverse();
   const auto n = static_cast<Eigen::Index>(waypoints.size());
   PathIkResult out;
@@ -635,10 +716,24 @@ PathIkResult Robot::inverse_kinematics_path(const std::vector<Pose>& waypoints,
   out.status.resize(waypoints.size());
   out.position_error.resize(n);
   out.orientation_error.resize(n);
-  Eigen::VectorXd previous = seed;
+  Eigen::VectorXd previous = seed, before = seed, predicted(seed.size());
+  IkOptions quick = options;  // the predicted seed gets one attempt, no restarts
+  quick.restarts = 0;
+  const Eigen::VectorXd& lo = model_->lower;
+  const Eigen::VectorXd& hi = model_->upper;
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    IkResult r = solve(ws, base_inv * to_kdl(waypoints[k]), previous, options, rng);
+    const KDL::Frame target = base_inv * to_kdl(waypoints[k]);
+    IkResult r;
+    bool done = false;
+    if (i >= 2 && out.status[k - 1] == IkStatus::Converged && out.status[k - 2] == IkStatus::Converged) {
+      // Linear prediction from the last two solutions: on a smooth path the start error drops
+      // from O(step) to O(step²), usually saving an iteration. If it fails, fall back below.
+      predicted = (2.0 * previous - before).cwiseMax(lo).cwiseMin(hi);
+      r = solve(ws, target, predicted, quick, rng);
+      done = r.status == IkStatus::Converged;
+    }
+    if (!done) r = solve(ws, target, previous, options, rng);
     if (i > 0) {
       const double step = (r.q - previous).cwiseAbs().maxCoeff();
       out.max_joint_step = std::max(out.max_joint_step, step);
@@ -651,6 +746,7 @@ PathIkResult Robot::inverse_kinematics_path(const std::vector<Pose>& waypoints,
     out.position_error(i) = r.position_error;
     out.orientation_error(i) = r.orientation_error;
     if (r.status != IkStatus::Converged && out.first_failure < 0) out.first_failure = i;
+    before = previous;
     previous = r.q;
   }
   return out;
