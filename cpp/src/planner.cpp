@@ -282,7 +282,15 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
   IkOptions ik = options.ik;
   ik.seed = options.seed;
   if (!oriented) ik.orientation_weight = 0.0;
-  const Eigen::VectorXd seed = seed_q.size() ? seed_q : robot_.nominal_configuration();
+  Eigen::VectorXd seed = seed_q;
+  if (seed.size() == 0) {
+    // The robot stands at the start pose holding the component: solve that pose in full, also
+    // for position-only methods, so their free orientation starts from the real one.
+    IkOptions full = ik;
+    full.orientation_weight = 1.0;
+    const IkResult at_start = robot_.inverse_kinematics(start, robot_.nominal_configuration(), full);
+    seed = at_start.ok() ? at_start.q : robot_.nominal_configuration();
+  }
   PathIkResult path = robot_.inverse_kinematics_path(plan.poses, seed, ik);
   plan.joints = std::move(path.q);
   plan.ik_status = std::move(path.status);

@@ -382,3 +382,86 @@ def orientation_profile(
 ) -> F64: ...
 
 # ---- end cylinder / orientation ----------------------------------------------------------------
+
+# ---- planner (bind_planner.cpp) ---------------------------------------------------------------
+class Method(enum.Enum):
+    GC = 0
+    GCO = 1
+    GCT = 2
+    GCOT = 3
+
+class StartCase(enum.Enum):
+    InsideCylinder = 0
+    Coplanar = 1
+    Outside = 2
+
+class PlanStatus(enum.Enum):
+    Ok = 0
+    IkFailed = 1
+    Collision = 2
+
+class PlannerOptions:
+    method: Method
+    policy: CriticalPolicy
+    k: int
+    plane_point: FloatArray
+    plane_normal: FloatArray
+    component_half_diagonal: float
+    insertion_window: tuple[float, float]
+    insertion_before_plane: bool
+    minimum_radius: float
+    coplanar_tolerance: float
+    connection_spacing: float
+    guide: int
+    shift_ratio: float
+    validate: bool
+    continuous: bool
+    seed: int
+    ik_position_tolerance: float
+    ik_orientation_tolerance: float
+    ik_max_iterations: int
+    ik_restarts: int
+    max_joint_step: float
+    def __init__(self, **kwargs: Any) -> None: ...
+
+class StageTimes:
+    encode_ms: float
+    reproduce_ms: float
+    orientation_ms: float
+    ik_ms: float
+    validation_ms: float
+    @property
+    def plan_ms(self) -> float: ...
+    def as_dict(self) -> dict[str, float]: ...
+
+class Plan:
+    status: PlanStatus
+    method: Method
+    start_case: StartCase
+    poses: FloatArray
+    joints: FloatArray
+    ik_status: list[IkStatus]
+    first_ik_failure: int
+    insertion: int
+    critical_indices: npt.NDArray[np.int32]
+    similarity_ratio: float
+    first_section: int
+    connection: int
+    collision: SweepReport
+    times: StageTimes
+    cylinder: Optional[GeneralizedCylinder]
+
+class Planner:
+    def __init__(self, robot: Robot, scene: Scene) -> None: ...
+    @property
+    def robot(self) -> Robot: ...
+    @property
+    def scene(self) -> Scene: ...
+    def plan(self, demonstrations: AlignedSet, start: ArrayLike, target: ArrayLike,
+             options: PlannerOptions = ..., seed_q: Optional[ArrayLike] = None) -> Plan: ...
+    def plan_from_joints(self, demonstrations: AlignedSet, start_q: ArrayLike, target: ArrayLike,
+                         options: PlannerOptions = ...) -> Plan: ...
+
+def translate_to_target(demonstrations: AlignedSet, target: ArrayLike) -> AlignedSet: ...
+def connect_start(demonstrations: AlignedSet, start: ArrayLike, spacing: float) -> AlignedSet: ...
+# ---- end planner ------------------------------------------------------------------------------
