@@ -4,7 +4,8 @@ The motion, in the frame of the target cell (grid plane z0, tees along x and y):
 
 1. start: the tile level under the grid (its top 0.26-0.34 m below the grid plane), somewhere
    near the target cell on the robot's side;
-2. approach under the cell, twisting the tile by psi (36-44 degrees, random sign) so that its
+2. approach under the cell, twisting the tile by psi (36-44 degrees, in the operator's one
+   habitual direction: ``Expert.twist_sign``) so that its
    tilt axis u runs psi off the tees. (Installers twist by ~25 degrees; with this robot's
    tool, normal to the tile under its centre, a 25 degree twist leaves under 5 mm between the
    tile or the tool and the tees at the tightest moment, 36-44 degrees leaves 8-18 mm.);
@@ -81,10 +82,15 @@ def expert_rng(seed: int, cell: tuple[int, int]) -> np.random.Generator:
 class Expert:
     """The scripted demonstrator for one worksite."""
 
-    def __init__(self, worksite: Worksite, robot=None, scene=None):
+    def __init__(self, worksite: Worksite, robot=None, scene=None, twist_sign: float = 1.0):
         self.ws = worksite
         self.robot = robot
         self.scene = scene
+        # One installer twists the tile the same way every time. Demos twisted both ways would
+        # average (Markley) to no twist at all: a tilt about a tee, which never passes the grid.
+        if twist_sign not in (1.0, -1.0):
+            raise ValueError(f"twist_sign must be +1 or -1, got {twist_sign}")
+        self.twist_sign = float(twist_sign)
 
     # --- geometry of the cell frame ---------------------------------------------------------
     def cell_axes(self, cell: tuple[int, int], psi: float) -> tuple[np.ndarray, np.ndarray, float]:
@@ -105,8 +111,8 @@ class Expert:
 
     # --- random draw ------------------------------------------------------------------------
     def draw(self, rng: np.random.Generator, cell: tuple[int, int]) -> ExpertParams:
-        sign = 1.0 if rng.random() < 0.5 else -1.0
-        psi = sign * math.radians(rng.uniform(36.0, 44.0))
+        rng.random()  # (was the twist's sign; kept so the other draws stay as they were)
+        psi = self.twist_sign * math.radians(rng.uniform(36.0, 44.0))
         theta0 = math.radians(rng.uniform(42.0, 50.0))
         theta1 = math.radians(rng.uniform(21.0, 24.0))
         band = np.array([rng.uniform(-0.053, -0.037), rng.uniform(-0.024, -0.012)])
