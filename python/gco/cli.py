@@ -39,10 +39,53 @@ def _record(args) -> int:
     return run(ws, args.cell, args.out, rate=args.rate)
 
 
+def _experiment(args) -> int:
+    from .experiments import run_experiment
+
+    if args.jobs < 1:
+        raise ValueError(f"--jobs must be >= 1, got {args.jobs}")
+    if args.starts is not None and args.starts < 1:
+        raise ValueError(f"--starts must be >= 1, got {args.starts}")
+    run_experiment(args.name, starts=args.starts, seed=args.seed, jobs=args.jobs,
+                   scene_path=args.scene, bundle_dir=args.demos, out=args.out,
+                   methods=args.methods, quiet=args.quiet)
+    return 0
+
+
+def _demo(args) -> int:
+    from .demo import run_demo
+
+    return run_demo(out=args.out, scene_path=args.scene, bundle_dir=args.demos, seed=args.seed,
+                    cell=args.cell)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="gco", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    sub.add_parser("demo", help="run the main job on the bundled defaults")
+    d = sub.add_parser("demo", help="the main job: learn from the bundled demos, plan for a new "
+                       "start and cell (GCOT), validate, execute in PyBullet, write figures")
+    d.add_argument("--out", default="out", help="directory for the figures (default out/)")
+    d.add_argument("--scene", default=None, help="worksite TOML (default ceiling_t24.toml)")
+    d.add_argument("--demos", default=None, help="demonstration bundle (default data/demos)")
+    d.add_argument("--cell", type=_cell, default=None, help="target cell ROW,COL (default: the "
+                   "scene's first target cell)")
+    d.add_argument("--seed", type=int, default=0, help="seed of the start sampler (default 0)")
+    d.set_defaults(func=_demo)
+
+    e = sub.add_parser("experiment", help="reproduce the paper's Tables 1-3 (phase1, table2, "
+                       "phase2)")
+    e.add_argument("name", choices=("phase1", "table2", "phase2"))
+    e.add_argument("--jobs", type=int, default=1, help="parallel processes (default 1)")
+    e.add_argument("--out", default=None, help="write the results as JSON to this path")
+    e.add_argument("--seed", type=int, default=0, help="seed of the start samplers (default 0)")
+    e.add_argument("--starts", type=int, default=None, help="starts per cylinder (phase1/table2, "
+                   "default 50) or per target cell (phase2, default 10)")
+    e.add_argument("--methods", nargs="+", default=None, help="methods to run, e.g. GC GCO-1 "
+                   "GCO-204 GCO-near GCO-every GCT GCOT")
+    e.add_argument("--scene", default=None, help="worksite TOML (default ceiling_t24.toml)")
+    e.add_argument("--demos", default=None, help="demonstration bundle (default data/demos)")
+    e.add_argument("--quiet", action="store_true", help="no progress bar or table")
+    e.set_defaults(func=_experiment)
 
     g = sub.add_parser("generate-demos", help="scripted expert demonstrations, verified in FCL "
                        "and PyBullet (the bundled set: 3 cells x 4)")
@@ -62,8 +105,6 @@ def main(argv: list[str] | None = None) -> int:
     r.set_defaults(func=_record)
 
     args = parser.parse_args(argv)
-    if not hasattr(args, "func"):
-        raise SystemExit(f"gco {args.command}: not available yet")
     try:
         return args.func(args)
     except ValueError as exc:

@@ -133,18 +133,12 @@ def learn_bundle(bundle: str | Path) -> dict[tuple[int, int], Skill]:
 
 
 def nearest_skill(skills: dict[tuple[int, int], Skill], worksite, cell) -> Skill:
-    """The skill whose demonstrated cell lies in the direction (seen from the robot base)
-    closest to the target's: the tile is tilted toward the robot, so the approach learnt on
-    that side transfers best."""
-    base = np.asarray(worksite.base_pose[:2], float)
-
-    def bearing(c):
-        x, y = worksite.cell_center(*c)[:2] - base
-        return math.atan2(y, x)
-
-    b = bearing(cell)
-    return min(skills.values(),
-               key=lambda s: abs(math.remainder(bearing(s.cell) - b, 2 * math.pi)))
+    """The skill to adapt for a target cell: the demonstration cell on the same side of the
+    robot (Worksite.demonstration_cell_for), since the tile is tilted toward the robot."""
+    demo_cell = worksite.demonstration_cell_for(*cell)
+    if demo_cell not in skills:
+        raise ValueError(f"no demonstrations for cell {demo_cell} (needed for target {tuple(cell)})")
+    return skills[demo_cell]
 
 
 # ------------------------------------------------------------------------------- cases
