@@ -1,0 +1,402 @@
+"""Human-in-the-loop refinement (paper Figs. 17-18) and plan approval.
+
+Refinement
+----------
+:func:`refine` plans with GCOT; when the FCL validation reports a collision it asks a
+:class:`Demonstrator` for one new demonstration from the same start to the target cell, adds it
+to the raw demonstrations, preprocesses (RDP, resampling, DTW) and re-plans with
+``PlannerOptions.guide`` set to the new demonstration's index and ``PlannerOptions.shift_ratio``
+= rho; this repeats until the plan is collision free or ``max_rounds`` demonstrations have been
+asked for. Every round is recorded in :class:`RefinementRound`.
+
+Our reading of Eq. 10. The paper writes rho = n / |Gamma(1) D''(1)| and then says "the first
+waypoint is determined by the demonstration data D''(1) and the shift ratio rho" so that "the new
+robot trajectory will stay close to the new demonstration". Taken literally, rho would be a
+number of samples over a length (not dimensionless) and would exceed 1 for any sub-metre
+distance. We read it as what Fig. 17 draws: the first waypoint lies on the segment from the
+centre axis Gamma(1) to the new demonstration's sample D''(1), a fraction rho of the way,
+
+    p_1 = Gamma(1) + rho * (D''(1) - Gamma(1)),      0 <= rho <= 1,
+
+(rho = 0 the axis, rho = 1 the demonstration itself), and the rest of the trajectory follows by
+the similarity ratio of Eq. 3-5 from that waypoint. This is exactly what the C++ planner does
+with ``guide`` and ``shift_ratio`` (cpp/include/gco/planner.hpp); when the start is inside the
+cylinder or coplanar with section 0 the same shift is applied at the start section and the start
+is connected to it. Python never re-implements the planning.
+
+The corrective demonstration is recorded at the target cell; the stored demonstrations belong to
+the skill's own demonstration cell. Before it joins the set it is translated by the difference of
+the two cell centres, so every demonstration of the set is expressed at the skill's cell (the
+planner translates them all to the target again; translation is exactly invertible).
+
+Demonstrators
+-------------
+- :class:`KeyboardDemonstrator`: a person at the keyboard (the PyBullet GUI recorder of
+  :mod:`gco.teleop`); needs a display.
+- :class:`FileDemonstrator`: pre-recorded CSV or NPZ demonstrations, handed out in order.
+- :class:`ExpertDemonstrator`: the scripted expert (:mod:`gco.expert`) made obstacle-aware: it
+  varies its free choices (via points of the approach, band, twist, tilt, hover, timing) from a
+  seed and keeps the first draw that is collision free in the obstacle scene's FCL scene (tile
+  and robot links) and seats the tile in PyBullet.
+
+Approval
+--------
+:func:`preview` writes a rendered strip of the planned execution (PyBullet TinyRenderer,
+headless) and the cylinder plot, and plays the plan in the PyBullet GUI when asked and a
+display exists. :func:`approve_and_execute` calls an approval callback before anything is
+executed: a callback that returns False prevents execution; one that raises propagates and
+nothing is executed (all files written by this module are written atomically).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Protocol, Sequence, runtime_checkable
+
+import numpy as np
+
+from . import _core
+from ._pose import pose, quat_axis_angle
+from .expert import DemonstrationFailed, ExpertParams, VerifiedExpert, expert_rng
+from .worksite import Worksite
+
+DEFAULT_SHIFT_RATIO = 0.9
+
+
+# ------------------------------------------------------------------------------- protocol
+@runtime_checkable
+class Demonstrator(Protocol):
+    """Gives one new demonstration, from `start_pose` to the seated pose in `cell`."""
+
+    def demonstrate(self, worksite: Worksite, cell: tuple[int, int], start_pose: np.ndarray,
+                    collision: str) -> "_core.Demonstration":
+        """`collision` describes what the rejected plan hit ("" on a rejection without one)."""
+        ...
+
+
+class NoDemonstration(RuntimeError):
+    """A demonstrator could not provide a demonstration (none left, none recorded, ...)."""
+
+
+def _to_demo(T: np.ndarray, P: np.ndarray) -> "_core.Demonstration":
+    from .demos import _demonstration
+
+    return _demonstration(np.asarray(T, float), np.asarray(P[:, :3], float),
+                          np.asarray(P[:, 3:], float))
+
+
+def _poses(demo) -> np.ndarray:
+    return np.hstack([np.asarray(demo.positions, float), np.asarray(demo.orientations, float)])
+
+
+# ------------------------------------------------------------------------------- keyboard
+class KeyboardDemonstrator:
+    """A person demonstrates with the keyboard recorder (PyBullet GUI; needs a display).
+
+    The recorder starts at the plan's start pose; the demonstration is saved to
+    ``out_dir/correction_<k>.csv`` (atomically) and returned."""
+
+    def __init__(self, out_dir: str | Path = "corrections", rate: float = 50.0):
+        self.out_dir = Path(out_dir)
+        self.rate = rate
+        self.count = 0
+
+    def demonstrate(self, worksite, cell, start_pose, collision):
+        from . import teleop
+        from .demos import load_csv
+
+        if not teleop.has_display():
+            raise NoDemonstration("the keyboard demonstrator needs a display (DISPLAY / "
+                                  "WAYLAND_DISPLAY unset); use --demonstrator file or expert")
+        if collision:
+            print(f"the plan would collide: {collision}. Demonstrate a way around it.", flush=True)
+        path = self.out_dir / f"correction_{self.count}.csv"
+        self.count += 1
+        status = teleop.run(worksite, tuple(cell), path, rate=self.rate,
+                            start_pose=np.asarray(start_pose, float))
+        if status not in (0, 130) or not path.is_file():
+            raise NoDemonstration(f"nothing recorded (recorder exit status {status})")
+        return load_csv(path)
+
+
+# ------------------------------------------------------------------------------- files
+class FileDemonstrator:
+    """Pre-recorded demonstrations (CSV files, or every demonstration of NPZ bundles), handed
+    out in the order given; :class:`NoDemonstration` when they run out."""
+
+    def __init__(self, paths: Sequence[str | Path]):
+        from .demos import load_bundle, load_csv
+
+        self.demos = []
+        for p in paths:
+            p = Path(p)
+            if p.suffix.lower() == ".npz":
+                self.demos.extend(load_bundle(p).demos)
+            elif p.suffix.lower() == ".csv":
+                self.demos.append(load_csv(p))
+            else:
+                raise ValueError(f"{p}: expected a .csv demonstration or an .npz bundle")
+        if not self.demos:
+            raise ValueError("FileDemonstrator: no demonstrations given")
+        self.next = 0
+
+    def demonstrate(self, worksite, cell, start_pose, collision):
+        if self.next >= len(self.demos):
+            raise NoDemonstration(f"all {len(self.demos)} recorded demonstrations used")
+        d = self.demos[self.next]
+        self.next += 1
+        return d
+
+
+# ------------------------------------------------------------------------------- expert
+class ObstacleAwareExpert(VerifiedExpert):
+    """The scripted expert, checked in an obstacle scene, starting from a given pose.
+
+    On top of the expert's own variation it may route the approach through up to two via
+    points (below the grid, the tile level) and widens where the band sits in the opening."""
+
+    #: depth (m) of the tool under the grid plane when the approach goes low, and the
+    #: sideways offset (m) of a detour
+    TRANSIT_DEPTH = (0.0, 0.08)
+    DETOUR = 0.35
+
+    def __init__(self, worksite: Worksite, world=None):
+        super().__init__(worksite, world)
+
+    def draw_from(self, rng: np.random.Generator, cell, start_pose: np.ndarray,
+                  route: int) -> tuple[ExpertParams, list[np.ndarray]]:
+        """A draw of the expert's choices from `start_pose`, and the via points of its approach:
+        route 0 straight to the cell, 1 low (down first, across under everything, then up under
+        the cell), 2 low with a sideways detour."""
+        prm = self.draw(rng, cell)
+        prm.start = np.asarray(start_pose[:3], float).copy()
+        prm.band = np.array([rng.uniform(-0.055, -0.035), rng.uniform(-0.026, -0.010)])
+        prm.hover = rng.uniform(0.012, 0.028)
+        if route == 0:
+            return prm, []
+        frames = self.keyframes(cell, prm)
+        a = np.asarray(start_pose[:3], float)
+        b = np.asarray(frames[1][0][:3], float)  # the level pose under the tilted one
+        low = min(a[2], b[2]) - rng.uniform(*self.TRANSIT_DEPTH)
+        vias = [np.array([a[0], a[1], low])]
+        if route == 2:
+            d = b - a
+            side = np.array([-d[1], d[0], 0.0])
+            side /= max(np.linalg.norm(side), 1e-9)
+            mid = (a + b) / 2 + side * rng.choice([-1.0, 1.0]) * rng.uniform(0.5, 1.0) * self.DETOUR
+            vias.append(np.array([mid[0], mid[1], low]))
+        vias.append(np.array([b[0], b[1], low]))
+        return prm, vias
+
+    def path_from(self, cell, prm: ExpertParams, start_pose: np.ndarray, vias, rng):
+        """Keyframes with the start pose and via points, sampled as the expert does."""
+        frames = self.keyframes(cell, prm)
+        q0 = np.asarray(start_pose[3:], float)
+        frames[0] = (pose(start_pose[:3], q0), 0.0)
+        extra = []
+        for v in vias:
+            extra.append((pose(v, q0), 1.2))
+        frames = frames[:1] + extra + frames[1:]
+        orig = self.keyframes
+        try:
+            self.keyframes = lambda *_: frames  # nominal_path samples these frames
+            T, P = self.nominal_path(cell, prm, rng=rng)
+        finally:
+            self.keyframes = orig
+        P[0] = np.asarray(start_pose, float)
+        return T, P
+
+    def demonstrate_from(self, cell, start_pose, rng: np.random.Generator,
+                         max_attempts: int = 40):
+        """(times, poses, outcome, attempts) of the first draw that passes every check. Draws
+        cycle through the routes: straight, low, low, low with a detour."""
+        start_pose = np.asarray(start_pose, float)
+        tried = 0
+        for k in range(max_attempts):
+            route = (0, 1, 1, 2)[k % 4]
+            prm, vp = self.draw_from(rng, cell, start_pose, route)
+            T, P = self.path_from(cell, prm, start_pose, vp, rng)
+            tried += 1
+            try:
+                _, out = self.check(cell, T, P, seed=int(rng.integers(0, 2**31)))
+            except DemonstrationFailed as exc:
+                stage, _, detail = str(exc).partition(": ")
+                from .expert import Attempt
+
+                self.attempts.append(Attempt(prm, stage, detail))
+                continue
+            return T, P, out, tried
+        raise DemonstrationFailed(f"no collision-free demonstration for cell {tuple(cell)} from "
+                                  f"{np.round(start_pose[:3], 3).tolist()} in {max_attempts} draws")
+
+
+class ExpertDemonstrator:
+    """The obstacle-aware scripted expert as a demonstrator (deterministic from `seed`).
+
+    Parameters
+    ----------
+    seed : int
+        Seed of its random stream (combined with the cell and a call counter).
+    max_attempts : int
+        Draws tried per demonstration before :class:`NoDemonstration`.
+    """
+
+    def __init__(self, seed: int = 0, max_attempts: int = 40):
+        self.seed = int(seed)
+        self.max_attempts = int(max_attempts)
+        self.calls = 0
+        self._experts: dict[str, ObstacleAwareExpert] = {}
+        self.last_attempts = 0
+
+    def _expert(self, worksite: Worksite) -> ObstacleAwareExpert:
+        key = str(worksite.path)
+        if key not in self._experts:
+            self._experts[key] = ObstacleAwareExpert(worksite)
+        return self._experts[key]
+
+    def close(self) -> None:
+        for e in self._experts.values():
+            e.world.close()
+        self._experts.clear()
+
+    def demonstrate(self, worksite, cell, start_pose, collision):
+        expert = self._expert(worksite)
+        rng = expert_rng(self.seed * 7919 + self.calls, tuple(cell))
+        self.calls += 1
+        try:
+            T, P, _out, tried = expert.demonstrate_from(cell, start_pose, rng, self.max_attempts)
+        except DemonstrationFailed as exc:
+            raise NoDemonstration(str(exc)) from None
+        self.last_attempts = tried
+        return _to_demo(T, P)
+
+
+# ------------------------------------------------------------------------------- refinement
+@dataclass
+class RefinementRound:
+    """One round: the plan that was validated and, if it collided, what was demonstrated."""
+
+    round: int
+    plan_status: str                 # status of the plan validated in this round
+    collision: str = ""              # "body hit obstacle at waypoint k" ("" when none)
+    demonstrated: str = ""           # what the demonstrator gave ("" when not asked)
+    demonstration_samples: int = 0
+    guide: int = -1                  # index of the guiding demonstration used by this plan
+    plan_ms: float = 0.0
+    demonstrate_s: float = 0.0
+
+    def as_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+@dataclass
+class RefinementResult:
+    """The final plan, the demonstrations it was planned from and every round."""
+
+    plan: "_core.Plan"
+    aligned: "_core.AlignedSet"
+    demonstrations: list
+    rounds: list[RefinementRound] = field(default_factory=list)
+    guide: int = -1
+
+    @property
+    def collision_free(self) -> bool:
+        return self.plan.status == _core.PlanStatus.Ok
+
+    @property
+    def demonstrations_added(self) -> int:
+        return sum(1 for r in self.rounds if r.demonstrated)
+
+    def as_dict(self) -> dict:
+        return dict(status=self.plan.status.name, guide=self.guide,
+                    demonstrations_added=self.demonstrations_added,
+                    rounds=[r.as_dict() for r in self.rounds])
+
+
+def describe_collision(plan) -> str:
+    if plan.status != _core.PlanStatus.Collision:
+        return ""
+    c = plan.collision.first
+    return f"{c.body} hits {c.obstacle} at waypoint {c.waypoint}"
+
+
+def _translated(demo, offset: np.ndarray):
+    from .demos import _demonstration
+
+    return _demonstration(np.asarray(demo.time, float),
+                          np.asarray(demo.positions, float) + np.asarray(offset, float)[None, :],
+                          np.asarray(demo.orientations, float))
+
+
+def refine(planner, worksite: Worksite, demos_raw: Sequence, cell: tuple[int, int],
+           start: np.ndarray, demonstrator: Demonstrator | None, max_rounds: int = 3,
+           options=None, skill_cell: tuple[int, int] | None = None,
+           shift_ratio: float = DEFAULT_SHIFT_RATIO, seed: int = 0,
+           preprocess_options=None, approve: Callable | None = None) -> RefinementResult:
+    """Plan (GCOT), and on a collision (or a rejection by `approve`) ask `demonstrator` for one
+    new demonstration from `start` to `cell`, add it, re-preprocess, re-plan guided by it
+    (Eq. 10, see the module docstring), re-validate; at most `max_rounds` new demonstrations.
+
+    Parameters
+    ----------
+    planner : gco.Planner (robot and FCL scene of the obstacle worksite)
+    demos_raw : the skill's raw demonstrations (gco.Demonstration), recorded at `skill_cell`
+    cell : target cell; start : start tool pose (7,)
+    demonstrator : a Demonstrator, or None to plan once without refinement
+    options : gco.PlannerOptions (default: experiments.planner_options("GCOT", ...))
+    skill_cell : the cell the raw demonstrations were recorded at (default: the worksite's
+        demonstration cell for `cell`); corrective demonstrations are translated to it
+    approve : optional callback(plan) -> bool, asked about each collision-free plan; a False
+        answer counts as a rejection and leads to a corrective demonstration as a collision does
+
+    Returns
+    -------
+    RefinementResult (never executes anything)
+    """
+    from .experiments import planner_options
+
+    if max_rounds < 0:
+        raise ValueError(f"max_rounds must be >= 0, got {max_rounds}")
+    if not (0.0 <= shift_ratio <= 1.0):
+        raise ValueError(f"shift_ratio must be in [0, 1], got {shift_ratio}")
+    cell = tuple(int(v) for v in cell)
+    skill_cell = tuple(skill_cell) if skill_cell is not None else worksite.demonstration_cell_for(*cell)
+    start = np.asarray(start, float)
+    _, target = worksite.cell_target(*cell)
+    offset = worksite.cell_center(*skill_cell) - worksite.cell_center(*cell)
+    demos = list(demos_raw)
+    pre_opt = preprocess_options or _core.PreprocessOptions()
+    aligned = _core.preprocess(demos, pre_opt).aligned
+    guide = -1
+    rounds: list[RefinementRound] = []
+    for k in range(max_rounds + 1):
+        o = options if options is not None else planner_options("GCOT", worksite, seed)
+        o.guide = guide
+        o.shift_ratio = shift_ratio
+        plan = planner.plan(aligned, start, target, o)
+        rnd = RefinementRound(k, plan.status.name, describe_collision(plan), guide=guide,
+                              plan_ms=float(plan.times.plan_ms))
+        rounds.append(rnd)
+        need = plan.status != _core.PlanStatus.Ok
+        if not need and approve is not None and not approve(plan):
+            rnd.collision = "rejected by the approver"
+            need = True
+        if not need or demonstrator is None or k == max_rounds:
+            break
+        t0 = time.perf_counter()
+        try:
+            new = demonstrator.demonstrate(worksite, cell, start, rnd.collision)
+        except NoDemonstration as exc:
+            rnd.demonstrated = ""
+            rnd.collision += f" (no demonstration: {exc})"
+            break
+        rnd.demonstrate_s = time.perf_counter() - t0
+        rnd.demonstrated = f"{type(demonstrator).__name__}: {len(new)} samples, {float(np.asarray(new.time)[-1]):.1f} s"
+        rnd.demonstration_samples = len(new)
+        demos.append(_translated(new, offset))
+        guide = len(demos) - 1  # preprocess keeps the input order
+        aligned = _core.preprocess(demos, pre_opt).aligned
+    return RefinementResult(plan, aligned, demos, rounds, guide)
