@@ -400,3 +400,163 @@ def refine(planner, worksite: Worksite, demos_raw: Sequence, cell: tuple[int, in
         guide = len(demos) - 1  # preprocess keeps the input order
         aligned = _core.preprocess(demos, pre_opt).aligned
     return RefinementResult(plan, aligned, demos, rounds, guide)
+
+
+# ------------------------------------------------------------------------------- plan files
+PLAN_FORMAT = "gco-plan-1"
+
+
+def plan_record(plan, worksite: Worksite, cell, start, extra: dict | None = None) -> dict:
+    """What a plan file holds: the joint path and tool poses, the target cell, the scene,
+    the status and the validation result."""
+    rec = dict(format=PLAN_FORMAT, scene=str(worksite.path), cell=[int(cell[0]), int(cell[1])],
+               start=[float(v) for v in np.asarray(start, float)], method=plan.method.name,
+               status=plan.status.name, start_case=plan.start_case.name,
+               collision=describe_collision(plan), insertion=int(plan.insertion),
+               critical_orientations=int(len(plan.critical_indices)),
+               times=plan.times.as_dict(),
+               joints=np.asarray(plan.joints, float).tolist(),
+               poses=np.asarray(plan.poses, float).tolist())
+    if extra:
+        rec.update(extra)
+    return rec
+
+
+def save_plan(path: str | Path, record: dict) -> Path:
+    """Writes a plan record atomically: JSON for .json, NPZ for .npz."""
+    import io
+    import json
+
+    from .demos import _atomic_write_bytes
+
+    path = Path(path)
+    ext = path.suffix.lower()
+    if ext == ".json":
+        data = json.dumps(record, indent=1, default=float).encode()
+    elif ext == ".npz":
+        buf = io.BytesIO()
+        meta = {k: v for k, v in record.items() if k not in ("joints", "poses")}
+        np.savez_compressed(buf, joints=np.asarray(record["joints"], float),
+                            poses=np.asarray(record["poses"], float),
+                            meta=np.array(json.dumps(meta, default=float)))
+        data = buf.getvalue()
+    else:
+        raise ValueError(f"{path}: plan files end in .json or .npz")
+    _atomic_write_bytes(path, data)
+    return path
+
+
+def load_plan(path: str | Path) -> dict:
+    """Reads a plan file (JSON or NPZ); ValueError for a missing, foreign or malformed file."""
+    import json
+
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"plan file not found: {path}")
+    ext = path.suffix.lower()
+    try:
+        if ext == ".json":
+            rec = json.loads(path.read_text())
+        elif ext == ".npz":
+            with np.load(path, allow_pickle=False) as z:
+                rec = json.loads(str(z["meta"]))
+                rec["joints"] = z["joints"]
+                rec["poses"] = z["poses"]
+        else:
+            raise ValueError(f"{path}: plan files end in .json or .npz")
+    except (OSError, KeyError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{path}: not a readable plan file ({exc})") from None
+    if not isinstance(rec, dict) or rec.get("format") != PLAN_FORMAT:
+        raise ValueError(f"{path}: not a gco plan file (format {PLAN_FORMAT!r} expected)")
+    q = np.asarray(rec.get("joints"), float)
+    if q.ndim != 2 or len(q) < 2 or not np.all(np.isfinite(q)):
+        raise ValueError(f"{path}: 'joints' must be a finite (N >= 2, dof) array")
+    rec["joints"] = q
+    rec["poses"] = np.asarray(rec.get("poses"), float)
+    rec["cell"] = tuple(int(v) for v in rec["cell"])
+    return rec
+
+
+# ------------------------------------------------------------------------------- approval
+def preview(plan_or_record, worksite: Worksite, out_dir: str | Path, cell=None, robot=None,
+            gui: bool = False, frames: int = 6) -> dict:
+    """Writes ``preview_strip.png`` (the planned execution rendered headless by TinyRenderer)
+    and, when the plan carries its cylinder, ``preview_cylinder.png``; with `gui` and a display
+    also plays the plan in the PyBullet GUI. Nothing is executed for real: the strip is a
+    simulated run. Returns the paths written and the simulated outcome."""
+    from .plots import cylinder_figure
+    from .sim import render_execution
+
+    out_dir = Path(out_dir)
+    if isinstance(plan_or_record, dict):
+        q = np.asarray(plan_or_record["joints"], float)
+        poses = np.asarray(plan_or_record["poses"], float)
+        cell = cell or plan_or_record["cell"]
+        cylinder = None
+    else:
+        q = np.asarray(plan_or_record.joints, float)
+        poses = np.asarray(plan_or_record.poses, float)
+        cylinder = plan_or_record.cylinder
+    if cell is None:
+        raise ValueError("preview: the target cell is needed")
+    robot = robot or worksite.robot()
+    written = {}
+    strip_path = out_dir / "preview_strip.png"
+    outcome = render_execution(worksite, q, tuple(cell), strip_path, frames=frames, robot=robot)
+    written["strip"] = str(strip_path)
+    if cylinder is not None:
+        demo_xyz = np.asarray(cylinder.positions)
+        p = cylinder_figure(cylinder, demo_xyz, poses[:, :3], out_dir / "preview_cylinder.png",
+                            insertion=int(plan_or_record.insertion),
+                            critical=plan_or_record.critical_indices, start=poses[0, :3],
+                            target=poses[-1, :3], title="plan preview: cylinder and trajectory")
+        written["cylinder"] = str(p)
+    if gui:
+        from .teleop import has_display
+
+        if has_display():
+            from .sim import World
+
+            with World(worksite, gui=True) as w:
+                w.execute(q, tuple(cell), robot=robot)
+            written["gui"] = "played"
+        else:
+            written["gui"] = "no display"
+    return dict(files=written, simulated=outcome.status)
+
+
+def ask_terminal(prompt: str = "Execute this plan? [y/N] ", stream_in=None, stream_out=None) -> bool:
+    """y/n in the terminal, defaulting to no (also on end of input)."""
+    import sys
+
+    stream_in = stream_in or sys.stdin
+    stream_out = stream_out or sys.stdout
+    stream_out.write(prompt)
+    stream_out.flush()
+    line = stream_in.readline()
+    return line.strip().lower() in ("y", "yes")
+
+
+@dataclass
+class ApprovalResult:
+    approved: bool
+    outcome: object = None   # gco.sim.Outcome when executed
+
+
+def approve_and_execute(q_path: np.ndarray, worksite: Worksite, cell, approve: Callable[[], bool],
+                        world=None, robot=None) -> ApprovalResult:
+    """Calls `approve()` first; executes in PyBullet only on True. An exception from `approve`
+    propagates before anything runs."""
+    if not approve():
+        return ApprovalResult(False)
+    from .sim import World
+
+    robot = robot or worksite.robot()
+    own = world is None
+    world = world or World(worksite)
+    try:
+        out = world.execute(np.asarray(q_path, float), tuple(cell), robot=robot)
+    finally:
+        if own:
+            world.close()
+    return ApprovalResult(True, out)

@@ -182,8 +182,11 @@ def default_start(worksite: Worksite, cell: tuple[int, int]) -> np.ndarray:
     return pose(pos)
 
 
-def run(worksite: Worksite, cell: tuple[int, int], out: str | Path, rate: float = 50.0) -> int:
-    """The interactive recorder (blocking). Returns the process exit status."""
+def run(worksite: Worksite, cell: tuple[int, int], out: str | Path, rate: float = 50.0,
+        start_pose: np.ndarray | None = None) -> int:
+    """The interactive recorder (blocking). Returns the process exit status. `start_pose`
+    (tool0, 7) defaults to :func:`default_start` (a corrective demonstration starts where the
+    rejected plan starts)."""
     if not has_display():
         print("gco record: no display (DISPLAY / WAYLAND_DISPLAY unset): the keyboard recorder "
               "needs the PyBullet GUI. Run it on a desktop session, or use "
@@ -201,7 +204,8 @@ def run(worksite: Worksite, cell: tuple[int, int], out: str | Path, rate: float 
     c = worksite.cell_center(*cell)
     world._call(p.resetDebugVisualizerCamera, 3.0, 30, -20, [c[0], c[1], c[2] - 0.4])
     robot = worksite.robot()
-    rec = Recorder(world, robot, default_start(worksite, cell), rate)
+    start = default_start(worksite, cell) if start_pose is None else np.asarray(start_pose, float)
+    rec = Recorder(world, robot, start, rate)
     print(__doc__.split("Poses are recorded")[0], flush=True)
     status = 0
     try:
