@@ -59,6 +59,152 @@ def _demo(args) -> int:
                     cell=args.cell)
 
 
+def _pose7(text: str):
+    import numpy as np
+
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected x,y,z[,qx,qy,qz,qw], got {text!r}") from None
+    if len(vals) == 3:
+        vals += [0.0, 0.0, 0.0, 1.0]
+    if len(vals) != 7 or not all(np.isfinite(vals)):
+        raise argparse.ArgumentTypeError(f"expected 3 or 7 finite numbers, got {text!r}")
+    q = np.asarray(vals[3:])
+    if abs(np.linalg.norm(q) - 1.0) > 1e-3:
+        raise argparse.ArgumentTypeError(f"the quaternion in {text!r} is not unit length")
+    return np.asarray(vals)
+
+
+def _plan_path(text: str) -> str:
+    if not text.lower().endswith((".json", ".npz")):
+        raise argparse.ArgumentTypeError(f"plan files end in .json or .npz, got {text!r}")
+    return text
+
+
+def _demonstrator(args):
+    from .refine import ExpertDemonstrator, FileDemonstrator, KeyboardDemonstrator
+
+    kind = args.demonstrator
+    if kind == "expert":
+        return ExpertDemonstrator(seed=args.seed)
+    if kind == "file":
+        if not args.corrections:
+            raise ValueError("--demonstrator file needs --corrections FILE [FILE ...]")
+        return FileDemonstrator(args.corrections)
+    return KeyboardDemonstrator(out_dir=args.corrections_dir)
+
+
+def _plan(args) -> int:
+    import numpy as np
+
+    from . import _core
+    from .experiments import (default_bundle, load_demonstrations, phase2_starts,
+                              planner_options)
+    from .refine import (ask_terminal, describe_collision, plan_record, preview, refine,
+                         save_plan)
+    from .worksite import load_worksite
+
+    ws = load_worksite(args.scene)
+    cell = tuple(args.cell)
+    ws.cell_center(*cell)
+    if args.max_rounds < 0:
+        raise ValueError(f"--max-rounds must be >= 0, got {args.max_rounds}")
+    if not 0.0 <= args.shift_ratio <= 1.0:
+        raise ValueError(f"--shift-ratio must be in [0, 1], got {args.shift_ratio}")
+    raw = load_demonstrations(args.demos or default_bundle())
+    skill_cell = tuple(args.skill_cell) if args.skill_cell else ws.demonstration_cell_for(*cell)
+    if skill_cell not in raw:
+        raise ValueError(f"no demonstrations for cell {skill_cell} in the bundle "
+                         f"(cells: {sorted(raw)})")
+    start = args.start if args.start is not None else phase2_starts(ws, cell, 1, args.seed)[0]
+    robot = ws.robot()
+    planner = _core.Planner(robot, ws.fcl_scene(robot))
+    options = planner_options(args.method, ws, args.seed)
+    demonstrator = _demonstrator(args) if args.refine else None
+
+    def decide(plan) -> bool:
+        if args.approve == "yes":
+            return True
+        if args.approve == "no":
+            return False
+        info = preview(plan, ws, args.preview_dir, cell=cell, robot=robot)
+        print(f"preview: {', '.join(info['files'].values())} (simulated: {info['simulated']})")
+        return ask_terminal()
+
+    ask_in_loop = args.refine and args.approve == "ask"
+    try:
+        res = refine(planner, ws, raw[skill_cell], cell, start, demonstrator,
+                     max_rounds=args.max_rounds if args.refine else 0, options=options,
+                     skill_cell=skill_cell, shift_ratio=args.shift_ratio, seed=args.seed,
+                     approve=decide if ask_in_loop else None)
+    finally:
+        if demonstrator is not None and hasattr(demonstrator, "close"):
+            demonstrator.close()
+    plan = res.plan
+    t = plan.times
+    print(f"plan {args.method} for cell {cell} (skill of {skill_cell}) from "
+          f"{np.round(start[:3], 3).tolist()}: {plan.status.name}, {len(plan.poses)} waypoints, "
+          f"start {plan.start_case.name}, insertion at {plan.insertion}, "
+          f"{len(plan.critical_indices)} critical orientations, plan {t.plan_ms:.1f} ms, "
+          f"validation {t.validation_ms:.1f} ms")
+    for r in res.rounds:
+        line = f"  round {r.round}: {r.plan_status}"
+        if r.collision:
+            line += f", {r.collision}"
+        if r.demonstrated:
+            line += f" -> demonstrated ({r.demonstrated})"
+        print(line)
+    if plan.status == _core.PlanStatus.Collision:
+        print(f"validation: {describe_collision(plan)}")
+    if plan.status == _core.PlanStatus.IkFailed:
+        print(f"IK failed at waypoint {plan.first_ik_failure}")
+    approved = None
+    if plan.status == _core.PlanStatus.Ok:
+        approved = True if ask_in_loop else decide(plan)
+    rec = plan_record(plan, ws, cell, start,
+                      extra=dict(approved=bool(approved), skill_cell=list(skill_cell),
+                                 refinement=res.as_dict()))
+    save_plan(args.out, rec)
+    print(f"wrote {args.out} (approved: {'yes' if approved else 'no'})")
+    return 0 if (plan.status == _core.PlanStatus.Ok and approved) else 1
+
+
+def _preview(args) -> int:
+    from .refine import load_plan, preview
+    from .worksite import load_worksite
+
+    rec = load_plan(args.plan)
+    ws = load_worksite(args.scene or rec["scene"])
+    info = preview(rec, ws, args.out, gui=args.gui)
+    print(f"preview of {args.plan}: {', '.join(f'{k}: {v}' for k, v in info['files'].items())}; "
+          f"simulated outcome: {info['simulated']}")
+    return 0
+
+
+def _execute(args) -> int:
+    from .refine import load_plan
+    from .sim import World
+    from .worksite import load_worksite
+
+    rec = load_plan(args.plan)
+    ws = load_worksite(args.scene or rec["scene"])
+    if not rec.get("approved", False) and not args.force:
+        print(f"gco execute: {args.plan} was not approved (plan status {rec.get('status')}); "
+              "approve it with `gco plan --approve` or pass --force", file=sys.stderr)
+        return 1
+    robot = ws.robot()
+    if rec["joints"].shape[1] != robot.dof:
+        raise ValueError(f"{args.plan}: joints have {rec['joints'].shape[1]} columns, the robot "
+                         f"has {robot.dof}")
+    with World(ws, gui=args.gui) as world:
+        out = world.execute(rec["joints"], rec["cell"], robot=robot)
+    print(f"outcome: {out.status}, volumetric difference {out.volumetric_difference * 1e6:.2f} "
+          f"cm^3 (threshold {out.threshold * 1e6:.1f} cm^3)"
+          + (f", {out.message}" if out.message else ""))
+    return 0 if out.success else 1
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="gco", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -74,7 +220,9 @@ def main(argv: list[str] | None = None) -> int:
 
     e = sub.add_parser("experiment", help="reproduce the paper's Tables 1-3 (phase1, table2, "
                        "phase2)")
-    e.add_argument("name", choices=("phase1", "table2", "phase2"))
+    e.add_argument("name", choices=("phase1", "table2", "phase2", "hitl"),
+                   help="phase1, table2, phase2 (the paper's tables) or hitl (obstacle scenes, "
+                   "refinement)")
     e.add_argument("--jobs", type=int, default=1, help="parallel processes (default 1)")
     e.add_argument("--out", default=None, help="write the results as JSON to this path")
     e.add_argument("--seed", type=int, default=0, help="seed of the start samplers (default 0)")
@@ -104,9 +252,60 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--rate", type=float, default=50.0, help="recording rate, Hz (default 50)")
     r.set_defaults(func=_record)
 
+    pl = sub.add_parser("plan", help="plan for a start and a target cell (demos + scene), "
+                        "validate, optionally refine and approve; write a plan file")
+    pl.add_argument("--cell", type=_cell, required=True, help="target cell ROW,COL")
+    pl.add_argument("--out", type=_plan_path, required=True, help="plan file (.json or .npz)")
+    pl.add_argument("--scene", default=None, help="worksite TOML (default ceiling_t24.toml)")
+    pl.add_argument("--demos", default=None, help="demonstration bundle (default data/demos)")
+    pl.add_argument("--start", type=_pose7, default=None, help="start tool pose x,y,z[,qx,qy,qz,"
+                    "qw] (default: sampled outside the cylinder from --seed)")
+    pl.add_argument("--skill-cell", type=_cell, default=None, help="demonstration cell to adapt "
+                    "(default: the one on the same side of the robot)")
+    pl.add_argument("--method", default="GCOT", choices=("GC", "GCO", "GCO-1", "GCO-near",
+                    "GCO-every", "GCT", "GCOT"), help="method (default GCOT)")
+    pl.add_argument("--seed", type=int, default=0, help="seed of the start sampler, the planner "
+                    "and the expert demonstrator (default 0)")
+    pl.add_argument("--approve", choices=("ask", "yes", "no"), default="ask", help="ask: preview "
+                    "and prompt y/n (default no); yes: approve (scripts); no: reject")
+    pl.add_argument("--preview-dir", default="preview", help="where --approve ask writes the "
+                    "preview images (default preview/)")
+    pl.add_argument("--refine", action="store_true", help="on a collision (or a rejection with "
+                    "--approve ask) ask for corrective demonstrations")
+    pl.add_argument("--demonstrator", choices=("expert", "file", "keyboard"), default="expert",
+                    help="who demonstrates the correction (default: the scripted expert)")
+    pl.add_argument("--corrections", nargs="+", default=None, help="CSV/NPZ files for "
+                    "--demonstrator file, used in order")
+    pl.add_argument("--corrections-dir", default="corrections", help="where --demonstrator "
+                    "keyboard saves recordings (default corrections/)")
+    pl.add_argument("--max-rounds", type=int, default=3, help="corrective demonstrations at most "
+                    "(default 3)")
+    pl.add_argument("--shift-ratio", type=float, default=0.9, help="rho of Eq. 10 in [0, 1] "
+                    "(default 0.9)")
+    pl.set_defaults(func=_plan)
+
+    pv = sub.add_parser("preview", help="render a plan file: an image strip of the simulated "
+                        "execution (and the GUI playback with --gui)")
+    pv.add_argument("plan", type=_plan_path, help="plan file (.json or .npz)")
+    pv.add_argument("--out", default="preview", help="output directory (default preview/)")
+    pv.add_argument("--scene", default=None, help="worksite TOML (default: the plan's scene)")
+    pv.add_argument("--gui", action="store_true", help="also play it in the PyBullet GUI")
+    pv.set_defaults(func=_preview)
+
+    ex = sub.add_parser("execute", help="execute an approved plan file in PyBullet; exit 0 on "
+                        "success, 1 on a failed outcome, 2 on bad arguments")
+    ex.add_argument("plan", type=_plan_path, help="plan file (.json or .npz)")
+    ex.add_argument("--scene", default=None, help="worksite TOML (default: the plan's scene)")
+    ex.add_argument("--gui", action="store_true", help="PyBullet GUI (needs a display)")
+    ex.add_argument("--force", action="store_true", help="execute a plan that was not approved")
+    ex.set_defaults(func=_execute)
+
     args = parser.parse_args(argv)
     try:
         return args.func(args)
+    except KeyboardInterrupt:
+        print(f"gco {args.command}: interrupted", file=sys.stderr)
+        return 130
     except ValueError as exc:
         print(f"gco {args.command}: {exc}", file=sys.stderr)
         return 2
