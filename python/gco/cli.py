@@ -46,6 +46,15 @@ def _experiment(args) -> int:
         raise ValueError(f"--jobs must be >= 1, got {args.jobs}")
     if args.starts is not None and args.starts < 1:
         raise ValueError(f"--starts must be >= 1, got {args.starts}")
+    if args.name == "hitl":
+        from .hitl import run_hitl
+
+        if args.methods:
+            raise ValueError("--methods does not apply to hitl (it runs GCOT with and without "
+                             "refinement)")
+        run_hitl(starts=args.starts, seed=args.seed, jobs=args.jobs, bundle_dir=args.demos,
+                 out=args.out, scenes=args.scenes, quiet=args.quiet, max_rounds=args.max_rounds)
+        return 0
     run_experiment(args.name, starts=args.starts, seed=args.seed, jobs=args.jobs,
                    scene_path=args.scene, bundle_dir=args.demos, out=args.out,
                    methods=args.methods, quiet=args.quiet)
@@ -233,6 +242,10 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--scene", default=None, help="worksite TOML (default ceiling_t24.toml)")
     e.add_argument("--demos", default=None, help="demonstration bundle (default data/demos)")
     e.add_argument("--quiet", action="store_true", help="no progress bar or table")
+    e.add_argument("--scenes", nargs="+", default=None, help="hitl: obstacle scene files "
+                   "(default: duct_over_cell, sprinkler_pipe and cable_tray in assets/scenes)")
+    e.add_argument("--max-rounds", type=int, default=3, help="hitl: corrective demonstrations "
+                   "per case at most (default 3)")
     e.set_defaults(func=_experiment)
 
     g = sub.add_parser("generate-demos", help="scripted expert demonstrations, verified in FCL "
