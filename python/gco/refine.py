@@ -429,16 +429,25 @@ def save_plan(path: str | Path, record: dict) -> Path:
 
     from .demos import _atomic_write_bytes
 
+    def plain(v):
+        if isinstance(v, np.ndarray):
+            return v.tolist()
+        if isinstance(v, (np.floating, np.integer)):
+            return v.item()
+        if isinstance(v, tuple):
+            return list(v)
+        raise TypeError(f"plan record: cannot store {type(v).__name__}")
+
     path = Path(path)
     ext = path.suffix.lower()
     if ext == ".json":
-        data = json.dumps(record, indent=1, default=float).encode()
+        data = json.dumps(record, indent=1, default=plain).encode()
     elif ext == ".npz":
         buf = io.BytesIO()
         meta = {k: v for k, v in record.items() if k not in ("joints", "poses")}
         np.savez_compressed(buf, joints=np.asarray(record["joints"], float),
                             poses=np.asarray(record["poses"], float),
-                            meta=np.array(json.dumps(meta, default=float)))
+                            meta=np.array(json.dumps(meta, default=plain)))
         data = buf.getvalue()
     else:
         raise ValueError(f"{path}: plan files end in .json or .npz")

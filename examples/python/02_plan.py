@@ -1,0 +1,28 @@
+"""Plan: adapt the learnt skill to a new start and target cell (GCOT), validate it in FCL and
+write the plan file.
+
+    python examples/python/02_plan.py [OUT_DIR]
+"""
+import sys
+from pathlib import Path
+
+import gco
+from gco.experiments import (default_bundle, learn, load_demonstrations, phase2_starts,
+                             planner_options)
+from gco.refine import plan_record, save_plan
+from gco.worksite import load_worksite
+
+out = Path(sys.argv[1] if len(sys.argv) > 1 else "examples_out")
+ws = load_worksite()                                   # assets/scenes/ceiling_t24.toml
+cell = (2, 5)                                          # a cell nobody demonstrated
+skill_cell = ws.demonstration_cell_for(*cell)          # (3, 5): same side of the robot
+skill = learn(load_demonstrations(default_bundle())[skill_cell], skill_cell)
+start = phase2_starts(ws, cell, 1, seed=0)[0]          # a start outside the cylinder
+_, target = ws.cell_target(*cell)
+robot = ws.robot()
+planner = gco.Planner(robot, ws.fcl_scene(robot))
+plan = planner.plan(skill.aligned, start, target, planner_options("GCOT", ws, seed=0))
+print(f"plan: {plan.status.name}, {len(plan.poses)} waypoints, start {plan.start_case.name}, "
+      f"{plan.times.plan_ms:.1f} ms")
+path = save_plan(out / "plan.json", plan_record(plan, ws, cell, start))
+print(f"wrote {path}")
