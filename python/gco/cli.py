@@ -53,7 +53,8 @@ def _experiment(args) -> int:
             raise ValueError("--methods does not apply to hitl (it runs GCOT with and without "
                              "refinement)")
         run_hitl(starts=args.starts, seed=args.seed, jobs=args.jobs, bundle_dir=args.demos,
-                 out=args.out, scenes=args.scenes, quiet=args.quiet, max_rounds=args.max_rounds)
+                 out=args.out, scenes=args.scenes, quiet=args.quiet, max_rounds=args.max_rounds,
+                 clearance=args.clearance)
         return 0
     run_experiment(args.name, starts=args.starts, seed=args.seed, jobs=args.jobs,
                    scene_path=args.scene, bundle_dir=args.demos, out=args.out,
@@ -108,10 +109,9 @@ def _plan(args) -> int:
     import numpy as np
 
     from . import _core
-    from .experiments import (default_bundle, load_demonstrations, phase2_starts,
-                              planner_options)
+    from .experiments import default_bundle, load_demonstrations, planner_options
     from .refine import (ask_terminal, describe_collision, plan_record, preview, refine,
-                         save_plan)
+                         save_plan, validation_scene)
     from .worksite import load_worksite
 
     ws = load_worksite(args.scene)
@@ -126,11 +126,15 @@ def _plan(args) -> int:
     if skill_cell not in raw:
         raise ValueError(f"no demonstrations for cell {skill_cell} in the bundle "
                          f"(cells: {sorted(raw)})")
-    start = args.start if args.start is not None else phase2_starts(ws, cell, 1, args.seed)[0]
+    from .hitl import hitl_starts
+
+    start = args.start if args.start is not None else hitl_starts(ws, cell, 1, args.seed)[0]
     robot = ws.robot()
-    planner = _core.Planner(robot, ws.fcl_scene(robot))
+    planner = _core.Planner(robot, validation_scene(ws, robot, args.clearance))
     options = planner_options(args.method, ws, args.seed)
     demonstrator = _demonstrator(args) if args.refine else None
+    if demonstrator is not None and hasattr(demonstrator, "clearance"):
+        demonstrator.clearance = args.clearance
 
     def decide(plan) -> bool:
         if args.approve == "yes":
@@ -246,6 +250,8 @@ def main(argv: list[str] | None = None) -> int:
                    "(default: duct_over_cell, sprinkler_pipe and cable_tray in assets/scenes)")
     e.add_argument("--max-rounds", type=int, default=3, help="hitl: corrective demonstrations "
                    "per case at most (default 3)")
+    e.add_argument("--clearance", type=float, default=0.01, help="hitl: validation margin (m) "
+                   "around building-services obstacles (default 0.01)")
     e.set_defaults(func=_experiment)
 
     g = sub.add_parser("generate-demos", help="scripted expert demonstrations, verified in FCL "
@@ -295,6 +301,8 @@ def main(argv: list[str] | None = None) -> int:
                     "(default 3)")
     pl.add_argument("--shift-ratio", type=float, default=0.9, help="rho of Eq. 10 in [0, 1] "
                     "(default 0.9)")
+    pl.add_argument("--clearance", type=float, default=0.01, help="validation margin (m) kept "
+                    "from building-services obstacles (not the grid; default 0.01)")
     pl.set_defaults(func=_plan)
 
     pv = sub.add_parser("preview", help="render a plan file: an image strip of the simulated "

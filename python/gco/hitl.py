@@ -88,33 +88,33 @@ class HitlResult:
 
 
 class _Ctx:
-    def __init__(self, scene_path, bundle_dir):
-        from .refine import ExpertDemonstrator
+    def __init__(self, scene_path, bundle_dir, clearance):
+        from .refine import ExpertDemonstrator, validation_scene
         from .sim import World
 
         self.ws = load_worksite(scene_path)
         self.robot = self.ws.robot()
-        self.planner = _core.Planner(self.robot, self.ws.fcl_scene(self.robot))
+        self.planner = _core.Planner(self.robot, validation_scene(self.ws, self.robot, clearance))
         self.raw = load_demonstrations(bundle_dir)
         self.world = World(self.ws)
-        self.demonstrator = ExpertDemonstrator()
+        self.demonstrator = ExpertDemonstrator(clearance=clearance)
 
 
 _CTX: dict = {}
 
 
-def _ctx(scene_path, bundle_dir) -> _Ctx:
-    key = (str(scene_path), str(bundle_dir))
+def _ctx(scene_path, bundle_dir, clearance) -> _Ctx:
+    key = (str(scene_path), str(bundle_dir), float(clearance))
     if key not in _CTX:
-        _CTX[key] = _Ctx(scene_path, bundle_dir)
+        _CTX[key] = _Ctx(scene_path, bundle_dir, clearance)
     return _CTX[key]
 
 
 def run_hitl_case(case: HitlCase, scene_path, bundle_dir, max_rounds: int = 3,
-                  shift_ratio: float = 0.9) -> HitlResult:
+                  shift_ratio: float = 0.9, clearance: float = 0.01) -> HitlResult:
     from .refine import describe_collision, refine
 
-    ctx = _ctx(scene_path, bundle_dir)
+    ctx = _ctx(scene_path, bundle_dir, clearance)
     ws = ctx.ws
     raw = ctx.raw[case.skill_cell]
     _, target = ws.cell_target(*case.cell)
@@ -150,8 +150,10 @@ def _star(args):
 
 
 def hitl_cases(scenes: Sequence[str | Path], starts: int, seed: int, bundle_dir,
-               cells: dict | None = None) -> list[tuple[HitlCase, Path]]:
+               cells: dict | None = None, clearance: float = 0.01) -> list[tuple[HitlCase, Path]]:
     """The cases of every scene: affected cells x `starts` starts."""
+    from .refine import validation_scene
+
     raw = load_demonstrations(bundle_dir)
     skills = {c: learn(d, c) for c, d in sorted(raw.items())}
     out = []
@@ -161,7 +163,7 @@ def hitl_cases(scenes: Sequence[str | Path], starts: int, seed: int, bundle_dir,
             path = SCENES_DIR / str(scene)
         ws = load_worksite(path)
         robot = ws.robot()
-        planner = _core.Planner(robot, ws.fcl_scene(robot))
+        planner = _core.Planner(robot, validation_scene(ws, robot, clearance))
         mine = scene_obstacles(ws) - scene_obstacles(load_worksite())
         for cell in (cells or {}).get(path.name, ws.target_cells):
             cell = tuple(cell)
@@ -239,13 +241,13 @@ def format_hitl(summary: dict) -> str:
 
 def run_hitl(starts: int | None = None, seed: int = 0, jobs: int = 1, bundle_dir=None,
              out=None, scenes: Sequence[str] | None = None, quiet: bool = False,
-             max_rounds: int = 3, shift_ratio: float = 0.9) -> dict:
+             max_rounds: int = 3, shift_ratio: float = 0.9, clearance: float = 0.01) -> dict:
     """Runs the hitl experiment, prints the tables and writes --out JSON."""
     bundle_dir = Path(bundle_dir or default_bundle())
-    cases = hitl_cases(scenes or HITL_SCENES, starts or 10, seed, bundle_dir)
+    cases = hitl_cases(scenes or HITL_SCENES, starts or 10, seed, bundle_dir, clearance=clearance)
     if not cases:
         raise ValueError("no target cell of the given scenes is affected by their obstacles")
-    args = [(c, p, bundle_dir, max_rounds, shift_ratio) for c, p in cases]
+    args = [(c, p, bundle_dir, max_rounds, shift_ratio, clearance) for c, p in cases]
     progress = None if quiet else Progress("hitl")
     results: list[HitlResult] = []
     t0 = time.perf_counter()
@@ -269,7 +271,7 @@ def run_hitl(starts: int | None = None, seed: int = 0, jobs: int = 1, bundle_dir
         print()
         print(format_table("hitl", methods))
         print(f"({len(results)} cases in {time.perf_counter() - t0:.0f} s)")
-    data = {"experiment": "hitl", "seed": seed, "max_rounds": max_rounds,
+    data = {"experiment": "hitl", "seed": seed, "max_rounds": max_rounds, "clearance": clearance,
             "shift_ratio": shift_ratio, "hitl": summary, "methods": methods,
             "cases": [r.as_dict() for r in results]}
     if out:

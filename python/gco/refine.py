@@ -163,8 +163,11 @@ class ObstacleAwareExpert(VerifiedExpert):
     TRANSIT_DEPTH = (0.0, 0.08)
     DETOUR = 0.35
 
-    def __init__(self, worksite: Worksite, world=None):
+    def __init__(self, worksite: Worksite, world=None, clearance: float = 0.01):
         super().__init__(worksite, world)
+        # a person keeps some distance from pipes and ducts: check with them grown
+        self.scene = validation_scene(worksite, self.robot, clearance)
+        self.tile_scene = validation_scene(worksite, None, clearance)
 
     def draw_from(self, rng: np.random.Generator, cell, start_pose: np.ndarray,
                   route: int) -> tuple[ExpertParams, list[np.ndarray]]:
@@ -240,12 +243,15 @@ class ExpertDemonstrator:
     ----------
     seed : int
         Seed of its random stream (combined with the cell and a call counter).
+    clearance : float
+        Margin (m) it keeps from the building-services obstacles (see validation_scene).
     max_attempts : int
         Draws tried per demonstration before :class:`NoDemonstration`.
     """
 
-    def __init__(self, seed: int = 0, max_attempts: int = 40):
+    def __init__(self, seed: int = 0, max_attempts: int = 40, clearance: float = 0.01):
         self.seed = int(seed)
+        self.clearance = float(clearance)
         self.max_attempts = int(max_attempts)
         self.calls = 0
         self._experts: dict[str, ObstacleAwareExpert] = {}
@@ -254,7 +260,7 @@ class ExpertDemonstrator:
     def _expert(self, worksite: Worksite) -> ObstacleAwareExpert:
         key = str(worksite.path)
         if key not in self._experts:
-            self._experts[key] = ObstacleAwareExpert(worksite)
+            self._experts[key] = ObstacleAwareExpert(worksite, clearance=self.clearance)
         return self._experts[key]
 
     def close(self) -> None:
@@ -272,6 +278,30 @@ class ExpertDemonstrator:
             raise NoDemonstration(str(exc)) from None
         self.last_attempts = tried
         return _to_demo(T, P)
+
+
+# ------------------------------------------------------------------------------- validation
+GRID_PREFIXES = ("main_tee_", "cross_tee_", "slab")
+DEFAULT_CLEARANCE = 0.01
+
+
+def validation_scene(worksite: Worksite, robot=None, clearance: float = DEFAULT_CLEARANCE):
+    """The FCL scene a plan is validated in before approval: the worksite's boxes with every
+    building-services obstacle (not the grid, not the slab) grown by `clearance` (m) on each
+    side, so an accepted plan passes them with at least that margin. The grid is not grown:
+    the tile passes the opening with only ~1 cm to spare by design."""
+    if not (clearance >= 0.0 and math.isfinite(clearance)):
+        raise ValueError(f"clearance must be a finite number >= 0, got {clearance}")
+    scene = _core.Scene()
+    for name, size, p in worksite.boxes():
+        if not name.startswith(GRID_PREFIXES):
+            size = np.asarray(size, float) + 2.0 * clearance
+        scene.add_obstacle(_core.OrientedBox(name, np.asarray(size, float), np.asarray(p, float)))
+    scene.set_carried(_core.OrientedBox("tile", np.asarray(worksite.tile_size, float),
+                                        worksite.tile_in_tool))
+    if robot is not None:
+        scene.set_robot(robot)
+    return scene
 
 
 # ------------------------------------------------------------------------------- refinement
