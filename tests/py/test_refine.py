@@ -1,0 +1,177 @@
+"""Human-in-the-loop refinement on the obstacle scenes, demonstrators, approval.
+
+Independent truths: the FCL validation says the unrefined plan collides and PyBullet (a second
+engine) confirms that executing it collides; after refinement FCL finds the plan clear and
+PyBullet seats the tile."""
+
+import numpy as np
+import pytest
+
+import gco
+from gco.experiments import default_bundle, load_demonstrations, planner_options
+from gco.hitl import HITL_SCENES, hitl_starts, scene_obstacles
+from gco.refine import (ExpertDemonstrator, FileDemonstrator, NoDemonstration,
+                        approve_and_execute, refine, validation_scene)
+from gco.sim import World
+from gco.worksite import SCENES_DIR, load_worksite
+
+CELL = (2, 5)
+RAW = load_demonstrations(default_bundle())
+
+
+@pytest.fixture(scope="module")
+def default_site():
+    ws = load_worksite()
+    robot = ws.robot()
+    return ws, robot, gco.Planner(robot, ws.fcl_scene(robot))
+
+
+@pytest.mark.parametrize("scene", HITL_SCENES)
+def test_obstacle_makes_the_plan_collide_and_refinement_clears_it(scene, default_site):
+    ws = load_worksite(SCENES_DIR / scene)
+    new = scene_obstacles(ws) - scene_obstacles(default_site[0])
+    assert len(new) == 1
+    robot = ws.robot()
+    planner = gco.Planner(robot, validation_scene(ws, robot))
+    skill_cell = ws.demonstration_cell_for(*CELL)
+    demos = RAW[skill_cell]
+    _, target = ws.cell_target(*CELL)
+    aligned = gco.preprocess(list(demos), gco.PreprocessOptions()).aligned
+    expert = ExpertDemonstrator(seed=11)
+    with World(ws) as world:
+        # starts from a seed the scenes were not designed with: most unrefined plans collide
+        # (FCL) and PyBullet agrees; refine the first such case
+        case = None
+        starts = hitl_starts(ws, CELL, 4, seed=11)
+        collided = 0
+        for start in starts:
+            # without the obstacle the same case plans clean: the obstacle is what breaks it
+            clean = default_site[2].plan(aligned, start, target, planner_options("GCOT", ws, 0))
+            assert clean.status == gco.PlanStatus.Ok
+            plan = planner.plan(aligned, start, target, planner_options("GCOT", ws, 0))
+            if plan.status != gco.PlanStatus.Collision:
+                continue
+            assert plan.collision.first.obstacle in new
+            out = world.execute(plan.joints, CELL, robot=robot)
+            if out.status == "collided":
+                collided += 1
+                assert out.first_contact.body in new or out.first_contact.body.startswith(
+                    ("main_tee", "cross_tee"))
+                if case is None:
+                    case = start
+        assert collided >= 2, f"only {collided} of {len(starts)} unrefined plans collide in PyBullet"
+        start = case
+        res = refine(planner, ws, demos, CELL, start, expert, max_rounds=3, skill_cell=skill_cell)
+        expert.close()
+        assert res.collision_free, [r.as_dict() for r in res.rounds]
+        assert 1 <= res.demonstrations_added <= 3
+        assert res.rounds[0].plan_status == "Collision" and new.pop() in res.rounds[0].collision
+        assert res.rounds[-1].plan_status == "Ok" and res.rounds[-1].guide == len(res.demonstrations) - 1
+        # an independent FCL sweep of the final joint path (a scene built anew) is clear
+        fresh = ws.fcl_scene(robot)
+        assert fresh.sweep_joints(res.plan.joints, True, False).collision_free
+        out = world.execute(res.plan.joints, CELL, robot=robot)
+        assert out.status == "success", out.message
+
+
+def test_the_corrective_demonstration_keeps_its_index_and_leads_the_plan(default_site):
+    """preprocess keeps the input order: the new demo (last) ends at its own end, translated
+    to the skill's cell, and the guided plan's first reproduced waypoint lies on the segment
+    from the axis to it (Eq. 10 as read in gco.refine)."""
+    ws, robot, planner = default_site
+    skill_cell = ws.demonstration_cell_for(*CELL)
+    demos = list(RAW[skill_cell])
+    extra = RAW[(1, 3)][0]  # any demonstration: its end tells it apart
+    pre = gco.preprocess(demos + [extra], gco.PreprocessOptions())
+    ends = np.asarray(pre.aligned.positions)[:, -1, :]
+    np.testing.assert_allclose(ends[-1], np.asarray(extra.positions)[-1], atol=1e-9)
+    for d, e in zip(demos, ends[:-1]):
+        np.testing.assert_allclose(e, np.asarray(d.positions)[-1], atol=1e-9)
+    # Eq. 10: the waypoint after the start (Outside case, vertex at the start) is the point a
+    # fraction rho of the way from the axis to the guiding demonstration on section 1
+    from gco.experiments import phase2_starts
+
+    pre = gco.preprocess(demos + [RAW[(3, 5)][1]], gco.PreprocessOptions())
+    start = phase2_starts(ws, CELL, 1, 3)[0]
+    _, target = ws.cell_target(*CELL)
+    firsts = []
+    for rho in (0.3, 0.9):
+        o = planner_options("GCOT", ws, 0)
+        o.guide, o.shift_ratio = 4, rho
+        plan = planner.plan(pre.aligned, start, target, o)
+        assert plan.start_case == gco.StartCase.Outside
+        axis = np.asarray(plan.cylinder.axis)
+        guide = np.asarray(plan.cylinder.positions)[4]
+        expected = axis[1] + rho * (guide[1] - axis[1])
+        p1 = np.asarray(plan.poses)[1, :3]
+        np.testing.assert_allclose(p1, expected, atol=5e-4)
+        firsts.append(p1)
+    assert np.linalg.norm(firsts[0] - firsts[1]) > 2e-4
+
+
+def test_without_a_demonstrator_one_round_and_no_change(default_site):
+    ws = load_worksite(SCENES_DIR / "cable_tray.toml")
+    robot = ws.robot()
+    planner = gco.Planner(robot, ws.fcl_scene(robot))
+    start = hitl_starts(ws, CELL, 1, seed=0)[0]
+    res = refine(planner, ws, RAW[(3, 5)], CELL, start, None)
+    assert len(res.rounds) == 1 and not res.collision_free and res.demonstrations_added == 0
+
+
+def test_file_demonstrator_in_order_then_exhausted(tmp_path):
+    from gco.demos import save_bundle, save_csv
+
+    a, b = RAW[(3, 5)][:2]
+    save_csv(tmp_path / "a.csv", a)
+    save_bundle(tmp_path / "b.npz", [b], [(3, 5)])
+    fd = FileDemonstrator([tmp_path / "a.csv", tmp_path / "b.npz"])
+    ws = load_worksite()
+    got = [fd.demonstrate(ws, CELL, None, "") for _ in range(2)]
+    np.testing.assert_allclose(np.asarray(got[0].positions), np.asarray(a.positions))
+    np.testing.assert_allclose(np.asarray(got[1].positions), np.asarray(b.positions))
+    with pytest.raises(NoDemonstration):
+        fd.demonstrate(ws, CELL, None, "")
+    with pytest.raises(ValueError, match=".csv"):
+        FileDemonstrator([tmp_path / "x.txt"])
+
+
+def test_a_rejecting_approver_leads_to_a_corrective_demonstration(default_site, tmp_path):
+    """In the clean scene the plan is fine, but the approver says no once: a demonstration is
+    asked for (from the file demonstrator) and the next plan is guided by it."""
+    ws, robot, planner = default_site
+    from gco.experiments import phase2_starts
+
+    start = phase2_starts(ws, CELL, 1, 0)[0]
+    answers = iter([False, True])
+    fd = FileDemonstrator.__new__(FileDemonstrator)
+    fd.demos, fd.next = [RAW[(3, 5)][0]], 0  # a recorded demonstration of the skill's cell
+    res = refine(planner, ws, RAW[(3, 5)], CELL, start, fd, max_rounds=2,
+                 approve=lambda plan: next(answers))
+    assert [r.plan_status for r in res.rounds] == ["Ok", "Ok"]
+    assert res.rounds[0].collision == "rejected by the approver" and res.rounds[0].demonstrated
+    assert res.rounds[1].guide == 4 and len(res.demonstrations) == 5
+
+
+def test_approval_no_prevents_execution_and_raising_propagates():
+    ws = load_worksite()
+    q = np.zeros((3, 6))
+    res = approve_and_execute(q, ws, CELL, approve=lambda: False)
+    assert not res.approved and res.outcome is None
+
+    def boom():
+        raise RuntimeError("approver crashed")
+
+    with World(ws) as world:
+        before = world.joint_positions().copy()
+        with pytest.raises(RuntimeError, match="crashed"):
+            approve_and_execute(q + 0.3, ws, CELL, approve=boom, world=world)
+        np.testing.assert_array_equal(world.joint_positions(), before)  # nothing moved
+
+
+def test_refine_rejects_bad_arguments(default_site):
+    ws, robot, planner = default_site
+    start = np.array([1.0, -0.6, 2.3, 0, 0, 0, 1])
+    with pytest.raises(ValueError, match="max_rounds"):
+        refine(planner, ws, RAW[(3, 5)], CELL, start, None, max_rounds=-1)
+    with pytest.raises(ValueError, match="shift_ratio"):
+        refine(planner, ws, RAW[(3, 5)], CELL, start, None, shift_ratio=1.5)
