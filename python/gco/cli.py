@@ -54,7 +54,8 @@ def _experiment(args) -> int:
                              "refinement)")
         run_hitl(starts=args.starts, seed=args.seed, jobs=args.jobs, bundle_dir=args.demos,
                  out=args.out, scenes=args.scenes, quiet=args.quiet, max_rounds=args.max_rounds,
-                 clearance=args.clearance)
+                 clearance=args.clearance, expert_clearance=args.expert_clearance,
+                 shift_ratio=args.shift_ratio)
         return 0
     run_experiment(args.name, starts=args.starts, seed=args.seed, jobs=args.jobs,
                    scene_path=args.scene, bundle_dir=args.demos, out=args.out,
@@ -250,8 +251,13 @@ def main(argv: list[str] | None = None) -> int:
                    "(default: duct_over_cell, sprinkler_pipe and cable_tray in assets/scenes)")
     e.add_argument("--max-rounds", type=int, default=3, help="hitl: corrective demonstrations "
                    "per case at most (default 3)")
-    e.add_argument("--clearance", type=float, default=0.01, help="hitl: validation margin (m) "
-                   "around building-services obstacles (default 0.01)")
+    e.add_argument("--clearance", type=float, default=0.0, help="hitl: validation margin (m) "
+                   "around building-services obstacles (default 0: FCL's 0.5 mm contact "
+                   "tolerance only)")
+    e.add_argument("--shift-ratio", type=float, default=0.9, help="hitl: rho of Eq. 10 in "
+                   "[0, 1] (default 0.9)")
+    e.add_argument("--expert-clearance", type=float, default=0.0, help="hitl: margin (m) the "
+                   "expert demonstrator keeps from them (default 0)")
     e.set_defaults(func=_experiment)
 
     g = sub.add_parser("generate-demos", help="scripted expert demonstrations, verified in FCL "
@@ -301,8 +307,9 @@ def main(argv: list[str] | None = None) -> int:
                     "(default 3)")
     pl.add_argument("--shift-ratio", type=float, default=0.9, help="rho of Eq. 10 in [0, 1] "
                     "(default 0.9)")
-    pl.add_argument("--clearance", type=float, default=0.01, help="validation margin (m) kept "
-                    "from building-services obstacles (not the grid; default 0.01)")
+    pl.add_argument("--clearance", type=float, default=0.0, help="validation margin (m) kept "
+                    "from building-services obstacles (not the grid; default 0: FCL's 0.5 mm "
+                    "contact tolerance only)")
     pl.set_defaults(func=_plan)
 
     pv = sub.add_parser("preview", help="render a plan file: an image strip of the simulated "

@@ -88,7 +88,7 @@ class HitlResult:
 
 
 class _Ctx:
-    def __init__(self, scene_path, bundle_dir, clearance):
+    def __init__(self, scene_path, bundle_dir, clearance, expert_clearance):
         from .refine import ExpertDemonstrator, validation_scene
         from .sim import World
 
@@ -97,24 +97,25 @@ class _Ctx:
         self.planner = _core.Planner(self.robot, validation_scene(self.ws, self.robot, clearance))
         self.raw = load_demonstrations(bundle_dir)
         self.world = World(self.ws)
-        self.demonstrator = ExpertDemonstrator(clearance=clearance)
+        self.demonstrator = ExpertDemonstrator(clearance=expert_clearance)
 
 
 _CTX: dict = {}
 
 
-def _ctx(scene_path, bundle_dir, clearance) -> _Ctx:
-    key = (str(scene_path), str(bundle_dir), float(clearance))
+def _ctx(scene_path, bundle_dir, clearance, expert_clearance) -> _Ctx:
+    key = (str(scene_path), str(bundle_dir), float(clearance), float(expert_clearance))
     if key not in _CTX:
-        _CTX[key] = _Ctx(scene_path, bundle_dir, clearance)
+        _CTX[key] = _Ctx(scene_path, bundle_dir, clearance, expert_clearance)
     return _CTX[key]
 
 
 def run_hitl_case(case: HitlCase, scene_path, bundle_dir, max_rounds: int = 3,
-                  shift_ratio: float = 0.9, clearance: float = 0.01) -> HitlResult:
+                  shift_ratio: float = 0.9, clearance: float = 0.0,
+                  expert_clearance: float = 0.0) -> HitlResult:
     from .refine import describe_collision, refine
 
-    ctx = _ctx(scene_path, bundle_dir, clearance)
+    ctx = _ctx(scene_path, bundle_dir, clearance, expert_clearance)
     ws = ctx.ws
     raw = ctx.raw[case.skill_cell]
     _, target = ws.cell_target(*case.cell)
@@ -150,7 +151,7 @@ def _star(args):
 
 
 def hitl_cases(scenes: Sequence[str | Path], starts: int, seed: int, bundle_dir,
-               cells: dict | None = None, clearance: float = 0.01) -> list[tuple[HitlCase, Path]]:
+               cells: dict | None = None, clearance: float = 0.0) -> list[tuple[HitlCase, Path]]:
     """The cases of every scene: affected cells x `starts` starts."""
     from .refine import validation_scene
 
@@ -241,13 +242,15 @@ def format_hitl(summary: dict) -> str:
 
 def run_hitl(starts: int | None = None, seed: int = 0, jobs: int = 1, bundle_dir=None,
              out=None, scenes: Sequence[str] | None = None, quiet: bool = False,
-             max_rounds: int = 3, shift_ratio: float = 0.9, clearance: float = 0.01) -> dict:
+             max_rounds: int = 3, shift_ratio: float = 0.9, clearance: float = 0.0,
+             expert_clearance: float = 0.0) -> dict:
     """Runs the hitl experiment, prints the tables and writes --out JSON."""
     bundle_dir = Path(bundle_dir or default_bundle())
     cases = hitl_cases(scenes or HITL_SCENES, starts or 10, seed, bundle_dir, clearance=clearance)
     if not cases:
         raise ValueError("no target cell of the given scenes is affected by their obstacles")
-    args = [(c, p, bundle_dir, max_rounds, shift_ratio, clearance) for c, p in cases]
+    args = [(c, p, bundle_dir, max_rounds, shift_ratio, clearance, expert_clearance)
+            for c, p in cases]
     progress = None if quiet else Progress("hitl")
     results: list[HitlResult] = []
     t0 = time.perf_counter()
@@ -272,6 +275,7 @@ def run_hitl(starts: int | None = None, seed: int = 0, jobs: int = 1, bundle_dir
         print(format_table("hitl", methods))
         print(f"({len(results)} cases in {time.perf_counter() - t0:.0f} s)")
     data = {"experiment": "hitl", "seed": seed, "max_rounds": max_rounds, "clearance": clearance,
+            "expert_clearance": expert_clearance,
             "shift_ratio": shift_ratio, "hitl": summary, "methods": methods,
             "cases": [r.as_dict() for r in results]}
     if out:

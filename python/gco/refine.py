@@ -64,6 +64,9 @@ from .expert import DemonstrationFailed, ExpertParams, VerifiedExpert, expert_rn
 from .worksite import Worksite
 
 DEFAULT_SHIFT_RATIO = 0.9
+#: Validation margin (m) around building-services obstacles. 0 keeps FCL's own 0.5 mm contact
+#: tolerance only: a 1 cm margin leaves no way past the duct drop of duct_over_cell.toml.
+DEFAULT_CLEARANCE = 0.0
 
 
 # ------------------------------------------------------------------------------- protocol
@@ -134,7 +137,7 @@ class FileDemonstrator:
         for p in paths:
             p = Path(p)
             if p.suffix.lower() == ".npz":
-                self.demos.extend(load_bundle(p).demos)
+                self.demos.extend(load_bundle(p).demonstrations)
             elif p.suffix.lower() == ".csv":
                 self.demos.append(load_csv(p))
             else:
@@ -163,7 +166,7 @@ class ObstacleAwareExpert(VerifiedExpert):
     TRANSIT_DEPTH = (0.0, 0.08)
     DETOUR = 0.35
 
-    def __init__(self, worksite: Worksite, world=None, clearance: float = 0.01):
+    def __init__(self, worksite: Worksite, world=None, clearance: float = DEFAULT_CLEARANCE):
         super().__init__(worksite, world)
         # a person keeps some distance from pipes and ducts: check with them grown
         self.scene = validation_scene(worksite, self.robot, clearance)
@@ -249,7 +252,8 @@ class ExpertDemonstrator:
         Draws tried per demonstration before :class:`NoDemonstration`.
     """
 
-    def __init__(self, seed: int = 0, max_attempts: int = 40, clearance: float = 0.01):
+    def __init__(self, seed: int = 0, max_attempts: int = 40,
+                 clearance: float = DEFAULT_CLEARANCE):
         self.seed = int(seed)
         self.clearance = float(clearance)
         self.max_attempts = int(max_attempts)
@@ -282,7 +286,6 @@ class ExpertDemonstrator:
 
 # ------------------------------------------------------------------------------- validation
 GRID_PREFIXES = ("main_tee_", "cross_tee_", "slab")
-DEFAULT_CLEARANCE = 0.01
 
 
 def validation_scene(worksite: Worksite, robot=None, clearance: float = DEFAULT_CLEARANCE):
