@@ -80,8 +80,7 @@ def test_obstacle_makes_the_plan_collide_and_refinement_clears_it(scene, default
 
 def test_the_corrective_demonstration_keeps_its_index_and_leads_the_plan(default_site):
     """preprocess keeps the input order: the new demo (last) ends at its own end, translated
-    to the skill's cell, and a larger shift ratio keeps the guided plan closer to it (Eq. 10
-    as read in gco.refine)."""
+    so its index in the set is the guide (the shift itself is tested in tests/cpp)."""
     ws, robot, planner = default_site
     skill_cell = ws.demonstration_cell_for(*CELL)
     demos = list(RAW[skill_cell])
@@ -91,24 +90,6 @@ def test_the_corrective_demonstration_keeps_its_index_and_leads_the_plan(default
     np.testing.assert_allclose(ends[-1], np.asarray(extra.positions)[-1], atol=1e-5)
     for d, e in zip(demos, ends[:-1]):
         np.testing.assert_allclose(e, np.asarray(d.positions)[-1], atol=1e-5)
-    # Eq. 10: the first waypoint a fraction rho of the way from the axis to the guide
-    from gco.experiments import phase2_starts
-
-    pre = gco.preprocess(demos + [RAW[(3, 5)][1]], gco.PreprocessOptions())
-    start = phase2_starts(ws, CELL, 1, 3)[0]
-    _, target = ws.cell_target(*CELL)
-    gaps = []
-    for rho in (0.3, 0.9):
-        o = planner_options("GCOT", ws, 0)
-        o.guide, o.shift_ratio = 4, rho
-        plan = planner.plan(pre.aligned, start, target, o)
-        assert plan.start_case == gco.StartCase.Outside
-        guide = np.asarray(plan.cylinder.positions)[4]
-        # the trajectory stays the closer to the guide the larger rho
-        xyz = np.asarray(plan.poses)[:, :3]
-        n = min(len(xyz), len(guide)) // 2
-        gaps.append(float(np.mean(np.linalg.norm(xyz[:n] - guide[:n], axis=1))))
-    assert gaps[1] < gaps[0]
 
 
 def test_without_a_demonstrator_one_round_and_no_change(default_site):
