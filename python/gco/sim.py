@@ -9,9 +9,12 @@ lets the tile settle under gravity and classifies the run (:class:`Outcome`).
 
 Outcome classes (the paper's Table 1):
 - ``ik_failed``: the joint path has waypoints whose IK did not converge (nothing is executed).
-- ``unable_to_pass``: the tile first touched the grid while still nearly level (tilt below
-  ``level_tilt``, default 15 degrees) and never got above the grid plane: pressed against the
-  tees as a level tile is (the paper's GC failures).
+- ``unable_to_pass``: the tile first touched the grid from below (its centre under the grid
+  plane) tilted less than ``level_tilt`` (default 30 degrees): oriented so that it cannot fit
+  the opening
+  (the shallowest tilt that passes this grid, with the best twist, is 22-25 degrees), pressed
+  against the tees (the paper's GC failures: position-only IK leaves the tile at 16-26 degrees
+  on the bundled demonstrations, all 12 fail this way).
 - ``collided``: any other contact of the tile or a robot link with a tee, the slab or an
   obstacle (the first one is reported with its waypoint).
 - ``exceeded_threshold``: no collision, but the settled tile's volumetric difference to the
@@ -278,7 +281,7 @@ class World:
     def execute(self, q_path: np.ndarray, target_cell: tuple[int, int], times: np.ndarray | None = None,
                 robot=None, velocity_scale: float = 1.0, contact_tolerance: float = 0.0005,
                 seat_tolerance: float = 0.004, settle_time: float = 1.5,
-                level_tilt: float = math.radians(15.0),
+                level_tilt: float = math.radians(30.0),
                 frame_callback=None, frame_every: float = 0.0) -> Outcome:
         """Plays a joint path and classifies the run.
 
@@ -293,9 +296,8 @@ class World:
         contact_tolerance : penetration (m) below which a touch is not a collision.
         seat_tolerance : m; contacts of the tile with flanges while within this distance of the
             seated pose are the intended seating contact.
-        level_tilt : rad; a first grid contact of a tile tilted less than this, which never got
-            above the grid plane, is ``unable_to_pass`` (pressed flat against the tees) rather
-            than ``collided``.
+        level_tilt : rad; a first grid contact, from below, of a tile tilted less than this is
+            ``unable_to_pass`` (it cannot fit the opening) rather than ``collided``.
         frame_callback : called with (world, time) every frame_every seconds (rendering).
         """
         p = self.p
@@ -318,6 +320,7 @@ class World:
         contacts: list[Contact] = []
         max_low = -math.inf
         tilt_first = None
+        z_first = math.inf
         forces = [max(float(e), 1000.0) * 2 for e in self.effort_limits]
         n_steps = int(math.ceil(times[-1] / self.time_step))
         next_frame = 0.0
@@ -344,6 +347,7 @@ class World:
                     continue
                 if tilt_first is None:
                     tilt_first = quat_angle(tp[3:], np.array([0, 0, 0, 1.0])) if c.part == "tile" else 90.0
+                    z_first = float(tp[2])
                 contacts.append(c)
             if frame_callback is not None and t >= next_frame:
                 frame_callback(self, t)
@@ -368,10 +372,12 @@ class World:
         if contacts:
             out.first_contact = contacts[0]
             grid_hit = contacts[0].body.startswith(("main_tee", "cross_tee"))
-            never_above = max_low < self.ws.plane_height
-            if grid_hit and never_above and tilt_first is not None and tilt_first < level_tilt:
+            from_below = z_first < self.ws.plane_height
+            if grid_hit and from_below and tilt_first is not None and tilt_first < level_tilt:
                 out.status = UNABLE_TO_PASS
-                out.message = f"the tile never got above the grid plane (first contact {contacts[0]})"
+                out.message = (f"the tile met the grid from below tilted only "
+                               f"{math.degrees(tilt_first):.0f} degrees: it cannot fit the opening "
+                               f"({contacts[0]})")
             else:
                 out.status = COLLIDED
                 out.message = str(contacts[0])

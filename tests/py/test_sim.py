@@ -180,3 +180,15 @@ def test_expert_demonstrations_pass_and_seat(ws, seed):
         assert len(kept) == len(ws.demonstration_cells)
     finally:
         ex.world.close()
+
+
+def test_ignoring_orientation_fails_as_the_papers_gc(ws, robot, world, bundle):
+    """The worksite punishes ignoring orientation: the demonstrated positions with
+    position-only IK (orientation left to the solver, the paper's GC baseline) never seat."""
+    for i in (1, 6, 11):
+        d, cell = bundle.demonstrations[i], bundle.cells[i]
+        P = _poses(d)
+        ik = robot.inverse_kinematics_path(P, _seed(ws, robot, P[0]), orientation_weight=0.0)
+        assert ik.ok()
+        out = world.execute(np.asarray(ik.q), cell, robot=robot)
+        assert out.status == UNABLE_TO_PASS, out.message
