@@ -16,8 +16,9 @@ The motion, in the frame of the target cell (grid plane z0, tees along x and y):
    the lower edge leaves the flanges. (A rigid 45 degree slide cannot finish: the tool, normal
    to the tile, would have to cross the grid plane 297.5 / cos(theta) from the lower edge,
    outside the opening; easing the tilt keeps it inside.)
-5. raise the lower edge above the webs while levelling the tile;
-6. over the cell, undo the twist and lower the tile onto the flanges.
+5. raise the lower edge above the webs (38 mm) while easing the tilt further;
+6. level the tile while moving it over the cell centre (it is above the webs now), undo the
+   twist, and lower it onto the flanges (the last 4 mm slowly).
 
 Human-like variation, all from one seed: start position and yaw, twist, tilt magnitudes,
 where the band sits in the opening, segment durations with minimum-jerk speed profiles and a
