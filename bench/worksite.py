@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import platform
 import statistics
@@ -33,7 +32,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
 from gco.expert import Expert, expert_rng  # noqa: E402
-from gco.sim import World  # noqa: E402
+from gco.sim import World, seed_configuration  # noqa: E402
 from gco.worksite import load_worksite  # noqa: E402
 
 
@@ -92,10 +91,7 @@ def main() -> int:
     res["pybullet_closest_points_ms"], hits_a = median_ms(pb_closest, args.runs)
     res["pybullet_collision_detection_ms"], hits_b = median_ms(pb_contacts, args.runs)
 
-    q0 = np.asarray(robot.nominal_configuration(), float).copy()
-    d = P[0, :2] - ws.base_pose[:2]
-    q0[0] = -math.atan2(d[1], d[0])
-    seed = np.asarray(robot.inverse_kinematics(P[0], q0).q)
+    seed = seed_configuration(robot, ws, P[0])
     res["ik_path_ms"], ik = median_ms(lambda: robot.inverse_kinematics_path(P, seed), args.runs)
     q = np.asarray(ik.q)
     res["fcl_sweep_joints_discrete_ms"], rep_j = median_ms(

@@ -27,7 +27,22 @@ def _generate_demos(args) -> int:
         print(f"gco generate-demos: {exc}", file=sys.stderr)
         return 1
     print(f"wrote {len(demos)} demonstrations ({len(set(cells))} cells) to {args.out}")
+    if args.strip:
+        _strip(ws, demos[0], cells[0], args.strip)
     return 0
+
+
+def _strip(ws, demo, cell, path) -> None:
+    """Executes one demonstration through IK and writes the Fig. 24-style strip."""
+    import numpy as np
+
+    from .sim import render_execution, seed_configuration
+
+    robot = ws.robot()
+    P = np.column_stack([demo.positions, demo.orientations])
+    ik = robot.inverse_kinematics_path(P, seed_configuration(robot, ws, P[0]))
+    out = render_execution(ws, np.asarray(ik.q), cell, path, frames=6, robot=robot)
+    print(f"strip of the first demonstration ({out.status}) written to {path}")
 
 
 def _record(args) -> int:
@@ -52,6 +67,8 @@ def main(argv: list[str] | None = None) -> int:
     g.add_argument("--cells", type=_cell, nargs="*", help="ROW,COL cells (default: the "
                    "scene's [cells] demonstration list)")
     g.add_argument("--per-cell", type=int, default=4, help="demonstrations per cell (default 4)")
+    g.add_argument("--strip", default=None, help="also render the first demonstration's "
+                   "execution as a PNG strip (Fig. 24) to this path")
     g.set_defaults(func=_generate_demos)
 
     r = sub.add_parser("record", help="record a demonstration with the keyboard (PyBullet GUI)")

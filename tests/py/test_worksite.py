@@ -251,18 +251,16 @@ def _manipulability(robot, q, h=1e-6):
 
 
 def test_robot_reaches_every_cell_with_manipulability(ws):
-    from gco.expert import VerifiedExpert
+    from gco.sim import seed_configuration
 
     robot = ws.robot()
-    ex = VerifiedExpert.__new__(VerifiedExpert)  # only for seed_configuration
-    ex.ws, ex.robot, ex.core = ws, robot, gco._core
     for cell in ws.demonstration_cells + ws.target_cells:
         _, tool = ws.cell_target(*cell)
         for dz, tilt in [(0.0, 0.0), (-0.25, 45.0)]:
             target = tool.copy()
             target[2] += dz
             target[3:] = quat_axis_angle((1, 1, 0), math.radians(tilt))
-            q = ex.seed_configuration(target)
+            q = seed_configuration(robot, ws, target)
             assert np.allclose(np.asarray(robot.forward_kinematics(q))[:3], target[:3], atol=1e-5)
             assert _manipulability(robot, q) > 0.05, (cell, dz, tilt)
 
