@@ -9,8 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import gco
-from gco._pose import pose, quat_axis_angle, quat_mul, quat_rpy
+from gco._pose import pose, quat_axis_angle, quat_mul
 from gco.sim import World
 from gco.worksite import DEFAULT_SCENE, load_worksite
 
