@@ -82,6 +82,25 @@ class Outcome:
     def success(self) -> bool:
         return self.status == SUCCESS
 
+    def to_dict(self) -> dict:
+        """JSON-ready summary (poses as lists, the first contact as a dict)."""
+        fc = self.first_contact
+        return {
+            "status": self.status,
+            "volumetric_difference_m3": self.volumetric_difference,
+            "threshold_m3": self.threshold,
+            "final_tile_pose": None if self.final_tile_pose is None else list(map(float, self.final_tile_pose)),
+            "target_tile_pose": None if self.target_tile_pose is None else list(map(float, self.target_tile_pose)),
+            "first_contact": None if fc is None else {"time": fc.time, "waypoint": fc.waypoint,
+                                                      "body": fc.body, "part": fc.part,
+                                                      "depth": fc.depth},
+            "contacts": len(self.contacts),
+            "max_tile_height": self.max_tile_height,
+            "duration_s": self.duration,
+            "ik_failure": self.ik_failure,
+            "message": self.message,
+        }
+
 
 def _core():
     from . import _core as core
@@ -223,6 +242,8 @@ class World:
             self._call(p.removeConstraint, self.constraint)
         tp = self._tool_tile_pose()
         self._call(p.resetBasePositionAndOrientation, self.tile, list(tp[:3]), list(tp[3:]))
+        for link in list(self.link_names):  # undo a previous release without a retreat
+            self._call(p.setCollisionFilterPair, self.robot, self.tile, link, -1, 1)
         t = self.ws.tile_in_tool
         self.constraint = self._call(
             p.createConstraint, self.robot, self.tool_link, self.tile, -1, p.JOINT_FIXED,

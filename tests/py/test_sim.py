@@ -83,6 +83,9 @@ def test_level_tile_pushed_up_is_unable_to_pass(ws, robot, world):
     P = _straight_up(ws, cell, [0, 0, 0, 1])
     out = execute_tool_path(world, robot, P, cell, seed_q=_seed(ws, robot, P[0]))
     assert out.status == UNABLE_TO_PASS, out.message
+    import json
+    summary = json.loads(json.dumps(out.to_dict()))
+    assert summary["status"] == UNABLE_TO_PASS and summary["first_contact"]["part"] == "tile"
     assert out.first_contact.part == "tile"
     assert out.first_contact.body.startswith(("main_tee", "cross_tee"))
     assert out.max_tile_height < ws.plane_height
