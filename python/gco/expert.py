@@ -4,7 +4,10 @@ The motion, in the frame of the target cell (grid plane z0, tees along x and y):
 
 1. start: the tile level under the grid (its top 0.26-0.34 m below the grid plane), somewhere
    near the target cell on the robot's side;
-2. approach under the cell, twisting the tile by psi (36-44 degrees, random sign) so that its
+2. approach under the cell, twisting the tile by psi (36-44 degrees; always the same way, the
+   operator's ``handedness``: demonstrations that a cylinder averages must agree on the
+   strategy, the average of a +40 and a -40 degree twist is a tee-parallel tilt that never
+   passes) so that its
    tilt axis u runs psi off the tees. (Installers twist by ~25 degrees; with this robot's
    tool, normal to the tile under its centre, a 25 degree twist leaves under 5 mm between the
    tile or the tool and the tees at the tightest moment, 36-44 degrees leaves 8-18 mm.);
@@ -82,10 +85,13 @@ def expert_rng(seed: int, cell: tuple[int, int]) -> np.random.Generator:
 class Expert:
     """The scripted demonstrator for one worksite."""
 
-    def __init__(self, worksite: Worksite, robot=None, scene=None):
+    def __init__(self, worksite: Worksite, robot=None, scene=None, handedness: int = 1):
+        if handedness not in (1, -1):
+            raise ValueError(f"handedness: expected +1 or -1, got {handedness!r}")
         self.ws = worksite
         self.robot = robot
         self.scene = scene
+        self.handedness = handedness
 
     # --- geometry of the cell frame ---------------------------------------------------------
     def cell_axes(self, cell: tuple[int, int], psi: float) -> tuple[np.ndarray, np.ndarray, float]:
@@ -106,8 +112,7 @@ class Expert:
 
     # --- random draw ------------------------------------------------------------------------
     def draw(self, rng: np.random.Generator, cell: tuple[int, int]) -> ExpertParams:
-        sign = 1.0 if rng.random() < 0.5 else -1.0
-        psi = sign * math.radians(rng.uniform(36.0, 44.0))
+        psi = self.handedness * math.radians(rng.uniform(36.0, 44.0))
         theta0 = math.radians(rng.uniform(42.0, 50.0))
         theta1 = math.radians(rng.uniform(21.0, 24.0))
         band = np.array([rng.uniform(-0.053, -0.037), rng.uniform(-0.024, -0.012)])
@@ -260,12 +265,12 @@ class VerifiedExpert(Expert):
         A PyBullet world to execute in (one is created, headless, when omitted).
     """
 
-    def __init__(self, worksite: Worksite, world=None):
+    def __init__(self, worksite: Worksite, world=None, handedness: int = 1):
         from . import _core as core
         from .sim import World
 
         robot = worksite.robot()
-        super().__init__(worksite, robot, worksite.fcl_scene(robot))
+        super().__init__(worksite, robot, worksite.fcl_scene(robot), handedness)
         self.core = core
         self.tile_scene = worksite.fcl_scene()
         self.world = world if world is not None else World(worksite)

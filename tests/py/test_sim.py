@@ -195,3 +195,22 @@ def test_ignoring_orientation_fails_as_the_papers_gc(ws, robot, world, bundle):
         assert ik.ok()
         out = world.execute(np.asarray(ik.q), cell, robot=robot)
         assert out.status == UNABLE_TO_PASS, out.message
+
+
+def test_the_demonstrations_of_a_cell_agree_on_the_strategy(ws, robot, world, bundle):
+    """The bundled set supports learning: for each cell, the mean of its four aligned
+    demonstrations (gco.preprocess, positions averaged, orientations by gco.average_quaternion)
+    is itself a collision-free installation that seats. (Demonstrations twisting opposite ways
+    would average to a tee-parallel tilt, which never passes.)"""
+    import gco
+    from gco.sim import seed_configuration
+
+    for cell in bundle.target_cells:
+        pp = gco.preprocess(bundle.for_cell(cell))
+        P = np.mean(np.asarray(pp.positions), axis=0)
+        Q = np.array([np.asarray(gco.average_quaternion(np.asarray(pp.orientations)[:, i, :]))
+                      for i in range(P.shape[0])])
+        mean = np.column_stack([P, Q])
+        assert ws.fcl_scene().sweep_poses(mean, True, False).collision_free, cell
+        out = execute_tool_path(world, robot, mean, cell, seed_q=seed_configuration(robot, ws, mean[0]))
+        assert out.status == SUCCESS, (cell, out.message)
