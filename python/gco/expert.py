@@ -4,10 +4,10 @@ The motion, in the frame of the target cell (grid plane z0, tees along x and y):
 
 1. start: the tile level under the grid (its top 0.26-0.34 m below the grid plane), somewhere
    near the target cell on the robot's side;
-2. approach under the cell, twisting the tile by psi (36-44 degrees; always the same way, the
-   operator's ``handedness``: demonstrations that a cylinder averages must agree on the
-   strategy, the average of a +40 and a -40 degree twist is a tee-parallel tilt that never
-   passes) so that its
+2. approach under the cell, twisting the tile by psi (36-44 degrees, in the operator's one
+   habitual direction: ``Expert.twist_sign``; demonstrations that a cylinder averages must
+   agree on the strategy, the average of a +40 and a -40 degree twist is a tee-parallel tilt
+   that never passes) so that its
    tilt axis u runs psi off the tees. (Installers twist by ~25 degrees; with this robot's
    tool, normal to the tile under its centre, a 25 degree twist leaves under 5 mm between the
    tile or the tool and the tees at the tightest moment, 36-44 degrees leaves 8-18 mm.);
@@ -19,9 +19,8 @@ The motion, in the frame of the target cell (grid plane z0, tees along x and y):
    the lower edge leaves the flanges. (A rigid 45 degree slide cannot finish: the tool, normal
    to the tile, would have to cross the grid plane 297.5 / cos(theta) from the lower edge,
    outside the opening; easing the tilt keeps it inside.)
-5. raise the lower edge above the webs (38 mm) while easing the tilt further;
-6. level the tile while moving it over the cell centre (it is above the webs now), undo the
-   twist, and lower it onto the flanges (the last 4 mm slowly).
+5. raise the lower edge above the webs while levelling the tile;
+6. over the cell, undo the twist and lower the tile onto the flanges.
 
 Human-like variation, all from one seed: start position and yaw, twist, tilt magnitudes,
 where the band sits in the opening, segment durations with minimum-jerk speed profiles and a
@@ -85,13 +84,15 @@ def expert_rng(seed: int, cell: tuple[int, int]) -> np.random.Generator:
 class Expert:
     """The scripted demonstrator for one worksite."""
 
-    def __init__(self, worksite: Worksite, robot=None, scene=None, handedness: int = 1):
-        if handedness not in (1, -1):
-            raise ValueError(f"handedness: expected +1 or -1, got {handedness!r}")
+    def __init__(self, worksite: Worksite, robot=None, scene=None, twist_sign: float = 1.0):
         self.ws = worksite
         self.robot = robot
         self.scene = scene
-        self.handedness = handedness
+        # One installer twists the tile the same way every time. Demos twisted both ways would
+        # average (Markley) to no twist at all: a tilt about a tee, which never passes the grid.
+        if twist_sign not in (1.0, -1.0):
+            raise ValueError(f"twist_sign must be +1 or -1, got {twist_sign}")
+        self.twist_sign = float(twist_sign)
 
     # --- geometry of the cell frame ---------------------------------------------------------
     def cell_axes(self, cell: tuple[int, int], psi: float) -> tuple[np.ndarray, np.ndarray, float]:
@@ -112,7 +113,8 @@ class Expert:
 
     # --- random draw ------------------------------------------------------------------------
     def draw(self, rng: np.random.Generator, cell: tuple[int, int]) -> ExpertParams:
-        psi = self.handedness * math.radians(rng.uniform(36.0, 44.0))
+        rng.random()  # (was the twist's sign; kept so the other draws stay as they were)
+        psi = self.twist_sign * math.radians(rng.uniform(36.0, 44.0))
         theta0 = math.radians(rng.uniform(42.0, 50.0))
         theta1 = math.radians(rng.uniform(21.0, 24.0))
         band = np.array([rng.uniform(-0.053, -0.037), rng.uniform(-0.024, -0.012)])
@@ -265,25 +267,29 @@ class VerifiedExpert(Expert):
         A PyBullet world to execute in (one is created, headless, when omitted).
     """
 
-    def __init__(self, worksite: Worksite, world=None, handedness: int = 1):
+    def __init__(self, worksite: Worksite, world=None, twist_sign: float = 1.0):
         from . import _core as core
         from .sim import World
 
         robot = worksite.robot()
-        super().__init__(worksite, robot, worksite.fcl_scene(robot), handedness)
+        super().__init__(worksite, robot, worksite.fcl_scene(robot), twist_sign)
         self.core = core
         self.tile_scene = worksite.fcl_scene()
         self.world = world if world is not None else World(worksite)
         self.attempts: list[Attempt] = []
 
     def seed_configuration(self, tool_pose: np.ndarray, seed: int = 0) -> np.ndarray:
-        """gco.sim.seed_configuration, failing as a rejected draw."""
-        from .sim import seed_configuration
-
-        try:
-            return seed_configuration(self.robot, self.ws, tool_pose, seed)
-        except RuntimeError as exc:
-            raise DemonstrationFailed(f"ik: {exc}") from None
+        """An elbow-up configuration reaching `tool_pose`, found from the nominal pose turned
+        toward the target (a1) so every demonstration starts in the same arm posture."""
+        r = self.robot
+        q0 = np.asarray(r.nominal_configuration(), float).copy()
+        base = self.ws.base_pose
+        d = np.asarray(tool_pose[:2]) - base[:2]
+        q0[0] = -math.atan2(d[1], d[0])  # a1 turns about -z
+        res = r.inverse_kinematics(np.asarray(tool_pose, float), q0, **_ik_options(seed))
+        if not res.ok():
+            raise DemonstrationFailed(f"IK failed at the start pose: {res.status}")
+        return np.asarray(res.q)
 
     def check(self, cell, T: np.ndarray, P: np.ndarray, seed: int = 0):
         """Runs every check; returns (joint path, outcome) or raises DemonstrationFailed with
