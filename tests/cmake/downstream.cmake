@@ -14,3 +14,4 @@ run(${CMAKE_COMMAND} -S ${GCO_SOURCE_DIR}/examples/cpp -B ${WORK_DIR}/build -G $
     -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release)
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build -j2)
 run(${WORK_DIR}/build/01_forward_kinematics ${prefix}/share/gco/urdf/kuka_kr120r2500pro.urdf)
+run(${WORK_DIR}/build/02_plan ${prefix}/share/gco/urdf/kuka_kr120r2500pro.urdf)
