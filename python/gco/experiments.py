@@ -33,7 +33,8 @@ from . import _core
 PAPER = {
     "phase1": {
         "GCO-1": dict(success=113, failure=37, success_rate=75.3, failures={"collided": 37}),
-        "GCO-204": dict(success=147, failure=3, success_rate=98.0, failures={"collided": 3}),
+        # The paper's multiple critical orientations: 204, every near-plane waypoint there.
+        "GCO-near": dict(success=147, failure=3, success_rate=98.0, failures={"collided": 3}),
         "GC": dict(success=24, failure=126, success_rate=16.0,
                    failures={"unable_to_pass": 103, "exceeded_threshold": 23}),
         "CTRL": dict(success=107, failure=43, success_rate=71.3,
