@@ -79,6 +79,9 @@ if(GCO_BUILD_PYTHON)
   pybind11_add_module(_core MODULE ${GCO_BINDINGS})
   target_link_libraries(_core PRIVATE gco gco_warnings)
   install(TARGETS _core LIBRARY DESTINATION gco COMPONENT python)
+  # A wheel carries the robots, scenes and bundled demonstrations the package defaults to.
+  install(DIRECTORY assets/ DESTINATION gco/assets COMPONENT python)
+  install(DIRECTORY data/demos/ DESTINATION gco/data/demos COMPONENT python)
   if(NOT SKBUILD)
     # Plain CMake builds drop the module next to the sources, so PYTHONPATH=python works.
     set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_SOURCE_DIR}/python/gco)

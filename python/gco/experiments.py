@@ -328,7 +328,9 @@ def run_cases(cases: Sequence[Case], jobs: int = 1, scene_path=None, bundle_dir=
 
 
 def default_bundle() -> Path:
-    return Path(__file__).resolve().parents[2] / "data" / "demos"
+    here = Path(__file__).resolve().parent
+    installed = here / "data" / "demos"
+    return installed if installed.is_dir() else here.parents[1] / "data" / "demos"
 
 
 # ------------------------------------------------------------------------------- reporting

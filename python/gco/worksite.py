@@ -31,7 +31,10 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-ASSETS_DIR = Path(__file__).resolve().parents[2] / "assets"
+# Installed wheels carry assets/ inside the package; a source checkout has it at the top.
+_PACKAGE_DIR = Path(__file__).resolve().parent
+ASSETS_DIR = (_PACKAGE_DIR / "assets" if (_PACKAGE_DIR / "assets").is_dir()
+              else _PACKAGE_DIR.parents[1] / "assets")
 SCENES_DIR = ASSETS_DIR / "scenes"
 DEFAULT_SCENE = SCENES_DIR / "ceiling_t24.toml"
 
