@@ -1,0 +1,124 @@
+"""gco.Planner from Python: the methods end to end on a few cases (planned in C++, executed in
+PyBullet), the outcome classes they must produce, and bad input."""
+
+import numpy as np
+import pytest
+
+import gco
+from gco.experiments import (learn_bundle, phase1_cases, phase2_cases, planner_options, run_case,
+                             summarize)
+from gco.worksite import load_worksite
+
+
+@pytest.fixture(scope="module")
+def site():
+    return load_worksite()
+
+
+@pytest.fixture(scope="module")
+def skills():
+    return learn_bundle(gco.experiments.default_bundle())
+
+
+@pytest.fixture(scope="module")
+def planner(site):
+    robot = site.robot()
+    return gco.Planner(robot, site.fcl_scene(robot))
+
+
+def _first(cases, cell):
+    return [c for c in cases if c.skill_cell == cell]
+
+
+@pytest.mark.parametrize("seed", [3, 11])
+def test_phase1_methods_end_to_end(skills, seed):
+    """One start per cylinder: GCO with every near-plane critical orientation seats the tile;
+    GC (orientation left to position-only IK) cannot pass the grid; a single critical orientation
+    is not enough in this grid (the tile hits a tee after it)."""
+    cases = phase1_cases(skills, ["GC", "GCO-1", "GCO-near"], starts=1, seed=seed)
+    results = [run_case(c) for c in cases]
+    by = {m: [r for r in results if r.case.method == m] for m in ("GC", "GCO-1", "GCO-near")}
+    assert all(r.status == "success" for r in by["GCO-near"]), [r.message for r in by["GCO-near"]]
+    assert all(r.status in ("unable_to_pass", "collided") for r in by["GC"])
+    assert all(r.status != "success" for r in by["GCO-1"])
+    # The planner's FCL validation predicted every collision PyBullet then saw.
+    for r in results:
+        if r.status in ("collided", "unable_to_pass"):
+            assert r.plan_status == "Collision", r.message
+    summary = summarize(results)
+    assert summary["GCO-near"]["success_rate"] == 100.0
+    assert summary["GC"]["success"] == 0
+    assert summary["GCO-near"]["median_plan_ms"] > 0
+
+
+def test_phase2_methods_end_to_end(site, skills):
+    """New cells, starts outside the cylinder: GCOT seats the tile, GCT does not."""
+    targets = [(2, 5), (5, 2)]
+    cases = phase2_cases(skills, site, ["GCT", "GCOT"], starts=1, seed=5, targets=targets)
+    results = [run_case(c) for c in cases]
+    for r in results:
+        if r.case.method == "GCOT":
+            assert r.status == "success", r.message
+            assert r.volumetric_difference <= site.volumetric_threshold()
+        else:
+            assert r.status in ("unable_to_pass", "collided"), r.status
+
+
+def test_phase2_rejects_a_demonstrated_target(site, skills):
+    with pytest.raises(ValueError, match="used by a demonstration"):
+        phase2_cases(skills, site, ["GCOT"], starts=1, targets=[(3, 5)])
+
+
+def test_plan_reports_stage_times_and_critical_orientations(site, skills, planner):
+    skill = skills[(3, 5)]
+    start = _first(phase1_cases(skills, ["GCO-near"], starts=1, seed=1), (3, 5))[0].start
+    _, target = site.cell_target(3, 5)
+    plan = planner.plan(skill.aligned, start, target, planner_options("GCO-near", site))
+    assert plan.status == gco.PlanStatus.Ok
+    assert plan.start_case == gco.StartCase.InsideCylinder
+    assert plan.poses.shape == (1500, 7) and plan.joints.shape == (1500, 6)
+    t = plan.times
+    assert t.plan_ms == pytest.approx(t.encode_ms + t.reproduce_ms + t.orientation_ms + t.ik_ms)
+    assert t.validation_ms > 0
+    idx = plan.critical_indices
+    assert len(idx) > 10 and np.all(np.diff(idx) > 0)
+    # Near-plane rule: every critical waypoint lies within the tile's half diagonal of the grid.
+    half = np.linalg.norm(site.tile_size) / 2
+    assert np.all(np.abs(plan.poses[idx, 2] - site.plane_height) <= half + 1e-9)
+    # The path reaches the seated tool pose.
+    assert np.linalg.norm(plan.poses[-1, :3] - target[:3]) < 2e-3
+
+
+def test_more_critical_orientations_cost_almost_nothing(site, skills, planner):
+    skill = skills[(5, 3)]
+    start = _first(phase1_cases(skills, ["GCO-1"], starts=1, seed=2), (5, 3))[0].start
+    _, target = site.cell_target(5, 3)
+    one = planner.plan(skill.aligned, start, target, planner_options("GCO-1", site))
+    every = planner.plan(skill.aligned, start, target, planner_options("GCO-every", site))
+    assert len(one.critical_indices) == 1 and len(every.critical_indices) == 1500
+    # The orientation stage is a small part of the plan either way (the paper's grew 16x).
+    assert every.times.orientation_ms < 0.5 * every.times.plan_ms
+
+
+def test_bad_input_raises_value_error(site, skills, planner):
+    skill = skills[(3, 5)]
+    _, target = site.cell_target(3, 5)
+    o = planner_options("GCO-1", site)
+    with pytest.raises(ValueError, match="start"):
+        planner.plan(skill.aligned, [0, 0, 0, 0, 0, 0, 2], target, o)
+    with pytest.raises(ValueError, match="target"):
+        planner.plan(skill.aligned, target, [np.nan] * 7, o)
+    with pytest.raises(ValueError, match="seed_q"):
+        planner.plan(skill.aligned, target, target, o, seed_q=[0.0] * 4)
+    with pytest.raises(ValueError, match="unknown method"):
+        gco.PlannerOptions(method="GCX")
+    with pytest.raises(ValueError, match="no option"):
+        gco.PlannerOptions(colour="red")
+    with pytest.raises(ValueError, match="shift_ratio"):
+        gco.PlannerOptions(shift_ratio=2.0)
+    with pytest.raises(ValueError, match="unknown method"):
+        planner_options("GCQ", site)
+    aligned = gco.AlignedSet(np.asarray(skill.aligned.positions)[:2],
+                             np.asarray(skill.aligned.orientations)[:2])
+    with pytest.raises(ValueError, match="at least 3"):
+        planner.plan(aligned, target, target, o)
