@@ -20,7 +20,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -33,6 +32,7 @@ sys.path.insert(0, str(ROOT / "python"))
 import pybullet as p  # noqa: E402
 
 import gco  # noqa: E402
+from _bench import machine
 
 URDF = ROOT / "assets" / "urdf" / "kuka_kr120r2500pro.urdf"
 N = 1500
@@ -140,17 +140,6 @@ def run_pybullet(robot: gco.Robot, targets: np.ndarray, start: np.ndarray) -> di
         p.disconnect(client)
 
 
-def machine() -> dict:
-    cpu = platform.processor() or ""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
-            "platform": platform.platform(), "numpy": np.__version__}
 
 
 def main() -> int:

@@ -14,8 +14,6 @@ import argparse
 import json
 import os
 import platform
-import statistics
-import time
 
 import importlib.util
 import pathlib
@@ -24,6 +22,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 import gco
+from _bench import median_ms
 
 
 def tile_demos(m: int, raw: int):
@@ -51,14 +50,6 @@ def aligned_demos(m: int, n: int, seed: int = 0):
     return pos, quat
 
 
-def median_ms(fn, repeat: int) -> float:
-    fn()  # warm-up
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append((time.perf_counter() - t0) * 1e3)
-    return statistics.median(times)
 
 
 def main() -> None:

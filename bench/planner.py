@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import sys
 from pathlib import Path
 
@@ -23,20 +22,11 @@ import gco
 from gco.experiments import (default_bundle, learn_bundle, phase1_cases, phase2_cases,
                              planner_options)
 from gco.worksite import load_worksite
+from _bench import machine
 
 PAPER_S = {"GCO-1": 11.25, "GCO-10": 19.63, "GCO-100": 65.47, "GCO-204": 184.91}
 
 
-def machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return f"{cpu}, {os.cpu_count()} CPUs, Python {platform.python_version()}"
 
 
 def main() -> int:
@@ -66,7 +56,8 @@ def main() -> int:
             r[s].append(t[s])
         waypoints.setdefault(case.method, []).append(len(plan.poses))
 
-    print(f"machine: {machine()}")
+    m = machine()
+    print(f"machine: {m['cpu']}, {m['cores']} CPUs, Python {m['python']}")
     print(f"cases: {args.starts} starts x {len(skills)} cylinders (phase 1), "
           f"{max(1, args.starts // 5)} x {len(ws.target_cells)} (phase 2); "
           f"waypoints per plan: {int(np.median(sum(waypoints.values(), [])))} (median)")

@@ -12,12 +12,11 @@ import argparse
 import json
 import os
 import platform
-import statistics
-import time
 
 import numpy as np
 
 import gco
+from _bench import median_ms, cpu_model
 
 
 def tile_demo(seed: int, raw: int) -> gco.Demonstration:
@@ -42,25 +41,8 @@ def tile_demo(seed: int, raw: int) -> gco.Demonstration:
     return gco.Demonstration(np.arange(raw) / 100.0, pos, quat)
 
 
-def median_ms(fn, runs: int) -> float:
-    fn()  # warm-up
-    times = []
-    for _ in range(runs):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
 
 
-def cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def main() -> None:

@@ -13,13 +13,12 @@ import argparse
 import json
 import os
 import platform
-import statistics
-import time
 
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
 import gco
+from _bench import median_ms, cpu_model
 
 TILE = np.array([0.595, 0.595, 0.015])
 FLANGE_W, FLANGE_T, WEB, GRID_Z, TEE_TOP, SLAB_Z, MODULE = 0.024, 0.002, 0.004, 2.80, 2.838, 3.60, 0.6
@@ -88,25 +87,8 @@ def installation_path(cell: np.ndarray, n: int = 1500) -> np.ndarray:
     return np.hstack([tool, r.as_quat()])
 
 
-def median_ms(fn, runs: int) -> float:
-    fn()  # warm-up
-    times = []
-    for _ in range(runs):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
 
 
-def cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def main() -> None:
