@@ -16,9 +16,7 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import sys
-import tempfile
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -27,6 +25,7 @@ from typing import Callable, Iterable, Sequence
 import numpy as np
 
 from . import _core
+from .atomic import write_text
 
 # The paper's figures, as reported (Liang et al. 2021, Tables 1-3). CTRL is the visual RL of
 # Liang et al. 2020a, not reproduced here.
@@ -379,17 +378,7 @@ def format_table(name: str, summary: dict) -> str:
 
 
 def write_json_atomic(path: str | Path, data) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(data, f, indent=2, default=float)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_text(path, json.dumps(data, indent=2, default=float))
 
 
 class Progress:
