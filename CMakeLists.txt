@@ -24,6 +24,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+include(GNUInstallDirs)  # before any target names CMAKE_INSTALL_INCLUDEDIR
 include(cmake/gcoDependencies.cmake)
 
 # Warnings on our own targets only, never on dependencies.
@@ -55,7 +56,6 @@ target_link_libraries(gco
           $<BUILD_INTERFACE:gco_warnings> $<BUILD_INTERFACE:gco_sanitize>)
 
 # ---------------------------------------------------------------- install / export
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(GCO_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/gco)
 install(TARGETS gco EXPORT gcoTargets COMPONENT cpp
