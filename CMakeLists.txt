@@ -24,6 +24,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+include(GNUInstallDirs)  # before any target names CMAKE_INSTALL_INCLUDEDIR
 include(cmake/gcoDependencies.cmake)
 
 # Warnings on our own targets only, never on dependencies.
@@ -55,7 +56,6 @@ target_link_libraries(gco
           $<BUILD_INTERFACE:gco_warnings> $<BUILD_INTERFACE:gco_sanitize>)
 
 # ---------------------------------------------------------------- install / export
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(GCO_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/gco)
 install(TARGETS gco EXPORT gcoTargets COMPONENT cpp
@@ -79,6 +79,9 @@ if(GCO_BUILD_PYTHON)
   pybind11_add_module(_core MODULE ${GCO_BINDINGS})
   target_link_libraries(_core PRIVATE gco gco_warnings)
   install(TARGETS _core LIBRARY DESTINATION gco COMPONENT python)
+  # A wheel carries the robots, scenes and bundled demonstrations the package defaults to.
+  install(DIRECTORY assets/ DESTINATION gco/assets COMPONENT python)
+  install(DIRECTORY data/demos/ DESTINATION gco/data/demos COMPONENT python)
   if(NOT SKBUILD)
     # Plain CMake builds drop the module next to the sources, so PYTHONPATH=python works.
     set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_SOURCE_DIR}/python/gco)

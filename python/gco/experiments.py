@@ -16,24 +16,24 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import sys
-import tempfile
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
 from . import _core
+from .atomic import write_text
 
 # The paper's figures, as reported (Liang et al. 2021, Tables 1-3). CTRL is the visual RL of
 # Liang et al. 2020a, not reproduced here.
 PAPER = {
     "phase1": {
         "GCO-1": dict(success=113, failure=37, success_rate=75.3, failures={"collided": 37}),
-        "GCO-204": dict(success=147, failure=3, success_rate=98.0, failures={"collided": 3}),
+        # The paper's multiple critical orientations: 204, every near-plane waypoint there.
+        "GCO-near": dict(success=147, failure=3, success_rate=98.0, failures={"collided": 3}),
         "GC": dict(success=24, failure=126, success_rate=16.0,
                    failures={"unable_to_pass": 103, "exceeded_threshold": 23}),
         "CTRL": dict(success=107, failure=43, success_rate=71.3,
@@ -327,7 +327,9 @@ def run_cases(cases: Sequence[Case], jobs: int = 1, scene_path=None, bundle_dir=
 
 
 def default_bundle() -> Path:
-    return Path(__file__).resolve().parents[2] / "data" / "demos"
+    here = Path(__file__).resolve().parent
+    installed = here / "data" / "demos"
+    return installed if installed.is_dir() else here.parents[1] / "data" / "demos"
 
 
 # ------------------------------------------------------------------------------- reporting
@@ -376,17 +378,7 @@ def format_table(name: str, summary: dict) -> str:
 
 
 def write_json_atomic(path: str | Path, data) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(data, f, indent=2, default=float)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_text(path, json.dumps(data, indent=2, default=float))
 
 
 class Progress:

@@ -5,7 +5,9 @@ The motion, in the frame of the target cell (grid plane z0, tees along x and y):
 1. start: the tile level under the grid (its top 0.26-0.34 m below the grid plane), somewhere
    near the target cell on the robot's side;
 2. approach under the cell, twisting the tile by psi (36-44 degrees, in the operator's one
-   habitual direction: ``Expert.twist_sign``) so that its
+   habitual direction: ``Expert.twist_sign``; demonstrations that a cylinder averages must
+   agree on the strategy, the average of a +40 and a -40 degree twist is a tee-parallel tilt
+   that never passes) so that its
    tilt axis u runs psi off the tees. (Installers twist by ~25 degrees; with this robot's
    tool, normal to the tile under its centre, a 25 degree twist leaves under 5 mm between the
    tile or the tool and the tees at the tightest moment, 36-44 degrees leaves 8-18 mm.);
@@ -265,12 +267,12 @@ class VerifiedExpert(Expert):
         A PyBullet world to execute in (one is created, headless, when omitted).
     """
 
-    def __init__(self, worksite: Worksite, world=None):
+    def __init__(self, worksite: Worksite, world=None, twist_sign: float = 1.0):
         from . import _core as core
         from .sim import World
 
         robot = worksite.robot()
-        super().__init__(worksite, robot, worksite.fcl_scene(robot))
+        super().__init__(worksite, robot, worksite.fcl_scene(robot), twist_sign)
         self.core = core
         self.tile_scene = worksite.fcl_scene()
         self.world = world if world is not None else World(worksite)

@@ -9,9 +9,12 @@ lets the tile settle under gravity and classifies the run (:class:`Outcome`).
 
 Outcome classes (the paper's Table 1):
 - ``ik_failed``: the joint path has waypoints whose IK did not converge (nothing is executed).
-- ``unable_to_pass``: the tile first touched the grid while still nearly level (tilt below
-  ``level_tilt``, default 15 degrees) and never got above the grid plane: pressed against the
-  tees as a level tile is (the paper's GC failures).
+- ``unable_to_pass``: the tile first touched the grid from below (its centre under the grid
+  plane) tilted less than ``level_tilt`` (default 30 degrees): oriented so that it cannot fit
+  the opening
+  (the shallowest tilt that passes this grid, with the best twist, is 22-25 degrees), pressed
+  against the tees (the paper's GC failures: position-only IK leaves the tile at 16-26 degrees
+  on the bundled demonstrations, all 12 fail this way).
 - ``collided``: any other contact of the tile or a robot link with a tee, the slab or an
   obstacle (the first one is reported with its waypoint).
 - ``exceeded_threshold``: no collision, but the settled tile's volumetric difference to the
@@ -78,6 +81,25 @@ class Outcome:
     @property
     def success(self) -> bool:
         return self.status == SUCCESS
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary (poses as lists, the first contact as a dict)."""
+        fc = self.first_contact
+        return {
+            "status": self.status,
+            "volumetric_difference_m3": self.volumetric_difference,
+            "threshold_m3": self.threshold,
+            "final_tile_pose": None if self.final_tile_pose is None else list(map(float, self.final_tile_pose)),
+            "target_tile_pose": None if self.target_tile_pose is None else list(map(float, self.target_tile_pose)),
+            "first_contact": None if fc is None else {"time": fc.time, "waypoint": fc.waypoint,
+                                                      "body": fc.body, "part": fc.part,
+                                                      "depth": fc.depth},
+            "contacts": len(self.contacts),
+            "max_tile_height": self.max_tile_height,
+            "duration_s": self.duration,
+            "ik_failure": self.ik_failure,
+            "message": self.message,
+        }
 
 
 def _core():
@@ -220,6 +242,8 @@ class World:
             self._call(p.removeConstraint, self.constraint)
         tp = self._tool_tile_pose()
         self._call(p.resetBasePositionAndOrientation, self.tile, list(tp[:3]), list(tp[3:]))
+        for link in list(self.link_names):  # undo a previous release without a retreat
+            self._call(p.setCollisionFilterPair, self.robot, self.tile, link, -1, 1)
         t = self.ws.tile_in_tool
         self.constraint = self._call(
             p.createConstraint, self.robot, self.tool_link, self.tile, -1, p.JOINT_FIXED,
@@ -278,7 +302,7 @@ class World:
     def execute(self, q_path: np.ndarray, target_cell: tuple[int, int], times: np.ndarray | None = None,
                 robot=None, velocity_scale: float = 1.0, contact_tolerance: float = 0.0005,
                 seat_tolerance: float = 0.004, settle_time: float = 1.5,
-                level_tilt: float = math.radians(15.0),
+                level_tilt: float = math.radians(30.0),
                 frame_callback=None, frame_every: float = 0.0) -> Outcome:
         """Plays a joint path and classifies the run.
 
@@ -293,9 +317,8 @@ class World:
         contact_tolerance : penetration (m) below which a touch is not a collision.
         seat_tolerance : m; contacts of the tile with flanges while within this distance of the
             seated pose are the intended seating contact.
-        level_tilt : rad; a first grid contact of a tile tilted less than this, which never got
-            above the grid plane, is ``unable_to_pass`` (pressed flat against the tees) rather
-            than ``collided``.
+        level_tilt : rad; a first grid contact, from below, of a tile tilted less than this is
+            ``unable_to_pass`` (it cannot fit the opening) rather than ``collided``.
         frame_callback : called with (world, time) every frame_every seconds (rendering).
         """
         p = self.p
@@ -318,6 +341,7 @@ class World:
         contacts: list[Contact] = []
         max_low = -math.inf
         tilt_first = None
+        z_first = math.inf
         forces = [max(float(e), 1000.0) * 2 for e in self.effort_limits]
         n_steps = int(math.ceil(times[-1] / self.time_step))
         next_frame = 0.0
@@ -344,6 +368,7 @@ class World:
                     continue
                 if tilt_first is None:
                     tilt_first = quat_angle(tp[3:], np.array([0, 0, 0, 1.0])) if c.part == "tile" else 90.0
+                    z_first = float(tp[2])
                 contacts.append(c)
             if frame_callback is not None and t >= next_frame:
                 frame_callback(self, t)
@@ -368,10 +393,12 @@ class World:
         if contacts:
             out.first_contact = contacts[0]
             grid_hit = contacts[0].body.startswith(("main_tee", "cross_tee"))
-            never_above = max_low < self.ws.plane_height
-            if grid_hit and never_above and tilt_first is not None and tilt_first < level_tilt:
+            from_below = z_first < self.ws.plane_height
+            if grid_hit and from_below and tilt_first is not None and tilt_first < level_tilt:
                 out.status = UNABLE_TO_PASS
-                out.message = f"the tile never got above the grid plane (first contact {contacts[0]})"
+                out.message = (f"the tile met the grid from below tilted only "
+                               f"{math.degrees(tilt_first):.0f} degrees: it cannot fit the opening "
+                               f"({contacts[0]})")
             else:
                 out.status = COLLIDED
                 out.message = str(contacts[0])
@@ -482,3 +509,20 @@ def execute_tool_path(world: World, robot, poses: np.ndarray, target_cell, seed_
                        message=f"IK failed at waypoint {ik.first_failure}: "
                                f"{ik.status[ik.first_failure]}")
     return world.execute(np.asarray(ik.q), target_cell, robot=robot, **execute_kwargs)
+
+
+def seed_configuration(robot, worksite: Worksite, tool_pose: np.ndarray, rng_seed: int = 0) -> np.ndarray:
+    """Joint values reaching `tool_pose`, solved from the robot's nominal configuration with a1
+    turned toward the target, so every path starts in the same (elbow-up) arm posture.
+    RuntimeError when IK does not converge."""
+    tool_pose = np.asarray(tool_pose, float)
+    q0 = np.asarray(robot.nominal_configuration(), float).copy()
+    d = tool_pose[:2] - worksite.base_pose[:2]
+    # a1 turns about -z in the KUKA convention; the base yaw rotates the whole arm
+    yaw = 2.0 * math.atan2(worksite.base_pose[5], worksite.base_pose[6])
+    q0[0] = -(math.atan2(d[1], d[0]) - yaw)
+    q0[0] = (q0[0] + math.pi) % (2 * math.pi) - math.pi
+    res = robot.inverse_kinematics(tool_pose, q0, rng_seed=int(rng_seed) % (2**63))
+    if not res.ok():
+        raise RuntimeError(f"IK failed at the start pose: {res.status}")
+    return np.asarray(res.q)

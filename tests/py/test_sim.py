@@ -83,6 +83,9 @@ def test_level_tile_pushed_up_is_unable_to_pass(ws, robot, world):
     P = _straight_up(ws, cell, [0, 0, 0, 1])
     out = execute_tool_path(world, robot, P, cell, seed_q=_seed(ws, robot, P[0]))
     assert out.status == UNABLE_TO_PASS, out.message
+    import json
+    summary = json.loads(json.dumps(out.to_dict()))
+    assert summary["status"] == UNABLE_TO_PASS and summary["first_contact"]["part"] == "tile"
     assert out.first_contact.part == "tile"
     assert out.first_contact.body.startswith(("main_tee", "cross_tee"))
     assert out.max_tile_height < ws.plane_height
@@ -180,3 +183,34 @@ def test_expert_demonstrations_pass_and_seat(ws, seed):
         assert len(kept) == len(ws.demonstration_cells)
     finally:
         ex.world.close()
+
+
+def test_ignoring_orientation_fails_as_the_papers_gc(ws, robot, world, bundle):
+    """The worksite punishes ignoring orientation: the demonstrated positions with
+    position-only IK (orientation left to the solver, the paper's GC baseline) never seat."""
+    for i in (1, 6, 11):
+        d, cell = bundle.demonstrations[i], bundle.cells[i]
+        P = _poses(d)
+        ik = robot.inverse_kinematics_path(P, _seed(ws, robot, P[0]), orientation_weight=0.0)
+        assert ik.ok()
+        out = world.execute(np.asarray(ik.q), cell, robot=robot)
+        assert out.status == UNABLE_TO_PASS, out.message
+
+
+def test_the_demonstrations_of_a_cell_agree_on_the_strategy(ws, robot, world, bundle):
+    """The bundled set supports learning: for each cell, the mean of its four aligned
+    demonstrations (gco.preprocess, positions averaged, orientations by gco.average_quaternion)
+    is itself a collision-free installation that seats. (Demonstrations twisting opposite ways
+    would average to a tee-parallel tilt, which never passes.)"""
+    import gco
+    from gco.sim import seed_configuration
+
+    for cell in bundle.target_cells:
+        pp = gco.preprocess(bundle.for_cell(cell))
+        P = np.mean(np.asarray(pp.positions), axis=0)
+        Q = np.array([np.asarray(gco.average_quaternion(np.asarray(pp.orientations)[:, i, :]))
+                      for i in range(P.shape[0])])
+        mean = np.column_stack([P, Q])
+        assert ws.fcl_scene().sweep_poses(mean, True, False).collision_free, cell
+        out = execute_tool_path(world, robot, mean, cell, seed_q=seed_configuration(robot, ws, mean[0]))
+        assert out.status == SUCCESS, (cell, out.message)
