@@ -26,7 +26,7 @@ from typing import Sequence
 import numpy as np
 
 from . import _core
-from .experiments import (Case, Progress, Result, _rng, default_bundle, load_demonstrations,
+from .experiments import (Case, Progress, Result, default_bundle, load_demonstrations,
                           learn, nearest_skill, phase2_starts, planner_options, summarize,
                           format_table, write_json_atomic)
 from .worksite import SCENES_DIR, load_worksite

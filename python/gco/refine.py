@@ -39,6 +39,15 @@ Demonstrators
   seed and keeps the first draw that is collision free in the obstacle scene's FCL scene (tile
   and robot links) and seats the tile in PyBullet.
 
+Validation margin
+-----------------
+:func:`validation_scene` builds the FCL scene plans are validated in, with the building-services
+obstacles (not the grid) optionally grown by a clearance. The default is 0 (FCL's own 0.5 mm
+contact tolerance): with the bundled obstacle scenes a 1 cm margin leaves the expert no way past
+the duct drop that the re-planned trajectory can follow (measured: 0/10 refined at 1 cm and at
+5 mm, 7/10 at 2 mm, 10/10 at 0), while it removes the one execution collision of an accepted
+refined plan seen in the cable-tray scene.
+
 Approval
 --------
 :func:`preview` writes a rendered strip of the planned execution (PyBullet TinyRenderer,
@@ -59,7 +68,7 @@ from typing import Callable, Protocol, Sequence, runtime_checkable
 import numpy as np
 
 from . import _core
-from ._pose import pose, quat_axis_angle
+from ._pose import pose
 from .expert import DemonstrationFailed, ExpertParams, VerifiedExpert, expert_rng
 from .worksite import Worksite
 
