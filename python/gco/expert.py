@@ -190,12 +190,13 @@ class Expert:
         return frames
 
     def nominal_path(self, cell, prm: ExpertParams, rate: float = RATE, rng=None,
-                     noise: bool = True) -> tuple[np.ndarray, np.ndarray]:
+                     noise: bool = True, frames=None) -> tuple[np.ndarray, np.ndarray]:
         """Samples the keyframe motion at `rate`: times (N,) and tool0 poses (N, 7).
 
         Minimum-jerk timing per segment, idle pauses, hand jitter and orientation noise (when
-        `noise`). The last sample is exactly the seated tool pose."""
-        frames = self.keyframes(cell, prm)
+        `noise`). The last sample is exactly the seated tool pose. `frames` replaces
+        keyframes(cell, prm) (a route with extra via points)."""
+        frames = self.keyframes(cell, prm) if frames is None else frames
         poses, times = [frames[0][0]], [0.0]
         t = 0.0
         dt = 1.0 / rate
@@ -316,18 +317,30 @@ class VerifiedExpert(Expert):
     def demonstrate(self, cell: tuple[int, int], rng: np.random.Generator, max_attempts: int = 25):
         """One verified demonstration for `cell`: (times, poses, outcome). Each rejected draw is
         recorded in self.attempts and replaced by the next draw from `rng`."""
-        for k in range(max_attempts):
-            prm = self.draw(rng, cell)
-            T, P = self.nominal_path(cell, prm, rng=rng)
+        def candidates():
+            for _ in range(max_attempts):
+                prm = self.draw(rng, cell)
+                yield (prm, *self.nominal_path(cell, prm, rng=rng))
+
+        found = self.first_verified(cell, candidates(), rng)
+        if found is None:
+            raise DemonstrationFailed(f"no verified demonstration for cell {cell} in {max_attempts} draws")
+        prm, T, P, out, _ = found
+        self.attempts.append(Attempt(prm, "kept", f"vd {out.volumetric_difference * 1e6:.2f} cm^3"))
+        return T, P, out
+
+    def first_verified(self, cell, candidates, rng: np.random.Generator):
+        """(params, times, poses, outcome, tried) of the first candidate (params, times, poses)
+        that passes check(), or None; every rejection is recorded in self.attempts."""
+        for tried, (prm, T, P) in enumerate(candidates, start=1):
             try:
                 _, out = self.check(cell, T, P, seed=int(rng.integers(0, 2**31)))
             except DemonstrationFailed as exc:
                 stage, _, detail = str(exc).partition(": ")
                 self.attempts.append(Attempt(prm, stage, detail))
                 continue
-            self.attempts.append(Attempt(prm, "kept", f"vd {out.volumetric_difference * 1e6:.2f} cm^3"))
-            return T, P, out
-        raise DemonstrationFailed(f"no verified demonstration for cell {cell} in {max_attempts} draws")
+            return prm, T, P, out, tried
+        return None
 
 
 def generate_demos(worksite: Worksite, seed: int, cells=None, per_cell: int = 4, out_dir=None,

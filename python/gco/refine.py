@@ -215,12 +215,7 @@ class ObstacleAwareExpert(VerifiedExpert):
         for v in vias:
             extra.append((pose(v, q0), 1.2))
         frames = frames[:1] + extra + frames[1:]
-        orig = self.keyframes
-        try:
-            self.keyframes = lambda *_: frames  # nominal_path samples these frames
-            T, P = self.nominal_path(cell, prm, rng=rng)
-        finally:
-            self.keyframes = orig
+        T, P = self.nominal_path(cell, prm, rng=rng, frames=frames)
         P[0] = np.asarray(start_pose, float)
         return T, P
 
@@ -229,20 +224,15 @@ class ObstacleAwareExpert(VerifiedExpert):
         """(times, poses, outcome, attempts) of the first draw that passes every check. Draws
         cycle through the routes: straight, low, low, low with a detour."""
         start_pose = np.asarray(start_pose, float)
-        tried = 0
-        for k in range(max_attempts):
-            route = (0, 1, 1, 2)[k % 4]
-            prm, vp = self.draw_from(rng, cell, start_pose, route)
-            T, P = self.path_from(cell, prm, start_pose, vp, rng)
-            tried += 1
-            try:
-                _, out = self.check(cell, T, P, seed=int(rng.integers(0, 2**31)))
-            except DemonstrationFailed as exc:
-                stage, _, detail = str(exc).partition(": ")
-                from .expert import Attempt
 
-                self.attempts.append(Attempt(prm, stage, detail))
-                continue
+        def candidates():
+            for k in range(max_attempts):
+                prm, vp = self.draw_from(rng, cell, start_pose, (0, 1, 1, 2)[k % 4])
+                yield (prm, *self.path_from(cell, prm, start_pose, vp, rng))
+
+        found = self.first_verified(cell, candidates(), rng)
+        if found is not None:
+            _, T, P, out, tried = found
             return T, P, out, tried
         raise DemonstrationFailed(f"no collision-free demonstration for cell {tuple(cell)} from "
                                   f"{np.round(start_pose[:3], 3).tolist()} in {max_attempts} draws")
