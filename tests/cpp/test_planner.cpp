@@ -1,6 +1,8 @@
 #include <gco/planner.hpp>
 #include <gtest/gtest.h>
 
+#include "fixtures.hpp"
+
 #include <cmath>
 #include <random>
 
@@ -8,9 +10,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-gco::Robot kr120() {
-  return gco::Robot::from_urdf_file(std::string(GCO_ASSETS_DIR) + "/urdf/kuka_kr120r2500pro.urdf");
-}
+using gco::test::kr120;
 
 /// Four demos on a circle around a vertical axis in front of the robot, its radius shrinking from
 /// r to 0 at the shared end (as demos to one target do), the tool tilting from level to `tilt`

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "fixtures.hpp"
+
 #include <array>
 #include <cmath>
 #include <map>
@@ -19,21 +21,12 @@ namespace {
 using gco::OrientedBox;
 using gco::Pose;
 using gco::Scene;
+using gco::test::make_box;
 
 constexpr double kModule = 0.6, kFlangeWidth = 0.024, kFlangeThick = 0.002, kWeb = 0.004;
 constexpr double kGridZ = 2.80, kTeeTop = 2.838, kSlabZ = 3.60;
 constexpr double kTile = 0.595, kTileThick = 0.015;
 constexpr double kDeg = M_PI / 180.0;
-
-OrientedBox make_box(const std::string& name, Eigen::Vector3d size, Eigen::Vector3d centre,
-                     Eigen::Quaterniond q = Eigen::Quaterniond::Identity()) {
-  OrientedBox b;
-  b.name = name;
-  b.size = size;
-  b.pose.position = centre;
-  b.pose.orientation = q;
-  return b;
-}
 
 /// n × n cells; cell (r, c) is centred at (c·0.6, r·0.6). One flange and one web box per grid line.
 std::vector<OrientedBox> t_grid(int n, bool slab = true) {

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "fixtures.hpp"
+
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -16,21 +18,8 @@ using gco::OrientedBox;
 using gco::Pose;
 using gco::Robot;
 using gco::Scene;
-
-OrientedBox make_box(const std::string& name, Eigen::Vector3d size, Eigen::Vector3d centre,
-                     Eigen::Quaterniond q = Eigen::Quaterniond::Identity()) {
-  OrientedBox b;
-  b.name = name;
-  b.size = size;
-  b.pose.position = centre;
-  b.pose.orientation = q;
-  return b;
-}
-
-Robot kr120() {
-  return Robot::from_urdf_file(std::string(GCO_ASSETS_DIR) + "/urdf/kuka_kr120r2500pro.urdf",
-                               "base_link", "tool0");
-}
+using gco::test::make_box;
+using gco::test::kr120;
 
 OrientedBox tile_in_tool() { return make_box("tile", {0.595, 0.595, 0.015}, {0, 0, 0.0075}); }
 

@@ -1,0 +1,26 @@
+#pragma once
+// Small builders shared by the scene, robot-scene and planner tests.
+
+#include <gco/robot.hpp>
+#include <gco/shapes.hpp>
+
+#include <string>
+
+namespace gco::test {
+
+inline OrientedBox make_box(const std::string& name, Eigen::Vector3d size, Eigen::Vector3d centre,
+                            Eigen::Quaterniond q = Eigen::Quaterniond::Identity()) {
+  OrientedBox b;
+  b.name = name;
+  b.size = size;
+  b.pose.position = centre;
+  b.pose.orientation = q;
+  return b;
+}
+
+inline Robot kr120() {
+  return Robot::from_urdf_file(std::string(GCO_ASSETS_DIR) + "/urdf/kuka_kr120r2500pro.urdf",
+                               "base_link", "tool0");
+}
+
+}  // namespace gco::test
