@@ -210,8 +210,11 @@ robot : Robot (its base pose set: poses are in the world frame)
 scene : Scene (the FCL scene the plan is validated in)
 )doc")
       .def(py::init<Robot, Scene>(), py::arg("robot"), py::arg("scene"))
-      .def_property_readonly("robot", &Planner::robot)
-      .def_property_readonly("scene", &Planner::scene)
+      // Copies: changing them must not change (or race with) the planner's own.
+      .def_property_readonly("robot", [](const Planner& p) { return p.robot(); },
+                             "a copy of the planner's robot")
+      .def_property_readonly("scene", [](const Planner& p) { return p.scene(); },
+                             "a copy of the planner's FCL scene")
       .def(
           "plan",
           [](const Planner& self, const AlignedSet& demos, const py::handle& start,

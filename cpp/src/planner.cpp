@@ -76,6 +76,13 @@ double mean_spacing(const AlignedSet& set) {
   return count > 0 ? total / static_cast<double>(count) : 0.0;
 }
 
+/// The spacing of connecting lines: the option, or the demonstrations' mean spacing.
+double connection_spacing(const PlannerOptions& options, const AlignedSet& set) {
+  if (options.connection_spacing > 0) return options.connection_spacing;
+  const double mean = mean_spacing(set);
+  return mean > 0 ? mean : 1e-2;
+}
+
 /// `count` points from a towards b, a included, b excluded.
 Positions line(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Index count) {
   Positions out(count, 3);
@@ -138,7 +145,10 @@ AlignedSet connect_start(const AlignedSet& demonstrations, const Pose& start, do
   return out;
 }
 
-Planner::Planner(Robot robot, Scene scene) : robot_(std::move(robot)), scene_(std::move(scene)) {}
+Planner::Planner(Robot robot, Scene scene) : robot_(std::move(robot)), scene_(std::move(scene)) {
+  // Validate with the very robot (and base pose) the IK solves for.
+  if (scene_.has_robot()) scene_.set_robot(robot_);
+}
 
 Plan Planner::plan_from_joints(const AlignedSet& demonstrations, const Eigen::VectorXd& start_q,
                                const Pose& target, const PlannerOptions& options) const {
@@ -165,6 +175,16 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
   if (!(options.shift_ratio >= 0 && options.shift_ratio <= 1)) {
     throw std::invalid_argument("shift_ratio must be in [0, 1]");
   }
+  if (options.guide < -1) {
+    throw std::invalid_argument("guide must be a demonstration index or -1 (none)");
+  }
+  if (!(options.connection_spacing >= 0)) {
+    throw std::invalid_argument("connection_spacing must be >= 0 (0: the demos' mean spacing)");
+  }
+  if (options.validate && !scene_.has_robot() && !scene_.carried()) {
+    throw std::invalid_argument(
+        "validation needs a scene with the robot or a carried component (or validate = false)");
+  }
   const bool adapt = options.method == Method::GCT || options.method == Method::GCOT;
   const bool oriented = options.method == Method::GCO || options.method == Method::GCOT;
 
@@ -190,47 +210,43 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
   std::optional<Eigen::Vector3d> first_waypoint;
   Eigen::Vector3d reproduce_from = p0;
   Eigen::Index start_section = 0;
+  // Fig. 15, by geometry alone; what is done about it depends on the method.
+  plan.start_case = inside ? StartCase::InsideCylinder
+                    : off_plane <= options.coplanar_tolerance ? StartCase::Coplanar
+                                                              : StartCase::Outside;
+  const bool reencode = adapt && plan.start_case == StartCase::Outside;
   if (inside) {
-    plan.start_case = StartCase::InsideCylinder;
     start_section = *inside;
-  } else if (!adapt || off_plane <= options.coplanar_tolerance) {
-    // GC/GCO reproduce from section 0 as the paper's phase 1 does; GCT/GCOT connect the start
-    // to the boundary point of section 0 in its direction, then follow the GC (Fig. 15b).
-    plan.start_case = StartCase::Coplanar;
-    if (adapt) {
-      const Eigen::Vector2d local = gc.local(0, p0);
-      reproduce_from = gc.boundary_point(0, std::atan2(local.y(), local.x()));
-    }
-  } else {
+  } else if (reencode) {
     // Fig. 15c: lines from the start to every demo start, re-encoded; section 0 is then the
     // vertex p0 and η is taken from a waypoint sampled on section 1.
-    plan.start_case = StartCase::Outside;
-    const double spacing =
-        options.connection_spacing > 0 ? options.connection_spacing : mean_spacing(set);
-    set = connect_start(set, start, spacing > 0 ? spacing : 1e-2);
+    set = connect_start(set, start, connection_spacing(options, set));
     gc = GeneralizedCylinder::encode(set, options.cylinder);
     first_waypoint = options.guide >= 0 ? guided(gc, 1) : gc.sample(1, options.seed);
+  } else if (adapt) {
+    // Fig. 15b: connect the start to the boundary of section 0 in its direction.
+    const Eigen::Vector2d local = gc.local(0, p0);
+    reproduce_from = gc.boundary_point(0, std::atan2(local.y(), local.x()));
   }
-  if (options.guide >= 0 && plan.start_case != StartCase::Outside) {
-    // Fig. 17 at the start section: begin near the corrective demonstration; the start is
-    // connected to it below.
+  // GC/GCO outside the cylinder reproduce from p0's projection onto section 0 (η > 1), as the
+  // paper's GC does; the start is connected to it below.
+  if (options.guide >= 0 && !reencode) {
+    // Fig. 17 at the start section: begin near the corrective demonstration.
     reproduce_from = guided(gc, start_section);
   }
   plan.times.encode_ms = elapsed_ms(t);
 
-  // Reproduce (Eq. 3-5).
+  // Reproduce (Eq. 3-5). A plan always begins exactly at the start: a line joins the start to
+  // the first reproduced waypoint when they differ (a projection, a boundary point, a guide).
   t = Clock::now();
   const Reproduction reproduction = reproduce(gc, reproduce_from, start_section, first_waypoint);
   plan.similarity_ratio = reproduction.similarity_ratio;
   plan.first_section = reproduction.start_section;
   Positions positions = reproduction.positions;
-  const bool connect = (adapt && plan.start_case == StartCase::Coplanar) ||
-                       (options.guide >= 0 && plan.start_case != StartCase::Outside);
-  if (connect && (positions.row(0).transpose() - p0).norm() > 1e-9) {
-    const double spacing =
-        options.connection_spacing > 0 ? options.connection_spacing : mean_spacing(set);
-    const Eigen::Vector3d joint = positions.row(0).transpose();
-    const Eigen::Index count = line_samples((joint - p0).norm(), spacing > 0 ? spacing : 1e-2);
+  const Eigen::Vector3d joint = positions.row(0).transpose();
+  if ((joint - p0).norm() > 1e-9) {
+    const Eigen::Index count = std::max<Eigen::Index>(
+        1, static_cast<Eigen::Index>(std::ceil((joint - p0).norm() / connection_spacing(options, set))));
     Positions joined(count + positions.rows(), 3);
     joined.topRows(count) = line(p0, joint, count);
     joined.bottomRows(positions.rows()) = positions;
@@ -258,14 +274,19 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
       }
     }
   }
-  CriticalOrientations critical =
-      critical_orientations(gc, critical_options, &reproduction.positions);
-  plan.insertion = critical.insertion >= 0 ? critical.insertion + plan.connection : -1;
   if (oriented) {
+    CriticalOrientations critical =
+        critical_orientations(gc, critical_options, &reproduction.positions);
+    plan.insertion = critical.insertion >= 0 ? critical.insertion + plan.connection : -1;
     for (auto& index : critical.indices) index += plan.connection;
     plan.critical_indices = critical.indices;
     orientations = orientation_profile(n, start.orientation, critical, target.orientation);
   } else {
+    // Position-only methods need the insertion point only (reported, not imposed).
+    const Eigen::Index s_hat = insertion_point(gc, critical_options.window);
+    plan.insertion = s_hat >= reproduction.start_section
+                         ? s_hat - reproduction.start_section + plan.connection
+                         : -1;
     // Position-only IK ignores these; they keep the poses well formed.
     for (Eigen::Index i = 0; i < n; ++i) set_quaternion(orientations, i, start.orientation);
   }

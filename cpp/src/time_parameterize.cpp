@@ -122,8 +122,6 @@ Eigen::VectorXd time_parameterize(const Eigen::MatrixXd& q, const Eigen::VectorX
   for (Eigen::Index k = 0; k < n; ++k) worst = std::max(worst, accel_ratio(t, k));
   if (worst > 1.0) t *= std::sqrt(worst) * (1.0 + 1e-9);
   return t;
-
-  return t;
 }
 
 }  // namespace gco

@@ -4,10 +4,14 @@ or an exception leaves the old file (or none), never half of a new one."""
 from __future__ import annotations
 
 import contextlib
+import json
+import math
 import os
 import tempfile
 from pathlib import Path
-from typing import Iterator
+from typing import Any, Iterator
+
+import numpy as np
 
 
 @contextlib.contextmanager
@@ -41,3 +45,29 @@ def write_bytes(path: str | Path, data: bytes) -> None:
 
 def write_text(path: str | Path, text: str) -> None:
     write_bytes(path, text.encode("utf-8"))
+
+
+def json_ready(value: Any) -> Any:
+    """numpy scalars and arrays as Python numbers and lists, tuples as lists, and NaN/inf (a
+    value that does not apply, e.g. no volumetric difference after an IK failure) as null, so
+    the text is strict JSON."""
+    if isinstance(value, dict):
+        return {str(k): json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_ready(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return json_ready(value.tolist())
+    if isinstance(value, (np.integer, np.bool_)):
+        return value.item()
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    return value
+
+
+def json_text(value: Any, indent: int = 2) -> str:
+    return json.dumps(json_ready(value), indent=indent, allow_nan=False)
+
+
+def write_json(path: str | Path, value: Any) -> None:
+    """Writes `value` as strict JSON (see json_ready), atomically."""
+    write_text(path, json_text(value))

@@ -354,6 +354,9 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as exc:
         print(f"gco {args.command}: {exc}", file=sys.stderr)
         return 2
+    except RuntimeError as exc:  # a step that could not be carried out (no IK, no display, ...)
+        print(f"gco {args.command}: {exc}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -30,6 +30,8 @@ def run_demo(out: str | Path = "out", scene_path=None, bundle_dir=None, seed: in
     say(f"learnt {len(skills)} skills from {sum(map(len, raw.values()))} demonstrations "
         f"in {bundle_dir}")
 
+    if cell is None and not ws.target_cells:
+        raise ValueError(f"{ws.path}: the scene lists no [cells] targets; pass a cell")
     cell = tuple(cell) if cell is not None else tuple(ws.target_cells[0])
     if cell in skills:
         raise ValueError(f"cell {cell} was demonstrated; pick a new target cell")

@@ -23,7 +23,7 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
-from .atomic import write_bytes as _atomic_write_bytes
+from .atomic import write_bytes
 
 COLUMNS = ("t", "x", "y", "z", "qx", "qy", "qz", "qw")
 QUATERNION_TOLERANCE = 1e-3
@@ -85,7 +85,7 @@ def csv_text(time, positions, orientations) -> str:
 def save_csv(path: str | Path, demo) -> None:
     """Writes one demonstration (gco.Demonstration or (time, positions, orientations))."""
     t, p, q = _arrays(demo)
-    _atomic_write_bytes(Path(path), csv_text(t, p, q).encode())
+    write_bytes(Path(path), csv_text(t, p, q).encode())
 
 
 def load_csv(path: str | Path):
@@ -195,7 +195,7 @@ def _zip_fixed_dates(data: bytes) -> bytes:
 def save_bundle(path: str | Path, demos: Sequence, cells: Sequence[tuple[int, int]],
                 names: Sequence[str] | None = None, scene: str = "", seed: int = -1) -> None:
     """Writes an NPZ bundle atomically."""
-    _atomic_write_bytes(Path(path), bundle_bytes(demos, cells, names, scene, seed))
+    write_bytes(Path(path), bundle_bytes(demos, cells, names, scene, seed))
 
 
 def load_bundle(path: str | Path) -> Bundle:

@@ -14,7 +14,6 @@ module's own seeded samplers, separate from the expert's stream (see :mod:`gco.e
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 import time
@@ -25,7 +24,7 @@ from typing import Callable, Iterable, Sequence
 import numpy as np
 
 from . import _core
-from .atomic import write_text
+from .atomic import write_json
 
 # The paper's figures, as reported (Liang et al. 2021, Tables 1-3). CTRL is the visual RL of
 # Liang et al. 2020a, not reproduced here.
@@ -378,7 +377,7 @@ def format_table(name: str, summary: dict) -> str:
 
 
 def write_json_atomic(path: str | Path, data) -> None:
-    write_text(path, json.dumps(data, indent=2, default=float))
+    write_json(path, data)
 
 
 class Progress:

@@ -457,33 +457,23 @@ def plan_record(plan, worksite: Worksite, cell, start, extra: dict | None = None
 def save_plan(path: str | Path, record: dict) -> Path:
     """Writes a plan record atomically: JSON for .json, NPZ for .npz."""
     import io
-    import json
 
-    from .demos import _atomic_write_bytes
-
-    def plain(v):
-        if isinstance(v, np.ndarray):
-            return v.tolist()
-        if isinstance(v, (np.floating, np.integer)):
-            return v.item()
-        if isinstance(v, tuple):
-            return list(v)
-        raise TypeError(f"plan record: cannot store {type(v).__name__}")
+    from .atomic import json_text, write_bytes
 
     path = Path(path)
     ext = path.suffix.lower()
     if ext == ".json":
-        data = json.dumps(record, indent=1, default=plain).encode()
+        data = json_text(record, indent=1).encode()
     elif ext == ".npz":
         buf = io.BytesIO()
         meta = {k: v for k, v in record.items() if k not in ("joints", "poses")}
         np.savez_compressed(buf, joints=np.asarray(record["joints"], float),
                             poses=np.asarray(record["poses"], float),
-                            meta=np.array(json.dumps(meta, default=plain)))
+                            meta=np.array(json_text(meta, indent=0)))
         data = buf.getvalue()
     else:
         raise ValueError(f"{path}: plan files end in .json or .npz")
-    _atomic_write_bytes(path, data)
+    write_bytes(path, data)
     return path
 
 
@@ -514,7 +504,13 @@ def load_plan(path: str | Path) -> dict:
         raise ValueError(f"{path}: 'joints' must be a finite (N >= 2, dof) array")
     rec["joints"] = q
     rec["poses"] = np.asarray(rec.get("poses"), float)
-    rec["cell"] = tuple(int(v) for v in rec["cell"])
+    cell = rec.get("cell")
+    if not (isinstance(cell, (list, tuple, np.ndarray)) and len(cell) == 2
+            and all(float(v).is_integer() for v in cell)):
+        raise ValueError(f"{path}: 'cell' must be [row, col], got {cell!r}")
+    rec["cell"] = tuple(int(v) for v in cell)
+    if not isinstance(rec.get("scene"), str):
+        raise ValueError(f"{path}: 'scene' must be the path of the plan's worksite")
     return rec
 
 

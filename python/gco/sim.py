@@ -135,6 +135,11 @@ class World:
         self.p = p
         self.ws = worksite
         self.time_step = time_step
+        if gui:
+            from .teleop import has_display
+
+            if not has_display():  # PyBullet would end the whole process instead of failing
+                raise RuntimeError("the PyBullet GUI needs a display (DISPLAY is not set)")
         self.cid = p.connect(p.GUI if gui else p.DIRECT)
         if self.cid < 0:
             raise RuntimeError("PyBullet could not connect (no display for the GUI?)")
@@ -456,7 +461,7 @@ def strip(frames: Sequence[np.ndarray], gap: int = 4) -> np.ndarray:
 
 def write_png(path: str | Path, rgb: np.ndarray) -> None:
     """Writes an RGB uint8 image as PNG (zlib only, atomic)."""
-    from .demos import _atomic_write_bytes
+    from .atomic import write_bytes
 
     rgb = np.ascontiguousarray(rgb, dtype=np.uint8)
     h, w, _ = rgb.shape
@@ -468,7 +473,7 @@ def write_png(path: str | Path, rgb: np.ndarray) -> None:
 
     png = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
            + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b""))
-    _atomic_write_bytes(Path(path), png)
+    write_bytes(path, png)
 
 
 def render_execution(worksite: Worksite, q_path: np.ndarray, target_cell, path: str | Path,

@@ -97,8 +97,10 @@ TEST(Planner, StartInsideTheCylinderStartsFromItsSection) {
   const auto plan = planner().plan(set, pose(p0), target, o);
   EXPECT_EQ(plan.start_case, gco::StartCase::InsideCylinder);
   EXPECT_NEAR(static_cast<double>(plan.first_section), 0.25 * 199, 2.0);
-  EXPECT_EQ(plan.connection, 0);
-  EXPECT_LT((plan.poses.front().position - p0).norm(), 2e-3);
+  // p0 is joined to its projection onto the section plane (less than half a section away).
+  EXPECT_LE(plan.connection, 1);
+  EXPECT_LT((plan.poses.front().position - p0).norm(), 1e-12);
+  EXPECT_LT((plan.poses[static_cast<std::size_t>(plan.connection)].position - p0).norm(), 2e-3);
   EXPECT_LT((plan.poses.back().position - target.position).norm(), 2e-3);
 }
 
@@ -225,4 +227,47 @@ TEST(Refinement, GuideShiftsTheFirstWaypointTowardTheCorrectiveDemonstration) {
   o.shift_ratio = 0.5;
   o.guide = 7;
   EXPECT_THROW(planner().plan(set, pose(p0), pose(target), o), std::invalid_argument);
+}
+
+TEST(Planner, GcFromBelowTheFirstSectionIsOutsideAndStillStartsAtTheStart) {
+  const auto set = tube(0.05, 150, 0.4);
+  gco::PlannerOptions o;
+  o.method = gco::Method::GC;
+  o.validate = false;
+  const Eigen::Vector3d p0(1.3, 0.0, 1.45);  // 0.25 m below section 0, on the axis line
+  const auto plan = planner().plan(set, pose(p0), pose({1.3, 0, 2.2}), o);
+  EXPECT_EQ(plan.start_case, gco::StartCase::Outside);
+  EXPECT_LT((plan.poses.front().position - p0).norm(), 1e-12);
+  EXPECT_GT(plan.connection, 1);
+  EXPECT_NEAR(plan.poses[static_cast<std::size_t>(plan.connection)].position.z(), 1.7, 1e-6);
+  EXPECT_EQ(plan.first_section, 0);
+}
+
+TEST(Planner, RejectsOptionsItWouldOtherwiseIgnore) {
+  const auto set = tube(0.05, 60, 0.4);
+  gco::PlannerOptions o;
+  o.validate = false;
+  o.connection_spacing = -1;
+  EXPECT_THROW(planner().plan(set, pose({1.3, 0, 1.7}), pose({1.3, 0, 2.2}), o), std::invalid_argument);
+  o.connection_spacing = 0;
+  o.guide = -3;
+  EXPECT_THROW(planner().plan(set, pose({1.3, 0, 1.7}), pose({1.3, 0, 2.2}), o), std::invalid_argument);
+  o.guide = -1;
+  o.validate = true;  // an empty scene has nothing to validate with
+  EXPECT_THROW(planner().plan(set, pose({1.3, 0, 1.7}), pose({1.3, 0, 2.2}), o), std::invalid_argument);
+}
+
+TEST(Planner, ValidatesWithItsOwnRobotAndBase) {
+  auto robot = kr120();
+  gco::Scene scene;
+  scene.set_robot(robot);  // the base at the origin
+  gco::Pose moved;
+  moved.position = Eigen::Vector3d(0.0, 0.0, 0.5);
+  robot.set_base_pose(moved);
+  const gco::Planner p(robot, scene);
+  // The planner's scene now carries the robot it solves for: its links sit 0.5 m higher.
+  gco::OrientedBox plate = gco::test::make_box("plate", {0.05, 0.05, 0.05}, robot.link_poses(robot.nominal_configuration()).back().position);
+  gco::Scene probe = p.scene();
+  probe.add_obstacle(plate);
+  EXPECT_TRUE(probe.check_configuration(robot.nominal_configuration()).has_value());
 }

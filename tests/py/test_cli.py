@@ -119,7 +119,7 @@ def test_colliding_plan_is_not_approved_and_fails_when_forced(tmp_path):
     assert r.returncode == 1 and "outcome: collided" in r.stdout
 
 
-def test_an_approver_that_raises_leaves_no_file(tmp_path, monkeypatch):
+def test_an_approver_that_raises_leaves_no_file(tmp_path, monkeypatch, capsys):
     from gco import cli, refine
 
     def boom(*a, **k):
@@ -127,9 +127,10 @@ def test_an_approver_that_raises_leaves_no_file(tmp_path, monkeypatch):
 
     monkeypatch.setattr(refine, "ask_terminal", boom)
     out = tmp_path / "p.json"
-    with pytest.raises(RuntimeError, match="approver crashed"):
-        cli.main(["plan", "--cell", "2,5", "--out", str(out), "--approve", "ask",
-                  "--preview-dir", str(tmp_path / "pv")])
+    rc = cli.main(["plan", "--cell", "2,5", "--out", str(out), "--approve", "ask",
+                   "--preview-dir", str(tmp_path / "pv")])
+    assert rc == 1
+    assert "approver crashed" in capsys.readouterr().err
     assert not out.exists()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".p.json")]
 
@@ -145,3 +146,39 @@ def test_save_plan_is_atomic(tmp_path):
                         "poses": [], "bad": object()})
     assert out.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.json"]
+
+
+def test_malformed_plan_files_exit_2_with_a_message(tmp_path, capsys):
+    import json
+
+    from gco import cli
+    from gco.refine import PLAN_FORMAT
+
+    for bad, word in (({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "scene": "x"}, "cell"),
+                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2], "scene": "x"}, "cell"),
+                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5]}, "scene")):
+        path = tmp_path / "bad.json"
+        path.write_text(json.dumps(bad))
+        assert cli.main(["execute", str(path), "--force"]) == 2
+        assert word in capsys.readouterr().err
+
+
+def test_gui_without_a_display_is_an_error_not_a_dead_process(monkeypatch):
+    from gco.sim import World
+    from gco.worksite import load_worksite
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(RuntimeError, match="display"):
+        World(load_worksite(), gui=True)
+
+
+def test_results_json_is_strict(tmp_path):
+    import json
+
+    from gco.experiments import write_json_atomic
+
+    out = tmp_path / "r.json"
+    write_json_atomic(out, {"vd": float("nan"), "q": np.array([1.0, np.inf]), "n": np.int64(3)})
+    assert json.loads(out.read_text(), parse_constant=lambda c: pytest.fail(c)) == {
+        "vd": None, "q": [1.0, None], "n": 3}
