@@ -39,26 +39,32 @@ def _demonstration(time, positions, orientations):
         raise ValueError(str(exc)) from None
 
 
-def _check_rows(where: str, t: np.ndarray, p: np.ndarray, q: np.ndarray, first_row: int = 2) -> None:
-    """Row-level validation; first_row is the file row number of sample 0 (CSV: 2)."""
+def _check_rows(where: str, t: np.ndarray, p: np.ndarray, q: np.ndarray, first_row: int = 2,
+                lines: Sequence[int] | None = None) -> None:
+    """Row-level validation naming the file row: lines[i] when given (a CSV with blank lines
+    skipped), else first_row + i (CSV: 2)."""
     n = len(t)
+
+    def row(i: int) -> int:
+        return int(lines[i]) if lines is not None else first_row + int(i)
+
     if n < 2:
         raise ValueError(f"{where}: at least 2 samples needed, got {n}")
     data = np.column_stack([t, p, q])
     bad = ~np.isfinite(data)
     if bad.any():
         i, j = np.argwhere(bad)[0]
-        raise ValueError(f"{where}: row {first_row + i}: column '{COLUMNS[j]}' is not finite "
+        raise ValueError(f"{where}: row {row(i)}: column '{COLUMNS[j]}' is not finite "
                          f"({data[i, j]})")
     norms = np.linalg.norm(q, axis=1)
     off = np.abs(norms - 1.0) > QUATERNION_TOLERANCE
     if off.any():
         i = int(np.argmax(off))
-        raise ValueError(f"{where}: row {first_row + i}: quaternion norm {norms[i]:.6f} is not 1")
+        raise ValueError(f"{where}: row {row(i)}: quaternion norm {norms[i]:.6f} is not 1")
     dt = np.diff(t)
     if (dt <= 0).any():
         i = int(np.argmax(dt <= 0)) + 1
-        raise ValueError(f"{where}: row {first_row + i}: time {t[i]} does not increase "
+        raise ValueError(f"{where}: row {row(i)}: time {t[i]} does not increase "
                          f"(previous {t[i - 1]})")
 
 
@@ -104,7 +110,7 @@ def load_csv(path: str | Path):
             raise ValueError(f"{path}: missing column(s) {', '.join(missing)} "
                              f"(header: {','.join(header)})")
         idx = [header.index(c) for c in COLUMNS]
-        rows = []
+        rows, lines = [], []
         for lineno, row in enumerate(reader, start=2):
             if not row or all(not c.strip() for c in row):
                 continue
@@ -112,6 +118,7 @@ def load_csv(path: str | Path):
                 raise ValueError(f"{path}: row {lineno}: {len(row)} fields, expected {len(header)}")
             try:
                 rows.append([float(row[i]) for i in idx])
+                lines.append(lineno)
             except ValueError:
                 bad = next(COLUMNS[k] for k, i in enumerate(idx) if not _is_float(row[i]))
                 raise ValueError(f"{path}: row {lineno}: column '{bad}' is not a number "
@@ -120,7 +127,7 @@ def load_csv(path: str | Path):
         raise ValueError(f"{path}: no samples")
     data = np.array(rows)
     t, p, q = data[:, 0], data[:, 1:4], data[:, 4:8]
-    _check_rows(str(path), t, p, q)
+    _check_rows(str(path), t, p, q, lines=lines)
     return _demonstration(t, p, q)
 
 

@@ -282,15 +282,12 @@ class VerifiedExpert(Expert):
     def seed_configuration(self, tool_pose: np.ndarray, seed: int = 0) -> np.ndarray:
         """An elbow-up configuration reaching `tool_pose`, found from the nominal pose turned
         toward the target (a1) so every demonstration starts in the same arm posture."""
-        r = self.robot
-        q0 = np.asarray(r.nominal_configuration(), float).copy()
-        base = self.ws.base_pose
-        d = np.asarray(tool_pose[:2]) - base[:2]
-        q0[0] = -math.atan2(d[1], d[0])  # a1 turns about -z
-        res = r.inverse_kinematics(np.asarray(tool_pose, float), q0, **_ik_options(seed))
-        if not res.ok():
-            raise DemonstrationFailed(f"IK failed at the start pose: {res.status}")
-        return np.asarray(res.q)
+        from .sim import seed_configuration
+
+        try:
+            return seed_configuration(self.robot, self.ws, tool_pose, seed)
+        except RuntimeError as exc:
+            raise DemonstrationFailed(str(exc)) from None
 
     def check(self, cell, T: np.ndarray, P: np.ndarray, seed: int = 0):
         """Runs every check; returns (joint path, outcome) or raises DemonstrationFailed with

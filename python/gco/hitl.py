@@ -158,6 +158,7 @@ def hitl_cases(scenes: Sequence[str | Path], starts: int, seed: int, bundle_dir,
     raw = load_demonstrations(bundle_dir)
     skills = {c: learn(d, c) for c, d in sorted(raw.items())}
     out = []
+    plain = scene_obstacles(load_worksite())
     for scene in scenes:
         path = Path(scene)
         if not path.is_file():
@@ -165,7 +166,7 @@ def hitl_cases(scenes: Sequence[str | Path], starts: int, seed: int, bundle_dir,
         ws = load_worksite(path)
         robot = ws.robot()
         planner = _core.Planner(robot, validation_scene(ws, robot, clearance))
-        mine = scene_obstacles(ws) - scene_obstacles(load_worksite())
+        mine = scene_obstacles(ws) - plain
         for cell in (cells or {}).get(path.name, ws.target_cells):
             cell = tuple(cell)
             skill = nearest_skill(skills, ws, cell)
@@ -173,7 +174,9 @@ def hitl_cases(scenes: Sequence[str | Path], starts: int, seed: int, bundle_dir,
             ss = hitl_starts(ws, cell, starts, seed)
             hit = False
             for k, st in enumerate(ss):
-                p = planner.plan(skill.aligned, st, target, planner_options("GCOT", ws, seed))
+                # Screened with the very plans the cases will run (same seed per start).
+                p = planner.plan(skill.aligned, st, target,
+                                 planner_options("GCOT", ws, seed * 100_003 + k))
                 if p.status == _core.PlanStatus.Collision and p.collision.first.obstacle in mine:
                     hit = True
                     break
@@ -200,7 +203,8 @@ def summarize_hitl(results: Sequence[HitlResult]) -> dict:
             unrefined_success_rate=100.0 * sum(r.unrefined == "success" for r in rs) / max(len(rs), 1),
             rounds_mean=float(np.mean([r.rounds for r in rs])) if rs else 0.0,
             rounds_max=max((r.rounds for r in rs), default=0),
-            rounds_histogram={str(k): sum(r.rounds == k for r in rs) for k in range(0, 4)},
+            rounds_histogram={str(k): sum(r.rounds == k for r in rs)
+                              for k in range(0, max(3, max((r.rounds for r in rs), default=0)) + 1)},
             demonstrate_s_mean=float(np.mean([r.demonstrate_s for r in rs])) if rs else 0.0,
         )
 
@@ -223,7 +227,7 @@ def as_method_results(results: Sequence[HitlResult]) -> list[Result]:
 
 def format_hitl(summary: dict) -> str:
     head = (f"{'scene':<20} {'cells':<8} {'cases':>5} {'PB coll':>7} {'predicted':>9} "
-            f"{'ok unref':>8} {'ok refined':>10} {'rate %':>7} {'rounds 0/1/2/3':>15} "
+            f"{'ok unref':>8} {'ok refined':>10} {'rate %':>7} {'rounds 0/1/2/3..':>15} "
             f"{'demo s':>7}")
     lines = ["hitl: collisions predicted before execution, refinement (GCOT, expert "
              "demonstrator)", head, "-" * len(head)]
@@ -235,7 +239,7 @@ def format_hitl(summary: dict) -> str:
             f"{name.replace('.toml', ''):<20} {cells:<8} {s['cases']:>5} "
             f"{s['unrefined_collisions']:>7} {s['predicted_of_those']:>5}/{s['unrefined_collisions']:<3} "
             f"{s['unrefined_success']:>8} {s['refined_success']:>10} "
-            f"{s['refined_success_rate']:>7.1f} {'/'.join(str(h[k]) for k in '0123'):>15} "
+            f"{s['refined_success_rate']:>7.1f} {'/'.join(str(h[k]) for k in sorted(h, key=int)):>15} "
             f"{s['demonstrate_s_mean']:>7.1f}")
     return "\n".join(lines)
 

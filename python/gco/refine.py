@@ -127,6 +127,8 @@ class KeyboardDemonstrator:
             print(f"the plan would collide: {collision}. Demonstrate a way around it.", flush=True)
         path = self.out_dir / f"correction_{self.count}.csv"
         self.count += 1
+        # A file left by an earlier session must not pass for this recording.
+        path.unlink(missing_ok=True)
         status = teleop.run(worksite, tuple(cell), path, rate=self.rate,
                             start_pose=np.asarray(start_pose, float))
         if status not in (0, 130) or not path.is_file():

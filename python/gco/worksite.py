@@ -256,10 +256,7 @@ class Worksite:
         from . import _core
 
         robot = _core.Robot.from_urdf_file(str(self.urdf), self.base_link, self.tip_link)
-        if hasattr(robot, "set_base_pose"):
-            robot.set_base_pose(self.base_pose)
-        else:
-            robot.base_pose = self.base_pose
+        robot.base_pose = self.base_pose
         return robot
 
     def fcl_scene(self, robot=None, carry_tile: bool = True):

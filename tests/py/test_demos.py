@@ -142,3 +142,14 @@ def test_bundled_set_is_reproducible_from_its_seed(tmp_path):
     d = ds[0]
     assert demos.csv_text(d.time, d.positions, d.orientations).encode() == \
         (DATA / f"{b.names[0]}.csv").read_bytes()
+
+
+def test_corrupt_row_is_named_by_its_file_line_even_after_blank_lines(tmp_path):
+    from gco.demos import load_csv
+
+    path = tmp_path / "d.csv"
+    rows = ["t,x,y,z,qx,qy,qz,qw", "0,0,0,0,0,0,0,1", "", "", "1,0,0,0,0,0,0,1",
+            "2,nan,0,0,0,0,0,1"]
+    path.write_text("\n".join(rows) + "\n")
+    with pytest.raises(ValueError, match="row 6: column 'x'"):
+        load_csv(path)
