@@ -234,9 +234,16 @@ towards ξ) in section s. ``angle`` may be a float or a 1-D array.
             if (py::array_t<double>::ensure(p).ndim() == 1) {
               return py::bool_(gc.contains(pts.row(0).transpose()));
             }
+            std::vector<char> inside(static_cast<std::size_t>(pts.rows()));
+            {
+              py::gil_scoped_release release;  // O(N·n): each point scans the sections
+              for (Eigen::Index i = 0; i < pts.rows(); ++i) {
+                inside[static_cast<std::size_t>(i)] = gc.contains(pts.row(i).transpose());
+              }
+            }
             py::array_t<bool> out(pts.rows());
             auto r = out.mutable_unchecked<1>();
-            for (Eigen::Index i = 0; i < pts.rows(); ++i) r(i) = gc.contains(pts.row(i).transpose());
+            for (Eigen::Index i = 0; i < pts.rows(); ++i) r(i) = inside[static_cast<std::size_t>(i)] != 0;
             return out;
           },
           py::arg("p"), R"doc(
@@ -259,7 +266,8 @@ Whether p (3,) lies inside the tube, or a (N,) bool array for p of shape (N, 3).
       .def("sample", &GeneralizedCylinder::sample, py::arg("s"), py::arg("seed") = 0, R"doc(
 A (3,) point uniformly distributed inside section s, reproducible from ``seed``.
 )doc")
-      .def("mesh", &GeneralizedCylinder::mesh, py::arg("boundary_samples") = 64, R"doc(
+      .def("mesh", &GeneralizedCylinder::mesh, py::arg("boundary_samples") = 64,
+           py::call_guard<py::gil_scoped_release>(), R"doc(
 (n * boundary_samples, 3) boundary points for plotting; row s * boundary_samples + j is g_s at
 angle 2πj / boundary_samples.
 )doc")

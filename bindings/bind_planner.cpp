@@ -2,15 +2,17 @@
 
 #include "common.hpp"
 
+#include <cstdint>
+
 namespace gco::bindings {
 
 namespace {
 
-py::array_t<int> indices_to_array(const std::vector<Eigen::Index>& indices) {
-  py::array_t<int> out(static_cast<py::ssize_t>(indices.size()));
+py::array_t<std::int64_t> indices_to_array(const std::vector<Eigen::Index>& indices) {
+  py::array_t<std::int64_t> out(static_cast<py::ssize_t>(indices.size()));
   auto r = out.mutable_unchecked<1>();
   for (std::size_t i = 0; i < indices.size(); ++i) {
-    r(static_cast<py::ssize_t>(i)) = static_cast<int>(indices[i]);
+    r(static_cast<py::ssize_t>(i)) = static_cast<std::int64_t>(indices[i]);
   }
   return out;
 }

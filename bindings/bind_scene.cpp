@@ -173,7 +173,9 @@ SweepReport
       .def(
           "distance",
           [](const Scene& s, const py::handle& pose) {
-            return s.distance(pose_arg(pose, "tool_pose"));
+            const Pose tool = pose_arg(pose, "tool_pose");
+            py::gil_scoped_release release;
+            return s.distance(tool);
           },
           py::arg("tool_pose"), R"doc(
 Signed distance (m) between the carried component and the obstacles at a tool pose (7,):
@@ -181,7 +183,11 @@ Signed distance (m) between the carried component and the obstacles at a tool po
 )doc")
       .def(
           "distance_configuration",
-          [](const Scene& s, const py::handle& q) { return s.distance_configuration(q_arg(q)); },
+          [](const Scene& s, const py::handle& q) {
+            const Eigen::VectorXd joints = q_arg(q);
+            py::gil_scoped_release release;
+            return s.distance_configuration(joints);
+          },
           py::arg("q"), "The same over the robot's links and the carried component at q.")
       .def("__repr__", [](const Scene& s) {
         return "<gco.Scene " + std::to_string(s.obstacles().size()) + " obstacles" +

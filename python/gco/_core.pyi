@@ -443,7 +443,7 @@ class Plan:
     ik_status: list[IkStatus]
     first_ik_failure: int
     insertion: int
-    critical_indices: npt.NDArray[np.int32]
+    critical_indices: npt.NDArray[np.int64]
     similarity_ratio: float
     first_section: int
     connection: int
