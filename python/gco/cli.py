@@ -234,6 +234,17 @@ def _execute(args) -> int:
     return 0 if out.success else 1
 
 
+def _refinement_arguments(p: argparse.ArgumentParser, scope: str = "") -> None:
+    """The refinement options `plan` and `experiment hitl` share."""
+    p.add_argument("--max-rounds", type=int, default=3, help=f"{scope}corrective "
+                   "demonstrations at most (default 3)")
+    p.add_argument("--shift-ratio", type=float, default=0.9, help=f"{scope}rho of Eq. 10 in "
+                   "[0, 1] (default 0.9)")
+    p.add_argument("--clearance", type=float, default=0.0, help=f"{scope}validation margin (m) "
+                   "kept from building-services obstacles (not the grid; default 0: FCL's "
+                   "0.5 mm contact tolerance only)")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="gco", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -264,13 +275,7 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--quiet", action="store_true", help="no progress bar or table")
     e.add_argument("--scenes", nargs="+", default=None, help="hitl: obstacle scene files "
                    "(default: duct_over_cell, sprinkler_pipe and cable_tray in assets/scenes)")
-    e.add_argument("--max-rounds", type=int, default=3, help="hitl: corrective demonstrations "
-                   "per case at most (default 3)")
-    e.add_argument("--clearance", type=float, default=0.0, help="hitl: validation margin (m) "
-                   "around building-services obstacles (default 0: FCL's 0.5 mm contact "
-                   "tolerance only)")
-    e.add_argument("--shift-ratio", type=float, default=0.9, help="hitl: rho of Eq. 10 in "
-                   "[0, 1] (default 0.9)")
+    _refinement_arguments(e, "hitl: ")
     e.add_argument("--expert-clearance", type=float, default=0.0, help="hitl: margin (m) the "
                    "expert demonstrator keeps from them (default 0)")
     e.set_defaults(func=_experiment)
@@ -320,13 +325,7 @@ def main(argv: list[str] | None = None) -> int:
                     "--demonstrator file, used in order")
     pl.add_argument("--corrections-dir", default="corrections", help="where --demonstrator "
                     "keyboard saves recordings (default corrections/)")
-    pl.add_argument("--max-rounds", type=int, default=3, help="corrective demonstrations at most "
-                    "(default 3)")
-    pl.add_argument("--shift-ratio", type=float, default=0.9, help="rho of Eq. 10 in [0, 1] "
-                    "(default 0.9)")
-    pl.add_argument("--clearance", type=float, default=0.0, help="validation margin (m) kept "
-                    "from building-services obstacles (not the grid; default 0: FCL's 0.5 mm "
-                    "contact tolerance only)")
+    _refinement_arguments(pl)
     pl.set_defaults(func=_plan)
 
     pv = sub.add_parser("preview", help="render a plan file: an image strip of the simulated "
