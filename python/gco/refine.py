@@ -440,20 +440,40 @@ def refine(planner, worksite: Worksite, demos_raw: Sequence, cell: tuple[int, in
 PLAN_FORMAT = "gco-plan-1"
 
 
+#: Arrays of a plan record (stored as arrays in NPZ files, nested lists in JSON).
+_PLAN_ARRAYS = ("joints", "poses", "cylinder_positions")
+
+
 def plan_record(plan, worksite: Worksite, cell, start, extra: dict | None = None) -> dict:
     """What a plan file holds: the joint path and tool poses, the target cell, the scene,
-    the status and the validation result."""
+    the status and the validation result, and the aligned demonstration positions the plan's
+    cylinder was encoded from (``cylinder_positions``, with ``cylinder_minimum_radius``), so
+    a preview of the file draws the very cylinder (:func:`cylinder_of`)."""
+    cyl = plan.cylinder
     rec = dict(format=PLAN_FORMAT, scene=str(worksite.path), cell=[int(cell[0]), int(cell[1])],
                start=[float(v) for v in np.asarray(start, float)], method=plan.method.name,
                status=plan.status.name, start_case=plan.start_case.name,
                collision=describe_collision(plan), insertion=int(plan.insertion),
                critical_orientations=int(len(plan.critical_indices)),
+               critical_indices=[int(i) for i in plan.critical_indices],
                times=plan.times.as_dict(),
                joints=np.asarray(plan.joints, float).tolist(),
-               poses=np.asarray(plan.poses, float).tolist())
+               poses=np.asarray(plan.poses, float).tolist(),
+               cylinder_positions=np.asarray(cyl.positions, float).tolist(),
+               cylinder_minimum_radius=float(cyl.minimum_radius))
     if extra:
         rec.update(extra)
     return rec
+
+
+def cylinder_of(record: dict):
+    """The GeneralizedCylinder of a plan record, re-encoded (in C++, deterministically) from
+    the positions it was encoded from; None for a record without them."""
+    P = record.get("cylinder_positions")
+    if P is None:
+        return None
+    return _core.GeneralizedCylinder.encode(
+        np.asarray(P, float), minimum_radius=float(record["cylinder_minimum_radius"]))
 
 
 def save_plan(path: str | Path, record: dict) -> Path:
@@ -468,10 +488,9 @@ def save_plan(path: str | Path, record: dict) -> Path:
         data = json_text(record, indent=1).encode()
     elif ext == ".npz":
         buf = io.BytesIO()
-        meta = {k: v for k, v in record.items() if k not in ("joints", "poses")}
-        np.savez_compressed(buf, joints=np.asarray(record["joints"], float),
-                            poses=np.asarray(record["poses"], float),
-                            meta=np.array(json_text(meta, indent=0)))
+        meta = {k: v for k, v in record.items() if k not in _PLAN_ARRAYS}
+        arrays = {k: np.asarray(record[k], float) for k in _PLAN_ARRAYS if k in record}
+        np.savez_compressed(buf, meta=np.array(json_text(meta, indent=0)), **arrays)
         data = buf.getvalue()
     else:
         raise ValueError(f"{path}: plan files end in .json or .npz")
@@ -493,8 +512,9 @@ def load_plan(path: str | Path) -> dict:
         elif ext == ".npz":
             with np.load(path, allow_pickle=False) as z:
                 rec = json.loads(str(z["meta"]))
-                rec["joints"] = z["joints"]
-                rec["poses"] = z["poses"]
+                for k in _PLAN_ARRAYS:
+                    if k in z.files:
+                        rec[k] = z[k]
         else:
             raise ValueError(f"{path}: plan files end in .json or .npz")
     except (OSError, KeyError, json.JSONDecodeError) as exc:
@@ -513,6 +533,17 @@ def load_plan(path: str | Path) -> dict:
     rec["cell"] = tuple(int(v) for v in cell)
     if not isinstance(rec.get("scene"), str):
         raise ValueError(f"{path}: 'scene' must be the path of the plan's worksite")
+    if rec.get("cylinder_positions") is not None:
+        try:
+            P = np.asarray(rec["cylinder_positions"], float)
+            r = float(rec.get("cylinder_minimum_radius"))
+        except (TypeError, ValueError):
+            P, r = np.empty(0), math.nan
+        if P.ndim != 3 or P.shape[0] < 3 or P.shape[2] != 3 or not np.all(np.isfinite(P)) \
+                or not r > 0:
+            raise ValueError(f"{path}: 'cylinder_positions' must be a finite (m >= 3, n, 3) "
+                             "array with a positive 'cylinder_minimum_radius'")
+        rec["cylinder_positions"] = P
     return rec
 
 
@@ -520,7 +551,8 @@ def load_plan(path: str | Path) -> dict:
 def preview(plan_or_record, worksite: Worksite, out_dir: str | Path, cell=None, robot=None,
             gui: bool = False, frames: int = 6) -> dict:
     """Writes ``preview_strip.png`` (the planned execution rendered headless by TinyRenderer)
-    and, when the plan carries its cylinder, ``preview_cylinder.png``; with `gui` and a display
+    and ``preview_cylinder.png`` (for a record: its cylinder, re-encoded by :func:`cylinder_of`;
+    records written before they kept it get the strip only); with `gui` and a display
     also plays the plan in the PyBullet GUI. Nothing is executed for real: the strip is a
     simulated run. Returns the paths written and the simulated outcome."""
     from .plots import cylinder_figure
@@ -531,11 +563,15 @@ def preview(plan_or_record, worksite: Worksite, out_dir: str | Path, cell=None, 
         q = np.asarray(plan_or_record["joints"], float)
         poses = np.asarray(plan_or_record["poses"], float)
         cell = cell or plan_or_record["cell"]
-        cylinder = None
+        cylinder = cylinder_of(plan_or_record)
+        insertion = int(plan_or_record.get("insertion", -1))
+        critical = np.asarray(plan_or_record.get("critical_indices", []), int)
     else:
         q = np.asarray(plan_or_record.joints, float)
         poses = np.asarray(plan_or_record.poses, float)
         cylinder = plan_or_record.cylinder
+        insertion = int(plan_or_record.insertion)
+        critical = np.asarray(plan_or_record.critical_indices, int)
     if cell is None:
         raise ValueError("preview: the target cell is needed")
     robot = robot or worksite.robot()
@@ -546,8 +582,7 @@ def preview(plan_or_record, worksite: Worksite, out_dir: str | Path, cell=None, 
     if cylinder is not None:
         demo_xyz = np.asarray(cylinder.positions)
         p = cylinder_figure(cylinder, demo_xyz, poses[:, :3], out_dir / "preview_cylinder.png",
-                            insertion=int(plan_or_record.insertion),
-                            critical=plan_or_record.critical_indices, start=poses[0, :3],
+                            insertion=insertion, critical=critical, start=poses[0, :3],
                             target=poses[-1, :3], title="plan preview: cylinder and trajectory")
         written["cylinder"] = str(p)
     if gui:

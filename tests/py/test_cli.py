@@ -156,7 +156,12 @@ def test_malformed_plan_files_exit_2_with_a_message(tmp_path, capsys):
 
     for bad, word in (({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "scene": "x"}, "cell"),
                       ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2], "scene": "x"}, "cell"),
-                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5]}, "scene")):
+                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5]}, "scene"),
+                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5], "scene": "x",
+                        "cylinder_positions": [[[0.0, 0.0, 0.0]]] * 2,
+                        "cylinder_minimum_radius": 1e-3}, "cylinder_positions"),
+                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5], "scene": "x",
+                        "cylinder_positions": [[[0.0, 0.0, 0.0]]] * 3}, "cylinder_positions")):
         path = tmp_path / "bad.json"
         path.write_text(json.dumps(bad))
         assert cli.main(["execute", str(path), "--force"]) == 2

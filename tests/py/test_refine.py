@@ -4,6 +4,8 @@ Independent truths: the FCL validation says the unrefined plan collides and PyBu
 engine) confirms that executing it collides; after refinement FCL finds the plan clear and
 PyBullet seats the tile."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -158,3 +160,28 @@ def test_refine_rejects_bad_arguments(default_site):
         refine(planner, ws, RAW[(3, 5)], CELL, start, None, max_rounds=-1)
     with pytest.raises(ValueError, match="shift_ratio"):
         refine(planner, ws, RAW[(3, 5)], CELL, start, None, shift_ratio=1.5)
+
+
+@pytest.mark.parametrize("ext", (".json", ".npz"))
+def test_a_plan_file_carries_its_cylinder(default_site, tmp_path, ext):
+    """Re-encoded from the file, the cylinder is the plan's own (an adapted one: the start is
+    outside the demonstrations' cylinder), and previewing the file draws it."""
+    from gco.refine import cylinder_of, load_plan, plan_record, preview, save_plan
+
+    ws, _, planner = default_site
+    from gco.experiments import learn
+
+    skill = learn(RAW[(3, 5)], (3, 5))
+    start = hitl_starts(ws, CELL, 1, seed=3)[0]
+    _, target = ws.cell_target(*CELL)
+    plan = planner.plan(skill.aligned, start, target, planner_options("GCOT", ws, 3))
+    assert plan.start_case == gco.StartCase.Outside  # the cylinder is not the skill's
+    rec = load_plan(save_plan(tmp_path / f"plan{ext}", plan_record(plan, ws, CELL, start)))
+    cyl = cylinder_of(rec)
+    assert cyl.sections == plan.cylinder.sections
+    np.testing.assert_allclose(cyl.axis, plan.cylinder.axis, atol=1e-12)
+    np.testing.assert_allclose(cyl.areas, plan.cylinder.areas, rtol=1e-9)
+    assert not np.allclose(np.asarray(cyl.areas)[:50], np.asarray(skill.cylinder.areas)[:50])
+    assert rec["critical_indices"] == [int(i) for i in plan.critical_indices]
+    files = preview(rec, ws, tmp_path / "pv")["files"]
+    assert Path(files["cylinder"]).stat().st_size > 10_000
