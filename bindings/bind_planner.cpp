@@ -57,6 +57,7 @@ connection_spacing : spacing (m) of adaptation lines, 0 = the demos' mean spacin
 validate, continuous : sweep the path through the scene, also between waypoints
 seed : first waypoint sample (Outside case) and IK restarts
 guide, shift_ratio : corrective demonstration index and ρ (paper Eq. 10, Fig. 17)
+follow_guide : Eq. 10 at every section, positions and critical orientations (our extension)
 ik_position_tolerance, ik_orientation_tolerance, ik_max_iterations, ik_restarts, max_joint_step
 )doc")
       .def(py::init([](const py::kwargs& kwargs) {
@@ -131,6 +132,8 @@ ik_position_tolerance, ik_orientation_tolerance, ik_max_iterations, ik_restarts,
             if (!(v >= 0 && v <= 1)) throw py::value_error("shift_ratio must be in [0, 1]");
             o.shift_ratio = v;
           })
+      .def_readwrite("follow_guide", &PlannerOptions::follow_guide,
+                     "Eq. 10 at every section, for positions and critical orientations (our extension)")
       .def_readwrite("validate", &PlannerOptions::validate)
       .def_readwrite("continuous", &PlannerOptions::continuous)
       .def_readwrite("seed", &PlannerOptions::seed)

@@ -239,7 +239,13 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
   // Reproduce (Eq. 3-5). A plan always begins exactly at the start: a line joins the start to
   // the first reproduced waypoint when they differ (a projection, a boundary point, a guide).
   t = Clock::now();
-  const Reproduction reproduction = reproduce(gc, reproduce_from, start_section, first_waypoint);
+  Reproduction reproduction = reproduce(gc, reproduce_from, start_section, first_waypoint);
+  if (options.guide >= 0 && options.follow_guide) {
+    const Eigen::Index offset = gc.sections() - reproduction.positions.rows();
+    for (Eigen::Index i = 0; i < reproduction.positions.rows(); ++i) {
+      reproduction.positions.row(i) = guided(gc, offset + i).transpose();
+    }
+  }
   plan.similarity_ratio = reproduction.similarity_ratio;
   plan.first_section = reproduction.start_section;
   Positions positions = reproduction.positions;
@@ -277,6 +283,17 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
   if (oriented) {
     CriticalOrientations critical =
         critical_orientations(gc, critical_options, &reproduction.positions);
+    if (options.guide >= 0 && options.follow_guide) {
+      const Quaternions& demo =
+          gc.demonstrations().orientations[static_cast<std::size_t>(options.guide)];
+      const Eigen::Index offset = gc.sections() - reproduction.positions.rows();
+      for (std::size_t j = 0; j < critical.indices.size(); ++j) {
+        const Eigen::Index row = static_cast<Eigen::Index>(j);
+        const Eigen::Quaterniond mean = quaternion_at(critical.orientations, row);
+        const Eigen::Quaterniond toward = quaternion_at(demo, critical.indices[j] + offset);
+        set_quaternion(critical.orientations, row, mean.slerp(options.shift_ratio, toward));
+      }
+    }
     plan.insertion = critical.insertion >= 0 ? critical.insertion + plan.connection : -1;
     for (auto& index : critical.indices) index += plan.connection;
     plan.critical_indices = critical.indices;

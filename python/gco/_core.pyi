@@ -414,6 +414,7 @@ class PlannerOptions:
     connection_spacing: float
     guide: int
     shift_ratio: float
+    follow_guide: bool
     validate: bool
     continuous: bool
     seed: int

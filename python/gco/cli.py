@@ -70,7 +70,7 @@ def _experiment(args) -> int:
         run_hitl(starts=args.starts, seed=args.seed, jobs=args.jobs, bundle_dir=args.demos,
                  out=args.out, scenes=args.scenes, quiet=args.quiet, max_rounds=args.max_rounds,
                  clearance=args.clearance, expert_clearance=args.expert_clearance,
-                 shift_ratio=args.shift_ratio)
+                 shift_ratio=args.shift_ratio, follow_guide=args.follow_guide)
         return 0
     run_experiment(args.name, starts=args.starts, seed=args.seed, jobs=args.jobs,
                    scene_path=args.scene, bundle_dir=args.demos, out=args.out,
@@ -165,7 +165,8 @@ def _plan(args) -> int:
     try:
         res = refine(planner, ws, raw[skill_cell], cell, start, demonstrator,
                      max_rounds=args.max_rounds if args.refine else 0, options=options,
-                     skill_cell=skill_cell, shift_ratio=args.shift_ratio, seed=args.seed,
+                     skill_cell=skill_cell, shift_ratio=args.shift_ratio,
+                     follow_guide=args.follow_guide, seed=args.seed,
                      approve=decide if ask_in_loop else None)
     finally:
         if demonstrator is not None and hasattr(demonstrator, "close"):
@@ -236,13 +237,19 @@ def _execute(args) -> int:
 
 def _refinement_arguments(p: argparse.ArgumentParser, scope: str = "") -> None:
     """The refinement options `plan` and `experiment hitl` share."""
+    from .refine import DEFAULT_CLEARANCE
+
     p.add_argument("--max-rounds", type=int, default=3, help=f"{scope}corrective "
                    "demonstrations at most (default 3)")
     p.add_argument("--shift-ratio", type=float, default=0.9, help=f"{scope}rho of Eq. 10 in "
                    "[0, 1] (default 0.9)")
-    p.add_argument("--clearance", type=float, default=0.0, help=f"{scope}validation margin (m) "
-                   "kept from building-services obstacles (not the grid; default 0: FCL's "
-                   "0.5 mm contact tolerance only)")
+    p.add_argument("--follow-guide", action=argparse.BooleanOptionalAction, default=True,
+                   help=f"{scope}keep the whole plan rho of the way toward the corrective "
+                   "demonstration, positions and critical orientations (our extension of Eq. 10, "
+                   "the default); --no-follow-guide shifts the first waypoint only, as the paper")
+    p.add_argument("--clearance", type=float, default=DEFAULT_CLEARANCE,
+                   help=f"{scope}validation margin (m) kept from building-services obstacles "
+                   f"(not the grid; default {DEFAULT_CLEARANCE})")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -276,8 +283,9 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--scenes", nargs="+", default=None, help="hitl: obstacle scene files "
                    "(default: duct_over_cell, sprinkler_pipe and cable_tray in assets/scenes)")
     _refinement_arguments(e, "hitl: ")
-    e.add_argument("--expert-clearance", type=float, default=0.0, help="hitl: margin (m) the "
-                   "expert demonstrator keeps from them (default 0)")
+    e.add_argument("--expert-clearance", type=float, default=e.get_default("clearance"),
+                   help="hitl: margin (m) the expert demonstrator keeps from them (default "
+                   f"{e.get_default('clearance')})")
     e.set_defaults(func=_experiment)
 
     g = sub.add_parser("generate-demos", help="scripted expert demonstrations, verified in FCL "

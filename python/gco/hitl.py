@@ -29,6 +29,7 @@ from . import _core
 from .experiments import (Case, Progress, Result, default_bundle, load_demonstrations,
                           learn, nearest_skill, phase2_starts, planner_options, summarize,
                           format_table, write_json_atomic)
+from .refine import DEFAULT_CLEARANCE
 from .worksite import SCENES_DIR, load_worksite
 
 HITL_SCENES = ("duct_over_cell.toml", "sprinkler_pipe.toml", "cable_tray.toml")
@@ -111,8 +112,9 @@ def _ctx(scene_path, bundle_dir, clearance, expert_clearance) -> _Ctx:
 
 
 def run_hitl_case(case: HitlCase, scene_path, bundle_dir, max_rounds: int = 3,
-                  shift_ratio: float = 0.9, clearance: float = 0.0,
-                  expert_clearance: float = 0.0) -> HitlResult:
+                  shift_ratio: float = 0.9, clearance: float = DEFAULT_CLEARANCE,
+                  expert_clearance: float = DEFAULT_CLEARANCE,
+                  follow_guide: bool = True) -> HitlResult:
     from .refine import describe_collision, refine
 
     ctx = _ctx(scene_path, bundle_dir, clearance, expert_clearance)
@@ -132,7 +134,7 @@ def run_hitl_case(case: HitlCase, scene_path, bundle_dir, max_rounds: int = 3,
     ctx.demonstrator.calls = 0
     res = refine(ctx.planner, ws, raw, case.cell, case.start, ctx.demonstrator,
                  max_rounds=max_rounds, skill_cell=case.skill_cell, shift_ratio=shift_ratio,
-                 seed=case.seed)
+                 follow_guide=follow_guide, seed=case.seed)
     final = res.plan
     if final.status == _core.PlanStatus.Ok:
         refined = ctx.world.execute(final.joints, case.cell, robot=ctx.robot).status
@@ -151,7 +153,8 @@ def _star(args):
 
 
 def hitl_cases(scenes: Sequence[str | Path], starts: int, seed: int, bundle_dir,
-               cells: dict | None = None, clearance: float = 0.0) -> list[tuple[HitlCase, Path]]:
+               cells: dict | None = None,
+               clearance: float = DEFAULT_CLEARANCE) -> list[tuple[HitlCase, Path]]:
     """The cases of every scene: affected cells x `starts` starts."""
     from .refine import validation_scene
 
@@ -246,15 +249,15 @@ def format_hitl(summary: dict) -> str:
 
 def run_hitl(starts: int | None = None, seed: int = 0, jobs: int = 1, bundle_dir=None,
              out=None, scenes: Sequence[str] | None = None, quiet: bool = False,
-             max_rounds: int = 3, shift_ratio: float = 0.9, clearance: float = 0.0,
-             expert_clearance: float = 0.0) -> dict:
+             max_rounds: int = 3, shift_ratio: float = 0.9, clearance: float = DEFAULT_CLEARANCE,
+             expert_clearance: float = DEFAULT_CLEARANCE, follow_guide: bool = True) -> dict:
     """Runs the hitl experiment, prints the tables and writes --out JSON."""
     bundle_dir = Path(bundle_dir or default_bundle())
     cases = hitl_cases(scenes or HITL_SCENES, starts or 10, seed, bundle_dir, clearance=clearance)
     if not cases:
         raise ValueError("no target cell of the given scenes is affected by their obstacles")
-    args = [(c, p, bundle_dir, max_rounds, shift_ratio, clearance, expert_clearance)
-            for c, p in cases]
+    args = [(c, p, bundle_dir, max_rounds, shift_ratio, clearance, expert_clearance,
+             follow_guide) for c, p in cases]
     progress = None if quiet else Progress("hitl")
     results: list[HitlResult] = []
     t0 = time.perf_counter()
@@ -280,7 +283,8 @@ def run_hitl(starts: int | None = None, seed: int = 0, jobs: int = 1, bundle_dir
         print(f"({len(results)} cases in {time.perf_counter() - t0:.0f} s)")
     data = {"experiment": "hitl", "seed": seed, "max_rounds": max_rounds, "clearance": clearance,
             "expert_clearance": expert_clearance,
-            "shift_ratio": shift_ratio, "hitl": summary, "methods": methods,
+            "shift_ratio": shift_ratio, "follow_guide": follow_guide, "hitl": summary,
+            "methods": methods,
             "cases": [r.as_dict() for r in results]}
     if out:
         write_json_atomic(out, data)

@@ -24,6 +24,18 @@ with ``guide`` and ``shift_ratio`` (cpp/include/gco/planner.hpp); when the start
 cylinder or coplanar with section 0 the same shift is applied at the start section and the start
 is connected to it. Python never re-implements the planning.
 
+Our extension, the default here (``follow_guide=True``; ``False`` is the paper's literal
+reading). Eq. 3-5 keep the first waypoint's angle in the section frames, so the trajectory
+drifts away from a corrective demonstration that turns about the axis, and the critical
+orientations stay the average of all demonstrations, of which the correction is one in five.
+An obstacle the others pass through (a duct low over the cell) then stays in the way: measured
+0/10 refined on the duct scene with the literal reading, 9/10 with the extension, the same
+corrective demonstrations found (``gco experiment hitl --no-follow-guide``). With
+``PlannerOptions.follow_guide`` the planner applies the shift at every section, to positions
+(Gamma(s) + rho (D''(s) - Gamma(s))) and to the critical orientations (slerp from the average
+toward D''(s)'s orientation by rho): the plan stays close to the new demonstration, as the paper
+says it should, while rho < 1 still pulls it toward the consensus of the others.
+
 The corrective demonstration is recorded at the target cell; the stored demonstrations belong to
 the skill's own demonstration cell. Before it joins the set it is translated by the difference of
 the two cell centres, so every demonstration of the set is expressed at the skill's cell (the
@@ -42,11 +54,10 @@ Demonstrators
 Validation margin
 -----------------
 :func:`validation_scene` builds the FCL scene plans are validated in, with the building-services
-obstacles (not the grid) optionally grown by a clearance. The default is 0 (FCL's own 0.5 mm
-contact tolerance): with the bundled obstacle scenes a 1 cm margin leaves the expert no way past
-the duct drop that the re-planned trajectory can follow (measured: 0/10 refined at 1 cm and at
-5 mm, 7/10 at 2 mm, 10/10 at 0), while it removes the one execution collision of an accepted
-refined plan seen in the cable-tray scene.
+obstacles (not the grid) grown by a clearance, 5 mm by default (:data:`DEFAULT_CLEARANCE`); the
+obstacle-aware expert keeps the same margin. At 0 (FCL's own 0.5 mm contact tolerance only) an
+accepted refined plan can graze the duct drop in PyBullet, which sees contacts about 1 mm
+sooner (measured, ``gco experiment hitl``: 29/30 refined at 0, 30/30 at 5 mm).
 
 Approval
 --------
@@ -73,9 +84,9 @@ from .expert import DemonstrationFailed, ExpertParams, VerifiedExpert, expert_rn
 from .worksite import Worksite
 
 DEFAULT_SHIFT_RATIO = 0.9
-#: Validation margin (m) around building-services obstacles. 0 keeps FCL's own 0.5 mm contact
-#: tolerance only: a 1 cm margin leaves no way past the duct drop of duct_over_cell.toml.
-DEFAULT_CLEARANCE = 0.0
+#: Margin (m) around building-services obstacles, for validation and for the expert alike:
+#: FCL's exact boxes against PyBullet's contacts (which see ~1 mm further) need a few mm.
+DEFAULT_CLEARANCE = 0.005
 
 
 # ------------------------------------------------------------------------------- protocol
@@ -170,12 +181,16 @@ class ObstacleAwareExpert(VerifiedExpert):
     """The scripted expert, checked in an obstacle scene, starting from a given pose.
 
     On top of the expert's own variation it may route the approach through up to two via
-    points (below the grid, the tile level) and widens where the band sits in the opening."""
+    points (below the grid, the tile level), and it widens the twist, the insertion tilt and
+    where the band sits in the opening."""
 
     #: depth (m) of the tool under the grid plane when the approach goes low, and the
     #: sideways offset (m) of a detour
     TRANSIT_DEPTH = (0.0, 0.08)
     DETOUR = 0.35
+    #: twist and insertion tilt (degrees) of a correction: wider than the expert's habit
+    TWIST = (36.0, 50.0)
+    TILT = (38.0, 50.0)
 
     def __init__(self, worksite: Worksite, world=None, clearance: float = DEFAULT_CLEARANCE):
         super().__init__(worksite, world)
@@ -190,6 +205,10 @@ class ObstacleAwareExpert(VerifiedExpert):
         the cell), 2 low with a sideways detour."""
         prm = self.draw(rng, cell)
         prm.start = np.asarray(start_pose[:3], float).copy()
+        # More twist and a flatter tilt keep the tile lower over the robot's side of the cell
+        # (under a duct); the check below decides whether a draw still passes the opening.
+        prm.psi = self.twist_sign * math.radians(rng.uniform(*self.TWIST))
+        prm.theta0 = math.radians(rng.uniform(*self.TILT))
         prm.band = np.array([rng.uniform(-0.055, -0.035), rng.uniform(-0.026, -0.010)])
         prm.hover = rng.uniform(0.012, 0.028)
         if route == 0:
@@ -368,7 +387,8 @@ def _translated(demo, offset: np.ndarray):
 def refine(planner, worksite: Worksite, demos_raw: Sequence, cell: tuple[int, int],
            start: np.ndarray, demonstrator: Demonstrator | None, max_rounds: int = 3,
            options=None, skill_cell: tuple[int, int] | None = None,
-           shift_ratio: float = DEFAULT_SHIFT_RATIO, seed: int = 0,
+           shift_ratio: float = DEFAULT_SHIFT_RATIO, follow_guide: bool = True,
+           seed: int = 0,
            preprocess_options=None, approve: Callable | None = None) -> RefinementResult:
     """Plan (GCOT), and on a collision (or a rejection by `approve`) ask `demonstrator` for one
     new demonstration from `start` to `cell`, add it, re-preprocess, re-plan guided by it
@@ -383,6 +403,9 @@ def refine(planner, worksite: Worksite, demos_raw: Sequence, cell: tuple[int, in
     options : gco.PlannerOptions (default: experiments.planner_options("GCOT", ...))
     skill_cell : the cell the raw demonstrations were recorded at (default: the worksite's
         demonstration cell for `cell`); corrective demonstrations are translated to it
+    follow_guide : keep the whole re-planned trajectory rho of the way toward the corrective
+        demonstration, positions and critical orientations (our extension, see the module
+        docstring); False shifts only the first waypoint, as the paper
     approve : optional callback(plan) -> bool, asked about each collision-free plan; a False
         answer counts as a rejection and leads to a corrective demonstration as a collision does
 
@@ -410,6 +433,7 @@ def refine(planner, worksite: Worksite, demos_raw: Sequence, cell: tuple[int, in
         o = options if options is not None else planner_options("GCOT", worksite, seed)
         o.guide = guide
         o.shift_ratio = shift_ratio
+        o.follow_guide = bool(follow_guide)
         plan = planner.plan(aligned, start, target, o)
         rnd = RefinementRound(k, plan.status.name, describe_collision(plan), guide=guide,
                               plan_ms=float(plan.times.plan_ms))

@@ -60,6 +60,13 @@ struct PlannerOptions {
   /// ρ of Eq. 10, read as the fraction of the way from Γ(s) to the corrective demonstration's
   /// sample D''(s): 0 is the axis, 1 the demonstration itself.
   double shift_ratio = 0.9;
+  /// Our extension of Eq. 10 (the paper shifts the first waypoint only, and Eq. 3-5 then keep
+  /// a fixed angle in the section frames, which drifts away from a demonstration that turns
+  /// about Γ): every waypoint is Γ(s) + ρ (D''(s) − Γ(s)), and every critical orientation is
+  /// moved ρ of the way (slerp) from the average toward D'''s orientation at its section. A
+  /// correction that the other demonstrations would dilute (a flatter pass under a duct) then
+  /// reaches the plan. Needs guide >= 0 to take effect.
+  bool follow_guide = false;
   bool validate = true;     ///< sweep the joint path through the scene
   bool continuous = true;   ///< also check between waypoints
   std::uint64_t seed = 0;   ///< first waypoint on section 1 in the Outside case; IK restarts
