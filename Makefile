@@ -6,7 +6,8 @@ PY := $(VENV)/bin/python
 BUILD := build/py
 JOBS ?= 2
 APT_PACKAGES := g++ cmake ninja-build libeigen3-dev libfcl-dev libccd-dev liborocos-kdl-dev \
-                liburdfdom-dev libgtest-dev
+                liburdfdom-dev libgtest-dev xvfb xdotool \
+                libgl1-mesa-dri
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)
 

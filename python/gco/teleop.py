@@ -4,7 +4,8 @@ Keys (PyBullet's own GUI shortcuts are switched off while recording):
 
 =================  ==========================================================
 arrows             move the tool in x / y (world)
-page up / down     move the tool up / down
+e / d              move the tool up / down (also page up / down, where the GUI maps them:
+                   PyBullet's X11 window does not)
 i / k              tilt about world x       j / l   tilt about world y
 u / o              twist about world z (yaw)
 [ / ]              slower / faster (speed steps x 0.5 ... x 4)
@@ -97,7 +98,8 @@ class Recorder:
         move = np.zeros(3)
         for key, d in ((p.B3G_LEFT_ARROW, (-1, 0, 0)), (p.B3G_RIGHT_ARROW, (1, 0, 0)),
                        (p.B3G_DOWN_ARROW, (0, -1, 0)), (p.B3G_UP_ARROW, (0, 1, 0)),
-                       (p.B3G_PAGE_UP, (0, 0, 1)), (p.B3G_PAGE_DOWN, (0, 0, -1))):
+                       (p.B3G_PAGE_UP, (0, 0, 1)), (p.B3G_PAGE_DOWN, (0, 0, -1)),
+                       (ord("e"), (0, 0, 1)), (ord("d"), (0, 0, -1))):
             if key in down:
                 move += np.array(d, float)
         rot = np.array([0.0, 0.0, 0.0, 1.0])

@@ -1,0 +1,123 @@
+"""The keyboard recorder for real: the PyBullet GUI on a virtual display (Xvfb), keys typed by
+xdotool as X events, the recording read back. `make test` installs both programs."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gco.demos import load_csv
+from gco.worksite import load_worksite
+
+ROOT = Path(__file__).resolve().parents[2]
+pytestmark = pytest.mark.skipif(not (shutil.which("Xvfb") and shutil.which("xdotool")),
+                                reason="needs Xvfb and xdotool (make test installs them)")
+KEYS_SHOWN = "escape / q"   # the last line of the key table, printed as the loop starts
+
+
+@pytest.fixture(scope="module")
+def display():
+    read, write = os.pipe()
+    xvfb = subprocess.Popen(["Xvfb", "-displayfd", str(write), "-screen", "0", "1024x768x24",
+                             "-nolisten", "tcp"], pass_fds=(write,),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    os.close(write)
+    with os.fdopen(read) as f:
+        number = f.readline().strip()
+    assert number.isdigit(), "Xvfb did not report a display"
+    yield f":{number}"
+    xvfb.terminate()
+    xvfb.wait(10)
+
+
+class Session:
+    """A GUI program under test and the keys typed into its window."""
+
+    def __init__(self, display: str, argv: list[str], log: Path):
+        self.env = dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT / "python"))
+        self.log = log
+        with open(log, "w") as out:
+            self.proc = subprocess.Popen(argv, env=self.env, stdout=out, stderr=subprocess.STDOUT)
+        deadline = time.monotonic() + 120
+        while KEYS_SHOWN not in log.read_text():
+            assert self.proc.poll() is None, f"exited early:\n{log.read_text()}"
+            assert time.monotonic() < deadline, f"no key table:\n{log.read_text()}"
+            time.sleep(0.2)
+        self.window = self._x("search", "--sync", "--name", "Bullet").split()[0]
+        time.sleep(1.0)
+
+    def _x(self, *args: str, check: bool = True) -> str:
+        return subprocess.run(["xdotool", *args], env=self.env, capture_output=True, text=True,
+                              timeout=30, check=check).stdout
+
+    def hold(self, key: str, seconds: float = 0.2) -> None:
+        # pressed across several recorder ticks, so the loop sees it as a held key
+        self._x("keydown", "--window", self.window, key)
+        time.sleep(seconds)
+        self._x("keyup", "--window", self.window, key)
+        time.sleep(0.3)
+
+    def finish(self) -> str:
+        self._x("keydown", "--window", self.window, "Return")
+        self.proc.wait(60)
+        self._x("keyup", "--window", self.window, "Return", check=False)  # the window is gone
+        return self.log.read_text()
+
+
+def test_gco_record_moves_the_tool_with_the_keys_and_saves(display, tmp_path):
+    out = tmp_path / "demo.csv"
+    s = Session(display, [sys.executable, "-c", "import sys; from gco.cli import main; "
+                          "sys.exit(main(sys.argv[1:]))", "record", "--cell", "2,5",
+                          "--out", str(out)], tmp_path / "log")
+    s.hold("r")
+    s.hold("Up", 1.0)     # +y
+    s.hold("e", 1.0)      # +z (PyBullet's X11 window reports page up as key -1)
+    log = s.finish()
+    assert s.proc.returncode == 0, log
+    assert "recording" in log and f"to {out}" in log
+    demo = load_csv(out)
+    T, P, Q = (np.asarray(a, float) for a in (demo.time, demo.positions, demo.orientations))
+    assert len(T) >= 20 and np.all(np.diff(T) > 0)
+    dy, dz = P[-1, 1] - P[0, 1], P[-1, 2] - P[0, 2]
+    assert dy > 0.003 and dz > 0.003, (dy, dz)
+    assert abs(P[-1, 0] - P[0, 0]) < 1e-3            # no key moved x
+    # y moved first, then z: the up arrow was held before e
+    k = int(np.argmax(P[:, 2] > P[0, 2] + 1e-4))
+    assert P[k, 1] - P[0, 1] > 0.8 * dy
+    np.testing.assert_allclose(np.linalg.norm(Q, axis=1), 1.0, atol=1e-9)
+
+
+def test_keyboard_demonstrator_records_from_the_plan_start(display, tmp_path):
+    ws = load_worksite()
+    c = ws.cell_center(2, 5)
+    start = [c[0] - 0.25, c[1], 2.45, 0.0, 0.0, 0.0, 1.0]
+    script = (
+        "import sys, numpy as np\n"
+        "from gco.refine import KeyboardDemonstrator\n"
+        "from gco.worksite import load_worksite\n"
+        f"d = KeyboardDemonstrator(out_dir={str(tmp_path / 'corr')!r})\n"
+        f"demo = d.demonstrate(load_worksite(), (2, 5), np.array({start!r}), 'tile hits duct')\n"
+        "print('returned', len(demo), *np.asarray(demo.positions)[0])\n")
+    s = Session(display, [sys.executable, "-c", script], tmp_path / "log")
+    s.hold("r")
+    s.hold("Left", 1.0)   # -x
+    log = s.finish()
+    assert s.proc.returncode == 0, log
+    assert "the plan would collide: tile hits duct" in log
+    saved = tmp_path / "corr" / "correction_0.csv"
+    demo = load_csv(saved)
+    P = np.asarray(demo.positions, float)
+    line = next(x for x in log.splitlines() if x.startswith("returned"))
+    n, *first = line.split()[1:]
+    assert int(n) == len(P)
+    np.testing.assert_allclose([float(v) for v in first], P[0], atol=1e-9)
+    # the recording starts where the rejected plan starts, and the left arrow moved it -x
+    np.testing.assert_allclose(P[0], start[:3], atol=2e-3)
+    assert P[-1, 0] < P[0, 0] - 0.003
