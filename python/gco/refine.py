@@ -616,8 +616,8 @@ def preview(plan_or_record, worksite: Worksite, out_dir: str | Path, cell=None, 
             from .sim import World
 
             with World(worksite, gui=True) as w:
-                w.execute(q, tuple(cell), robot=robot)
-            written["gui"] = "played"
+                played = w.execute(q, tuple(cell), robot=robot)
+            written["gui"] = f"played ({played.status})"
         else:
             written["gui"] = "no display"
     return dict(files=written, simulated=outcome.status)

@@ -1,5 +1,5 @@
-"""The keyboard recorder for real: the PyBullet GUI on a virtual display (Xvfb), keys typed by
-xdotool as X events, the recording read back. `make test` installs both programs."""
+"""The GUI for real: the keyboard recorder and the preview playback in the PyBullet GUI on a
+virtual display (Xvfb), keys typed by xdotool as X events. `make test` installs both programs."""
 
 from __future__ import annotations
 
@@ -121,3 +121,17 @@ def test_keyboard_demonstrator_records_from_the_plan_start(display, tmp_path):
     # the recording starts where the rejected plan starts, and the left arrow moved it -x
     np.testing.assert_allclose(P[0], start[:3], atol=2e-3)
     assert P[-1, 0] < P[0, 0] - 0.003
+
+
+def test_preview_plays_the_plan_in_the_gui(display, tmp_path):
+    env = dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT / "python"))
+    cli = [sys.executable, "-c", "import sys; from gco.cli import main; sys.exit(main(sys.argv[1:]))"]
+    plan = tmp_path / "plan.npz"
+    r = subprocess.run([*cli, "plan", "--cell", "2,5", "--out", str(plan), "--approve", "yes"],
+                       env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    r = subprocess.run([*cli, "preview", str(plan), "--out", str(tmp_path / "pv"), "--gui"],
+                       env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "gui: played (success)" in r.stdout
+    assert (tmp_path / "pv" / "preview_cylinder.png").is_file()
