@@ -46,7 +46,8 @@ obstacles (not the grid) optionally grown by a clearance. The default is 0 (FCL'
 contact tolerance): with the bundled obstacle scenes a 1 cm margin leaves the expert no way past
 the duct drop that the re-planned trajectory can follow (measured: 0/10 refined at 1 cm and at
 5 mm, 7/10 at 2 mm, 10/10 at 0), while it removes the one execution collision of an accepted
-refined plan seen in the cable-tray scene.
+refined plan seen in the cable-tray scene (seed 0, when the expert still tried the straight route
+first; see ObstacleAwareExpert.ROUTES).
 
 Approval
 --------
@@ -176,6 +177,13 @@ class ObstacleAwareExpert(VerifiedExpert):
     #: sideways offset (m) of a detour
     TRANSIT_DEPTH = (0.0, 0.08)
     DETOUR = 0.35
+    #: the order the draws cycle through the routes (0 straight, 1 low, 2 low with a detour).
+    #: Low first: a person told that the plan hits something below the grid goes under it on
+    #: purpose. A straight route that happens to pass (in sprinkler_pipe.toml it scrapes under
+    #: the pipe by millimetres) is a poor guide: the re-planned trajectory only follows it at
+    #: rho < 1 and loses that margin (measured, seeds 0-2: sprinkler 25/30 refined straight
+    #: first, 30/30 low first; duct 28 -> 29, tray 28 -> 29).
+    ROUTES = (1, 1, 2, 0)
 
     def __init__(self, worksite: Worksite, world=None, clearance: float = DEFAULT_CLEARANCE):
         super().__init__(worksite, world)
@@ -224,12 +232,12 @@ class ObstacleAwareExpert(VerifiedExpert):
     def demonstrate_from(self, cell, start_pose, rng: np.random.Generator,
                          max_attempts: int = 40):
         """(times, poses, outcome, attempts) of the first draw that passes every check. Draws
-        cycle through the routes: straight, low, low, low with a detour."""
+        cycle through the routes in ROUTES order: low, low, low with a detour, straight."""
         start_pose = np.asarray(start_pose, float)
 
         def candidates():
             for k in range(max_attempts):
-                prm, vp = self.draw_from(rng, cell, start_pose, (0, 1, 1, 2)[k % 4])
+                prm, vp = self.draw_from(rng, cell, start_pose, self.ROUTES[k % len(self.ROUTES)])
                 yield (prm, *self.path_from(cell, prm, start_pose, vp, rng))
 
         found = self.first_verified(cell, candidates(), rng)

@@ -16,6 +16,9 @@ from gco.sim import World
 from gco.worksite import SCENES_DIR, load_worksite
 
 CELL = (2, 5)
+#: the target cell each obstacle scene is built around (the sprinkler pipe crosses the approach
+#: to (5, 2); the others sit by (2, 5))
+SCENE_CELL = {"sprinkler_pipe.toml": (5, 2)}
 RAW = load_demonstrations(default_bundle())
 
 
@@ -30,25 +33,26 @@ def default_site():
 def test_obstacle_makes_the_plan_collide_and_refinement_clears_it(scene, default_site):
     ws = load_worksite(SCENES_DIR / scene)
     new = scene_obstacles(ws) - scene_obstacles(default_site[0])
-    assert len(new) == 1
+    assert new  # (the sprinkler pipe comes with its hanger rods)
+    cell = SCENE_CELL.get(scene, CELL)
     robot = ws.robot()
     planner = gco.Planner(robot, validation_scene(ws, robot))
-    skill_cell = ws.demonstration_cell_for(*CELL)
+    skill_cell = ws.demonstration_cell_for(*cell)
     demos = RAW[skill_cell]
-    _, target = ws.cell_target(*CELL)
+    _, target = ws.cell_target(*cell)
     aligned = gco.preprocess(list(demos), gco.PreprocessOptions()).aligned
     expert = ExpertDemonstrator(seed=11)
     with World(ws) as world:
         # starts from a seed the scenes were not designed with: most unrefined plans collide
         # (FCL) and PyBullet agrees, and every PyBullet collision was predicted
         cases = []
-        starts = hitl_starts(ws, CELL, 4, seed=11)
+        starts = hitl_starts(ws, cell, 4, seed=11)
         for start in starts:
             # without the obstacle the same case plans clean: the obstacle is what breaks it
             clean = default_site[2].plan(aligned, start, target, planner_options("GCOT", ws, 0))
             assert clean.status == gco.PlanStatus.Ok
             plan = planner.plan(aligned, start, target, planner_options("GCOT", ws, 0))
-            out = world.execute(plan.joints, CELL, robot=robot)
+            out = world.execute(plan.joints, cell, robot=robot)
             if out.status == "collided":
                 assert plan.status == gco.PlanStatus.Collision, "PyBullet collision not predicted"
                 assert out.first_contact.body in new
@@ -61,17 +65,17 @@ def test_obstacle_makes_the_plan_collide_and_refinement_clears_it(scene, default
         # tile seats (PyBullet) in most of those cases (hitl experiment: 80-100 %)
         cleared = 0
         for start in cases[:3]:
-            res = refine(planner, ws, demos, CELL, start, expert, max_rounds=3,
+            res = refine(planner, ws, demos, cell, start, expert, max_rounds=3,
                          skill_cell=skill_cell)
             assert res.rounds[0].plan_status == "Collision"
-            assert next(iter(new)) in res.rounds[0].collision and res.rounds[0].demonstrated
+            assert any(n in res.rounds[0].collision for n in new) and res.rounds[0].demonstrated
             if not res.collision_free:
                 continue
             assert 1 <= res.demonstrations_added <= 3
             assert res.rounds[-1].guide == len(res.demonstrations) - 1
             fresh = ws.fcl_scene(robot)
             assert fresh.sweep_joints(res.plan.joints, True, False).collision_free
-            out = world.execute(res.plan.joints, CELL, robot=robot)
+            out = world.execute(res.plan.joints, cell, robot=robot)
             assert out.status == "success", out.message
             cleared += 1
         expert.close()
