@@ -191,6 +191,13 @@ class ObstacleAwareExpert(VerifiedExpert):
     #: twist and insertion tilt (degrees) of a correction: wider than the expert's habit
     TWIST = (36.0, 50.0)
     TILT = (38.0, 50.0)
+    #: the order the draws cycle through the routes (0 straight, 1 low, 2 low with a detour).
+    #: Low first: a person told that the plan hits something below the grid goes under it on
+    #: purpose. A straight route that happens to pass (in sprinkler_pipe.toml it scrapes under
+    #: the pipe by millimetres) is a poor guide: the re-planned trajectory only follows it at
+    #: rho < 1 and loses that margin (measured with the paper's first-waypoint shift, seeds 0-2:
+    #: sprinkler 25/30 refined straight first, 30/30 low first).
+    ROUTES = (1, 1, 2, 0)
 
     def __init__(self, worksite: Worksite, world=None, clearance: float = DEFAULT_CLEARANCE):
         super().__init__(worksite, world)
@@ -243,12 +250,12 @@ class ObstacleAwareExpert(VerifiedExpert):
     def demonstrate_from(self, cell, start_pose, rng: np.random.Generator,
                          max_attempts: int = 40):
         """(times, poses, outcome, attempts) of the first draw that passes every check. Draws
-        cycle through the routes: straight, low, low, low with a detour."""
+        cycle through the routes in ROUTES order: low, low, low with a detour, straight."""
         start_pose = np.asarray(start_pose, float)
 
         def candidates():
             for k in range(max_attempts):
-                prm, vp = self.draw_from(rng, cell, start_pose, (0, 1, 1, 2)[k % 4])
+                prm, vp = self.draw_from(rng, cell, start_pose, self.ROUTES[k % len(self.ROUTES)])
                 yield (prm, *self.path_from(cell, prm, start_pose, vp, rng))
 
         found = self.first_verified(cell, candidates(), rng)
