@@ -29,8 +29,8 @@ reading). Eq. 3-5 keep the first waypoint's angle in the section frames, so the 
 drifts away from a corrective demonstration that turns about the axis, and the critical
 orientations stay the average of all demonstrations, of which the correction is one in five.
 An obstacle the others pass through (a duct low over the cell) then stays in the way: measured
-0/10 refined on the duct scene with the literal reading, 9/10 with the extension, the same
-corrective demonstrations found (``gco experiment hitl --no-follow-guide``). With
+0/10 refined on the duct scene with the literal reading, 10/10 with the extension, with
+corrective demonstrations found in every case (``gco experiment hitl [--no-follow-guide]``). With
 ``PlannerOptions.follow_guide`` the planner applies the shift at every section, to positions
 (Gamma(s) + rho (D''(s) - Gamma(s))) and to the critical orientations (slerp from the average
 toward D''(s)'s orientation by rho): the plan stays close to the new demonstration, as the paper
@@ -57,7 +57,8 @@ Validation margin
 obstacles (not the grid) grown by a clearance, 5 mm by default (:data:`DEFAULT_CLEARANCE`); the
 obstacle-aware expert keeps the same margin. At 0 (FCL's own 0.5 mm contact tolerance only) an
 accepted refined plan can graze the duct drop in PyBullet, which sees contacts about 1 mm
-sooner (measured, ``gco experiment hitl``: 29/30 refined at 0, 30/30 at 5 mm).
+sooner: seen in one of 30 cases while the drop was being placed and in the test suite's seed
+11; with the final scenes ``gco experiment hitl`` (seed 0) refines 30/30 at both 0 and 5 mm.
 
 Approval
 --------
