@@ -337,7 +337,7 @@ def main(argv: list[str] | None = None) -> int:
     pl.set_defaults(func=_plan)
 
     pv = sub.add_parser("preview", help="render a plan file: an image strip of the simulated "
-                        "execution (and the GUI playback with --gui)")
+                        "execution and the cylinder plot (and the GUI playback with --gui)")
     pv.add_argument("plan", type=_plan_path, help="plan file (.json or .npz)")
     pv.add_argument("--out", default="preview", help="output directory (default preview/)")
     pv.add_argument("--scene", default=None, help="worksite TOML (default: the plan's scene)")

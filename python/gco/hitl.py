@@ -216,13 +216,15 @@ def summarize_hitl(results: Sequence[HitlResult]) -> dict:
     return dict(scenes=scenes, total=block(list(results)))
 
 
-def as_method_results(results: Sequence[HitlResult]) -> list[Result]:
-    """The two methods in the experiments' Result form (for summarize / format_table)."""
+def as_method_results(results: Sequence[HitlResult], follow_guide: bool = True) -> list[Result]:
+    """The two methods in the experiments' Result form (for summarize / format_table); the
+    refined one is ``GCOT+HITL``, or ``GCOT+HITL-paper`` with the paper's first-waypoint shift."""
+    refined = "GCOT+HITL" if follow_guide else "GCOT+HITL-paper"
     out = []
     for r in results:
         c = r.case
         for method, status, ms in (("GCOT", r.unrefined, r.plan_ms),
-                                   ("GCOT+HITL", r.refined, r.refined_plan_ms)):
+                                   (refined, r.refined, r.refined_plan_ms)):
             case = Case(c.index, method, c.skill_cell, c.cell, c.start, c.seed)
             out.append(Result(case, status, "", ms, {}))
     return out
@@ -275,7 +277,7 @@ def run_hitl(starts: int | None = None, seed: int = 0, jobs: int = 1, bundle_dir
                 if progress:
                     progress(i + 1, len(args))
     summary = summarize_hitl(results)
-    methods = summarize(as_method_results(results))
+    methods = summarize(as_method_results(results, follow_guide))
     if not quiet:
         print(format_hitl(summary))
         print()

@@ -362,6 +362,7 @@ class RefinementResult:
     demonstrations: list
     rounds: list[RefinementRound] = field(default_factory=list)
     guide: int = -1
+    follow_guide: bool = True        # Eq. 10 at every section (ours) or the first waypoint only
 
     @property
     def collision_free(self) -> bool:
@@ -373,6 +374,7 @@ class RefinementResult:
 
     def as_dict(self) -> dict:
         return dict(status=self.plan.status.name, guide=self.guide,
+                    follow_guide=self.follow_guide,
                     demonstrations_added=self.demonstrations_added,
                     rounds=[r.as_dict() for r in self.rounds])
 
@@ -411,9 +413,11 @@ def refine(planner, worksite: Worksite, demos_raw: Sequence, cell: tuple[int, in
     options : gco.PlannerOptions (default: experiments.planner_options("GCOT", ...))
     skill_cell : the cell the raw demonstrations were recorded at (default: the worksite's
         demonstration cell for `cell`); corrective demonstrations are translated to it
-    follow_guide : keep the whole re-planned trajectory rho of the way toward the corrective
-        demonstration, positions and critical orientations (our extension, see the module
-        docstring); False shifts only the first waypoint, as the paper
+    follow_guide : sets ``options.follow_guide`` for every round: keep the whole re-planned
+        trajectory rho of the way toward the corrective demonstration, positions and critical
+        orientations (our extension, see the module docstring; the default here, while the
+        C++ PlannerOptions default is the paper's reading); False shifts only the first
+        waypoint, as the paper
     approve : optional callback(plan) -> bool, asked about each collision-free plan; a False
         answer counts as a rejection and leads to a corrective demonstration as a collision does
 
@@ -465,7 +469,7 @@ def refine(planner, worksite: Worksite, demos_raw: Sequence, cell: tuple[int, in
         demos.append(_translated(new, offset))
         guide = len(demos) - 1  # preprocess keeps the input order
         aligned = _core.preprocess(demos, pre_opt).aligned
-    return RefinementResult(plan, aligned, demos, rounds, guide)
+    return RefinementResult(plan, aligned, demos, rounds, guide, bool(follow_guide))
 
 
 # ------------------------------------------------------------------------------- plan files
@@ -500,7 +504,9 @@ def plan_record(plan, worksite: Worksite, cell, start, extra: dict | None = None
 
 def cylinder_of(record: dict):
     """The GeneralizedCylinder of a plan record, re-encoded (in C++, deterministically) from
-    the positions it was encoded from; None for a record without them."""
+    the positions it was encoded from, with its minimum radius and the other encoding settings
+    at their defaults (the only ones Python plans with); positions only, no orientations (what
+    the preview draws). None for a record without them."""
     P = record.get("cylinder_positions")
     if P is None:
         return None
@@ -521,7 +527,8 @@ def save_plan(path: str | Path, record: dict) -> Path:
     elif ext == ".npz":
         buf = io.BytesIO()
         meta = {k: v for k, v in record.items() if k not in _PLAN_ARRAYS}
-        arrays = {k: np.asarray(record[k], float) for k in _PLAN_ARRAYS if k in record}
+        arrays = {k: np.asarray(record[k], float) for k in _PLAN_ARRAYS
+                  if record.get(k) is not None}
         np.savez_compressed(buf, meta=np.array(json_text(meta, indent=0)), **arrays)
         data = buf.getvalue()
     else:
@@ -557,26 +564,45 @@ def load_plan(path: str | Path) -> dict:
     if q.ndim != 2 or len(q) < 2 or not np.all(np.isfinite(q)):
         raise ValueError(f"{path}: 'joints' must be a finite (N >= 2, dof) array")
     rec["joints"] = q
-    rec["poses"] = np.asarray(rec.get("poses"), float)
+    try:
+        poses = np.asarray(rec.get("poses"), float)
+    except (TypeError, ValueError):
+        poses = np.empty(0)
+    if poses.shape != (len(q), 7) or not np.all(np.isfinite(poses)):
+        raise ValueError(f"{path}: 'poses' must be a finite ({len(q)}, 7) array, one tool pose "
+                         "per row of 'joints'")
+    rec["poses"] = poses
     cell = rec.get("cell")
     if not (isinstance(cell, (list, tuple, np.ndarray)) and len(cell) == 2
-            and all(float(v).is_integer() for v in cell)):
+            and all(_is_int(v) for v in cell)):
         raise ValueError(f"{path}: 'cell' must be [row, col], got {cell!r}")
     rec["cell"] = tuple(int(v) for v in cell)
     if not isinstance(rec.get("scene"), str):
         raise ValueError(f"{path}: 'scene' must be the path of the plan's worksite")
+    if not _is_int(rec.get("insertion", -1)) or not -1 <= int(rec.get("insertion", -1)) < len(q):
+        raise ValueError(f"{path}: 'insertion' must be a waypoint index or -1")
+    critical = rec.get("critical_indices", [])
+    if not (isinstance(critical, (list, tuple, np.ndarray))
+            and all(_is_int(i) and 0 <= int(i) < len(q) for i in critical)):
+        raise ValueError(f"{path}: 'critical_indices' must be waypoint indices in [0, {len(q)})")
     if rec.get("cylinder_positions") is not None:
         try:
             P = np.asarray(rec["cylinder_positions"], float)
-            r = float(rec.get("cylinder_minimum_radius"))
         except (TypeError, ValueError):
-            P, r = np.empty(0), math.nan
-        if P.ndim != 3 or P.shape[0] < 3 or P.shape[2] != 3 or not np.all(np.isfinite(P)) \
-                or not r > 0:
-            raise ValueError(f"{path}: 'cylinder_positions' must be a finite (m >= 3, n, 3) "
-                             "array with a positive 'cylinder_minimum_radius'")
+            P = np.empty(0)
+        r = rec.get("cylinder_minimum_radius")
+        if P.ndim != 3 or P.shape[0] < 3 or P.shape[1] < 2 or P.shape[2] != 3 \
+                or not np.all(np.isfinite(P)) or isinstance(r, bool) \
+                or not isinstance(r, (int, float)) or not 0 < r < 1:
+            raise ValueError(f"{path}: 'cylinder_positions' must be a finite (m >= 3, n >= 2, 3) "
+                             "array with 'cylinder_minimum_radius' in (0, 1) m")
         rec["cylinder_positions"] = P
     return rec
+
+
+def _is_int(v) -> bool:
+    return not isinstance(v, bool) and isinstance(v, (int, float, np.integer, np.floating)) \
+        and float(v).is_integer()
 
 
 # ------------------------------------------------------------------------------- approval

@@ -229,30 +229,35 @@ TEST(Refinement, GuideShiftsTheFirstWaypointTowardTheCorrectiveDemonstration) {
   EXPECT_THROW(planner().plan(set, pose(p0), pose(target), o), std::invalid_argument);
 }
 
-TEST(Refinement, FollowGuideKeepsEveryWaypointAndOrientationTheShiftRatioTowardTheGuide) {
+/// A tube whose third demonstration also turns about z on the way up: its orientations differ.
+gco::AlignedSet tube_with_a_turning_guide() {
   auto set = tube(0.05, 150, 0.4);
-  // The corrective demonstration also turns about z on the way up: its orientations differ.
   for (Eigen::Index s = 0; s < 150; ++s) {
     const double u = static_cast<double>(s) / 149.0;
     gco::set_quaternion(set.orientations[2], s,
                         Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * u, Eigen::Vector3d::UnitZ())) *
                             gco::quaternion_at(set.orientations[2], s));
   }
-  gco::PlannerOptions o;
+  return set;
+}
+
+/// Plans with and without follow_guide; checks every reproduced waypoint against Eq. 10 applied
+/// at its section and every critical orientation against the geodesic from the average.
+void expect_follow_guide(gco::PlannerOptions o, const Eigen::Vector3d& p0, gco::StartCase expected) {
+  const auto set = tube_with_a_turning_guide();
+  const auto target = pose({1.3, 0.0, 2.2}, gco::quaternion_at(set.orientations[0], 149));
   o.method = gco::Method::GCOT;
   o.validate = false;
-  o.critical.policy = gco::CriticalPolicy::EverySection;
   o.guide = 2;
-  const Eigen::Vector3d p0(1.0, -0.3, 1.45);
-  const auto target = pose({1.3, 0.0, 2.2}, gco::quaternion_at(set.orientations[0], 149));
   for (const double rho : {0.25, 1.0}) {
     o.shift_ratio = rho;
     o.follow_guide = false;
     const auto paper = planner().plan(set, pose(p0), target, o);
     o.follow_guide = true;
     const auto follow = planner().plan(set, pose(p0), target, o);
-    ASSERT_EQ(follow.start_case, gco::StartCase::Outside);
-    ASSERT_EQ(follow.critical_indices.size(), paper.critical_indices.size());
+    ASSERT_EQ(follow.start_case, expected);
+    ASSERT_EQ(follow.critical_indices, paper.critical_indices);  // the same sections are critical
+    ASSERT_GT(follow.critical_indices.size(), 5u);
     const auto& gc = *follow.cylinder;
     const auto& demo = gc.demonstrations();
     const Eigen::Index rows = static_cast<Eigen::Index>(follow.poses.size()) - follow.connection;
@@ -260,26 +265,51 @@ TEST(Refinement, FollowGuideKeepsEveryWaypointAndOrientationTheShiftRatioTowardT
     double worst_position = 0, worst_angle = 0;
     for (Eigen::Index i = 0; i < rows; ++i) {
       const Eigen::Index s = offset + i;
-      const auto& w = follow.poses[static_cast<std::size_t>(follow.connection + i)];
       const Eigen::Vector3d axis = gc.axis().row(s).transpose();
       const Eigen::Vector3d d = demo.positions[2].row(s).transpose();
+      const auto& w = follow.poses[static_cast<std::size_t>(follow.connection + i)];
       worst_position = std::max(worst_position, (w.position - (axis + rho * (d - axis))).norm());
-      // On the geodesic from the paper's (average) orientation to the guide's, rho of the way.
-      const Eigen::Quaterniond mean =
-          paper.poses[static_cast<std::size_t>(paper.connection + i)].orientation;
+    }
+    for (const Eigen::Index k : follow.critical_indices) {
+      const Eigen::Index s = offset + k - follow.connection;
+      const Eigen::Quaterniond mean = paper.poses[static_cast<std::size_t>(k)].orientation;
+      const Eigen::Quaterniond got = follow.poses[static_cast<std::size_t>(k)].orientation;
       const Eigen::Quaterniond guide = gco::quaternion_at(demo.orientations[2], s);
       const double whole = mean.angularDistance(guide);
-      worst_angle = std::max({worst_angle, std::abs(mean.angularDistance(w.orientation) - rho * whole),
-                              std::abs(w.orientation.angularDistance(guide) - (1 - rho) * whole)});
+      worst_angle = std::max({worst_angle, std::abs(mean.angularDistance(got) - rho * whole),
+                              std::abs(got.angularDistance(guide) - (1 - rho) * whole)});
     }
     EXPECT_LT(worst_position, 1e-9) << "rho " << rho;
     EXPECT_LT(worst_angle, 1e-9) << "rho " << rho;
-    // The paper's reading keeps the average: near the top it is far from the guide at rho = 1.
-    if (rho == 1.0) {
-      const std::size_t k = paper.poses.size() - 20;
+    if (rho == 1.0) {  // the paper's reading keeps the average: far from the guide near the top
+      const std::size_t k = static_cast<std::size_t>(follow.critical_indices.back());
       EXPECT_GT(paper.poses[k].orientation.angularDistance(follow.poses[k].orientation), 0.1);
     }
   }
+  // Without a guide the option changes nothing.
+  o.guide = -1;
+  o.follow_guide = false;
+  const auto a = planner().plan(set, pose(p0), target, o);
+  o.follow_guide = true;
+  const auto b = planner().plan(set, pose(p0), target, o);
+  ASSERT_EQ(a.poses.size(), b.poses.size());
+  for (std::size_t i = 0; i < a.poses.size(); ++i) {
+    EXPECT_EQ(a.poses[i].position, b.poses[i].position);
+  }
+}
+
+TEST(Refinement, FollowGuideFromOutsideEverySection) {
+  gco::PlannerOptions o;
+  o.critical.policy = gco::CriticalPolicy::EverySection;
+  expect_follow_guide(o, {1.0, -0.3, 1.45}, gco::StartCase::Outside);
+}
+
+TEST(Refinement, FollowGuideFromInsideNearPlane) {
+  gco::PlannerOptions o;  // GCOT's policy: every waypoint near the installation plane
+  o.critical.policy = gco::CriticalPolicy::NearPlane;
+  o.critical.plane_point = Eigen::Vector3d(1.3, 0.0, 2.2);
+  o.critical.component_half_diagonal = 0.2;
+  expect_follow_guide(o, {1.31, 0.0, 1.834}, gco::StartCase::InsideCylinder);  // section ~40
 }
 
 TEST(Planner, GcFromBelowTheFirstSectionIsOutsideAndStillStartsAtTheStart) {

@@ -154,14 +154,24 @@ def test_malformed_plan_files_exit_2_with_a_message(tmp_path, capsys):
     from gco import cli
     from gco.refine import PLAN_FORMAT
 
-    for bad, word in (({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "scene": "x"}, "cell"),
-                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2], "scene": "x"}, "cell"),
-                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5]}, "scene"),
+    P = [[0.0] * 7] * 2
+    for bad, word in (({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "poses": P, "scene": "x"}, "cell"),
+                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "poses": P, "cell": [2], "scene": "x"}, "cell"),
+                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "poses": P, "cell": [2, 5]}, "scene"),
                       ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5], "scene": "x",
-                        "cylinder_positions": [[[0.0, 0.0, 0.0]]] * 2,
+                        "poses": P, "cylinder_positions": [[[0.0, 0.0, 0.0]]] * 2,
                         "cylinder_minimum_radius": 1e-3}, "cylinder_positions"),
                       ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5], "scene": "x",
-                        "cylinder_positions": [[[0.0, 0.0, 0.0]]] * 3}, "cylinder_positions")):
+                        "poses": P, "cylinder_positions": [[[0.0, 0.0, 0.0]]] * 3}, "cylinder_positions"),
+                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5], "scene": "x",
+                        "poses": [[0.0] * 7] * 2, "cylinder_minimum_radius": True,
+                        "cylinder_positions": [[[0.0, 0.0, 0.0]] * 2] * 3}, "cylinder_positions"),
+                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5], "scene": "x"},
+                       "poses"),
+                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5], "scene": "x",
+                        "poses": [[0.0] * 7] * 2, "critical_indices": [5]}, "critical_indices"),
+                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5], "scene": "x",
+                        "poses": [[0.0] * 7] * 2, "insertion": None}, "insertion")):
         path = tmp_path / "bad.json"
         path.write_text(json.dumps(bad))
         assert cli.main(["execute", str(path), "--force"]) == 2
@@ -187,3 +197,12 @@ def test_results_json_is_strict(tmp_path):
     write_json_atomic(out, {"vd": float("nan"), "q": np.array([1.0, np.inf]), "n": np.int64(3)})
     assert json.loads(out.read_text(), parse_constant=lambda c: pytest.fail(c)) == {
         "vd": None, "q": [1.0, None], "n": 3}
+
+
+@pytest.mark.parametrize("flag, follow", ((None, True), ("--no-follow-guide", False)))
+def test_plan_records_how_refinement_follows_the_guide(tmp_path, flag, follow):
+    out = tmp_path / "p.json"
+    r = gco("plan", "--cell", "2,5", "--out", out, "--approve", "yes", "--refine",
+            "--demonstrator", "expert", *([flag] if flag else []))
+    assert r.returncode == 0, r.stderr
+    assert json.loads(out.read_text())["refinement"]["follow_guide"] is follow

@@ -189,3 +189,26 @@ def test_a_plan_file_carries_its_cylinder(default_site, tmp_path, ext):
     assert rec["critical_indices"] == [int(i) for i in plan.critical_indices]
     files = preview(rec, ws, tmp_path / "pv")["files"]
     assert Path(files["cylinder"]).stat().st_size > 10_000
+
+
+def test_follow_guide_keeps_the_refined_plan_by_the_correction(default_site):
+    """Our extension against the paper's reading, same inputs: with follow_guide the whole
+    re-planned path stays near the corrective demonstration (rho = 0.9 of the way from the axis),
+    with the first-waypoint shift alone it returns toward the average."""
+    from gco.experiments import phase2_starts
+
+    ws, robot, planner = default_site
+    start = phase2_starts(ws, CELL, 1, 4)[0]
+    nearest = {}
+    for follow in (True, False):
+        fd = FileDemonstrator.__new__(FileDemonstrator)
+        fd.demos, fd.next = [RAW[(3, 5)][2]], 0
+        answers = iter([False, True])
+        res = refine(planner, ws, RAW[(3, 5)], CELL, start, fd, max_rounds=1,
+                     approve=lambda plan: next(answers), follow_guide=follow)
+        assert res.follow_guide is follow and res.as_dict()["follow_guide"] is follow
+        guide = np.asarray(res.plan.cylinder.positions)[res.guide]
+        path = np.asarray(res.plan.poses)[:, :3]
+        d = np.linalg.norm(path[:, None, :] - guide[None, ::3, :], axis=2).min(axis=1)
+        nearest[follow] = float(np.mean(d))
+    assert nearest[True] < 0.5 * nearest[False], nearest

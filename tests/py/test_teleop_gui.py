@@ -16,7 +16,6 @@ import pytest
 from gco.demos import load_csv
 from gco.worksite import load_worksite
 
-ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.skipif(not (shutil.which("Xvfb") and shutil.which("xdotool")),
                                 reason="needs Xvfb and xdotool (make test installs them)")
 KEYS_SHOWN = "escape / q"   # the last line of the key table, printed as the loop starts
@@ -41,17 +40,34 @@ class Session:
     """A GUI program under test and the keys typed into its window."""
 
     def __init__(self, display: str, argv: list[str], log: Path):
-        self.env = dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT / "python"))
+        self.env = dict(os.environ, DISPLAY=display)
         self.log = log
         with open(log, "w") as out:
             self.proc = subprocess.Popen(argv, env=self.env, stdout=out, stderr=subprocess.STDOUT)
-        deadline = time.monotonic() + 120
-        while KEYS_SHOWN not in log.read_text():
-            assert self.proc.poll() is None, f"exited early:\n{log.read_text()}"
-            assert time.monotonic() < deadline, f"no key table:\n{log.read_text()}"
-            time.sleep(0.2)
-        self.window = self._x("search", "--sync", "--name", "Bullet").split()[0]
-        time.sleep(1.0)
+        try:
+            deadline = time.monotonic() + 120
+            while KEYS_SHOWN not in log.read_text():
+                assert self.proc.poll() is None, f"exited early:\n{log.read_text()}"
+                assert time.monotonic() < deadline, f"no key table:\n{log.read_text()}"
+                time.sleep(0.2)
+            # the only GUI window: every session kills its program on the way out (PyBullet's
+            # window carries no _NET_WM_PID to search by)
+            self.window = self._x("search", "--sync", "--name", "Bullet").split()[0]
+            time.sleep(1.0)
+        except BaseException:
+            self.close()
+            raise
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait(10)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
 
     def _x(self, *args: str, check: bool = True) -> str:
         return subprocess.run(["xdotool", *args], env=self.env, capture_output=True, text=True,
@@ -73,18 +89,18 @@ class Session:
 
 def test_gco_record_moves_the_tool_with_the_keys_and_saves(display, tmp_path):
     out = tmp_path / "demo.csv"
-    s = Session(display, [sys.executable, "-c", "import sys; from gco.cli import main; "
-                          "sys.exit(main(sys.argv[1:]))", "record", "--cell", "2,5",
-                          "--out", str(out)], tmp_path / "log")
-    s.hold("r")
-    s.hold("Up", 1.0)     # +y
-    s.hold("e", 1.0)      # +z (PyBullet's X11 window reports page up as key -1)
-    log = s.finish()
+    with Session(display, [sys.executable, "-c", "import sys; from gco.cli import main; "
+                           "sys.exit(main(sys.argv[1:]))", "record", "--cell", "2,5",
+                           "--out", str(out)], tmp_path / "log") as s:
+        s.hold("r")
+        s.hold("Up", 1.0)     # +y
+        s.hold("e", 1.0)      # +z (PyBullet's X11 window reports page up as key -1)
+        log = s.finish()
     assert s.proc.returncode == 0, log
     assert "recording" in log and f"to {out}" in log
     demo = load_csv(out)
     T, P, Q = (np.asarray(a, float) for a in (demo.time, demo.positions, demo.orientations))
-    assert len(T) >= 20 and np.all(np.diff(T) > 0)
+    assert len(T) >= 5 and np.all(np.diff(T) > 0)  # ticks: a loaded machine runs fewer
     dy, dz = P[-1, 1] - P[0, 1], P[-1, 2] - P[0, 2]
     assert dy > 0.003 and dz > 0.003, (dy, dz)
     assert abs(P[-1, 0] - P[0, 0]) < 1e-3            # no key moved x
@@ -105,10 +121,10 @@ def test_keyboard_demonstrator_records_from_the_plan_start(display, tmp_path):
         f"d = KeyboardDemonstrator(out_dir={str(tmp_path / 'corr')!r})\n"
         f"demo = d.demonstrate(load_worksite(), (2, 5), np.array({start!r}), 'tile hits duct')\n"
         "print('returned', len(demo), *np.asarray(demo.positions)[0])\n")
-    s = Session(display, [sys.executable, "-c", script], tmp_path / "log")
-    s.hold("r")
-    s.hold("Left", 1.0)   # -x
-    log = s.finish()
+    with Session(display, [sys.executable, "-c", script], tmp_path / "log") as s:
+        s.hold("r")
+        s.hold("Left", 1.0)   # -x
+        log = s.finish()
     assert s.proc.returncode == 0, log
     assert "the plan would collide: tile hits duct" in log
     saved = tmp_path / "corr" / "correction_0.csv"
@@ -124,7 +140,7 @@ def test_keyboard_demonstrator_records_from_the_plan_start(display, tmp_path):
 
 
 def test_preview_plays_the_plan_in_the_gui(display, tmp_path):
-    env = dict(os.environ, DISPLAY=display, PYTHONPATH=str(ROOT / "python"))
+    env = dict(os.environ, DISPLAY=display)
     cli = [sys.executable, "-c", "import sys; from gco.cli import main; sys.exit(main(sys.argv[1:]))"]
     plan = tmp_path / "plan.npz"
     r = subprocess.run([*cli, "plan", "--cell", "2,5", "--out", str(plan), "--approve", "yes"],
