@@ -15,7 +15,7 @@ out = Path(args[0] if args else "examples_out")
 rec = load_plan(out / "plan.json")
 ws = load_worksite(rec["scene"])
 info = preview(rec, ws, out)                           # headless: TinyRenderer
-print(f"preview: {info['files']['strip']} (simulated outcome: {info['simulated']})")
+print(f"preview: {', '.join(info['files'].values())} (simulated outcome: {info['simulated']})")
 approved = rec["status"] == "Ok" and ("--yes" in sys.argv or ask_terminal())
 rec["approved"] = bool(approved)
 save_plan(out / "plan.json", rec)
