@@ -192,19 +192,26 @@ class ObstacleAwareExpert(VerifiedExpert):
     #: twist and insertion tilt (degrees) of a correction: wider than the expert's habit
     TWIST = (36.0, 50.0)
     TILT = (38.0, 50.0)
-    #: the order the draws cycle through the routes (0 straight, 1 low, 2 low with a detour).
-    #: Low first: a person told that the plan hits something below the grid goes under it on
-    #: purpose. A straight route that happens to pass (in sprinkler_pipe.toml it scrapes under
-    #: the pipe by millimetres) is a poor guide: the re-planned trajectory only follows it at
-    #: rho < 1 and loses that margin (measured with the paper's first-waypoint shift, seeds 0-2:
-    #: sprinkler 25/30 refined straight first, 30/30 low first).
+    #: the order the draws cycle through the routes (0 straight, 1 low, 2 low with a detour),
+    #: for a scene with building services below the grid. Low first: a person told that the
+    #: plan hits something below the grid goes under it on purpose. A straight route that
+    #: happens to pass (in sprinkler_pipe.toml it scrapes under the pipe by millimetres) is a
+    #: poor guide: the re-planned trajectory loses that margin (measured with the paper's
+    #: first-waypoint shift, seeds 0-2: sprinkler 25/30 refined straight first, 30/30 low first).
     ROUTES = (1, 1, 2, 0)
+    #: ... and with everything in the plenum: a detour below the grid avoids nothing there and
+    #: adds path the other demonstrations lack, which DTW compresses into jumps of the aligned
+    #: correction (duct_over_cell.toml, seeds 0-2: 28/30 refined low first, 30/30 straight first).
+    ROUTES_PLENUM = (0, 1, 1, 2)
 
     def __init__(self, worksite: Worksite, world=None, clearance: float = DEFAULT_CLEARANCE):
         super().__init__(worksite, world)
         # a person keeps some distance from pipes and ducts: check with them grown
         self.scene = validation_scene(worksite, self.robot, clearance)
         self.tile_scene = validation_scene(worksite, None, clearance)
+        below = any(_lowest_z(size, at) < worksite.plane_height
+                    for _, size, at in worksite.obstacles)
+        self.routes = self.ROUTES if below else self.ROUTES_PLENUM
 
     def draw_from(self, rng: np.random.Generator, cell, start_pose: np.ndarray,
                   route: int) -> tuple[ExpertParams, list[np.ndarray]]:
@@ -251,12 +258,12 @@ class ObstacleAwareExpert(VerifiedExpert):
     def demonstrate_from(self, cell, start_pose, rng: np.random.Generator,
                          max_attempts: int = 40):
         """(times, poses, outcome, attempts) of the first draw that passes every check. Draws
-        cycle through the routes in ROUTES order: low, low, low with a detour, straight."""
+        cycle through the routes in ROUTES or ROUTES_PLENUM order (see there)."""
         start_pose = np.asarray(start_pose, float)
 
         def candidates():
             for k in range(max_attempts):
-                prm, vp = self.draw_from(rng, cell, start_pose, self.ROUTES[k % len(self.ROUTES)])
+                prm, vp = self.draw_from(rng, cell, start_pose, self.routes[k % len(self.routes)])
                 yield (prm, *self.path_from(cell, prm, start_pose, vp, rng))
 
         found = self.first_verified(cell, candidates(), rng)
@@ -265,6 +272,17 @@ class ObstacleAwareExpert(VerifiedExpert):
             return T, P, out, tried
         raise DemonstrationFailed(f"no collision-free demonstration for cell {tuple(cell)} from "
                                   f"{np.round(start_pose[:3], 3).tolist()} in {max_attempts} draws")
+
+
+def _lowest_z(size, at) -> float:
+    """The lowest point of a box of full `size` at pose `at` (7,)."""
+    from itertools import product
+
+    from ._pose import quat_rotate
+
+    half = np.asarray(size, float) / 2
+    return float(at[2] + min(quat_rotate(at[3:], half * np.array(c, float))[2]
+                             for c in product((-1, 1), repeat=3)))
 
 
 class ExpertDemonstrator:

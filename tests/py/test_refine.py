@@ -212,3 +212,16 @@ def test_follow_guide_keeps_the_refined_plan_by_the_correction(default_site):
         d = np.linalg.norm(path[:, None, :] - guide[None, ::3, :], axis=2).min(axis=1)
         nearest[follow] = float(np.mean(d))
     assert nearest[True] < 0.5 * nearest[False], nearest
+
+
+def test_the_expert_goes_low_first_only_where_something_hangs_below_the_grid():
+    from gco.refine import ObstacleAwareExpert
+
+    for scene, routes in (("duct_over_cell.toml", ObstacleAwareExpert.ROUTES_PLENUM),
+                          ("sprinkler_pipe.toml", ObstacleAwareExpert.ROUTES),
+                          ("cable_tray.toml", ObstacleAwareExpert.ROUTES)):
+        expert = ObstacleAwareExpert(load_worksite(SCENES_DIR / scene))
+        try:
+            assert expert.routes == routes, scene
+        finally:
+            expert.world.close()
