@@ -240,10 +240,11 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
   // the first reproduced waypoint when they differ (a projection, a boundary point, a guide).
   t = Clock::now();
   Reproduction reproduction = reproduce(gc, reproduce_from, start_section, first_waypoint);
-  if (options.guide >= 0 && options.follow_guide) {
-    const Eigen::Index offset = gc.sections() - reproduction.positions.rows();
+  // Row i of the reproduction lies on section start_section + i.
+  const bool follow = options.guide >= 0 && options.follow_guide;
+  if (follow) {
     for (Eigen::Index i = 0; i < reproduction.positions.rows(); ++i) {
-      reproduction.positions.row(i) = guided(gc, offset + i).transpose();
+      reproduction.positions.row(i) = guided(gc, reproduction.start_section + i).transpose();
     }
   }
   plan.similarity_ratio = reproduction.similarity_ratio;
@@ -283,10 +284,10 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
   if (oriented) {
     CriticalOrientations critical =
         critical_orientations(gc, critical_options, &reproduction.positions);
-    if (options.guide >= 0 && options.follow_guide) {
+    if (follow) {
       const Quaternions& demo =
           gc.demonstrations().orientations[static_cast<std::size_t>(options.guide)];
-      const Eigen::Index offset = gc.sections() - reproduction.positions.rows();
+      const Eigen::Index offset = reproduction.start_section;
       for (std::size_t j = 0; j < critical.indices.size(); ++j) {
         const Eigen::Index row = static_cast<Eigen::Index>(j);
         const Eigen::Quaterniond mean = quaternion_at(critical.orientations, row);
