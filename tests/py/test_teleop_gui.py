@@ -19,6 +19,7 @@ from gco.worksite import load_worksite
 pytestmark = pytest.mark.skipif(not (shutil.which("Xvfb") and shutil.which("xdotool")),
                                 reason="needs Xvfb and xdotool (make test installs them)")
 KEYS_SHOWN = "escape / q"   # the last line of the key table, printed as the loop starts
+GCO = [sys.executable, "-m", "gco.cli"]
 
 
 @pytest.fixture(scope="module")
@@ -89,9 +90,8 @@ class Session:
 
 def test_gco_record_moves_the_tool_with_the_keys_and_saves(display, tmp_path):
     out = tmp_path / "demo.csv"
-    with Session(display, [sys.executable, "-c", "import sys; from gco.cli import main; "
-                           "sys.exit(main(sys.argv[1:]))", "record", "--cell", "2,5",
-                           "--out", str(out)], tmp_path / "log") as s:
+    with Session(display, [*GCO, "record", "--cell", "2,5", "--out", str(out)],
+                 tmp_path / "log") as s:
         s.hold("r")
         s.hold("Up", 1.0)     # +y
         s.hold("e", 1.0)      # +z (PyBullet's X11 window reports page up as key -1)
@@ -141,12 +141,11 @@ def test_keyboard_demonstrator_records_from_the_plan_start(display, tmp_path):
 
 def test_preview_plays_the_plan_in_the_gui(display, tmp_path):
     env = dict(os.environ, DISPLAY=display)
-    cli = [sys.executable, "-c", "import sys; from gco.cli import main; sys.exit(main(sys.argv[1:]))"]
     plan = tmp_path / "plan.npz"
-    r = subprocess.run([*cli, "plan", "--cell", "2,5", "--out", str(plan), "--approve", "yes"],
+    r = subprocess.run([*GCO, "plan", "--cell", "2,5", "--out", str(plan), "--approve", "yes"],
                        env=env, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
-    r = subprocess.run([*cli, "preview", str(plan), "--out", str(tmp_path / "pv"), "--gui"],
+    r = subprocess.run([*GCO, "preview", str(plan), "--out", str(tmp_path / "pv"), "--gui"],
                        env=env, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "gui: played (success)" in r.stdout
