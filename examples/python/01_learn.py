@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 import gco
-from gco.experiments import default_bundle, load_demonstrations
+from gco.demos import default_bundle, load_demonstrations
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "examples_out")
 demos = load_demonstrations(default_bundle())          # {cell: [gco.Demonstration, ...]}

@@ -7,8 +7,9 @@ import sys
 from pathlib import Path
 
 import gco
-from gco.experiments import (default_bundle, learn, load_demonstrations, phase2_starts,
-                             planner_options)
+from gco.demos import default_bundle, load_demonstrations
+from gco.skill import learn, planner_options
+from gco.starts import phase2_starts
 from gco.refine import plan_record, save_plan
 from gco.worksite import load_worksite
 

@@ -7,7 +7,8 @@ Without --yes the terminal asks y/n (default no). The decision is stored in the 
 import sys
 from pathlib import Path
 
-from gco.refine import ask_terminal, load_plan, preview, save_plan
+from gco.approval import ask_terminal, preview
+from gco.refine import load_plan, save_plan
 from gco.worksite import load_worksite
 
 args = [a for a in sys.argv[1:] if not a.startswith("--")]

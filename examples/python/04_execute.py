@@ -5,7 +5,8 @@
 import sys
 from pathlib import Path
 
-from gco.refine import approve_and_execute, load_plan
+from gco.approval import approve_and_execute
+from gco.refine import load_plan
 from gco.worksite import load_worksite
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "examples_out")

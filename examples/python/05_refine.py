@@ -7,9 +7,10 @@ that demonstration (Eq. 10) until it is collision free.
 import sys
 
 import gco
-from gco.experiments import default_bundle, load_demonstrations
-from gco.hitl import hitl_starts
-from gco.refine import ExpertDemonstrator, refine
+from gco.demonstrators import ExpertDemonstrator
+from gco.demos import default_bundle, load_demonstrations
+from gco.refine import refine
+from gco.starts import clear_starts
 from gco.sim import World
 from gco.worksite import SCENES_DIR, load_worksite
 
@@ -17,7 +18,7 @@ ws = load_worksite(SCENES_DIR / "cable_tray.toml")
 cell = (2, 5)
 skill_cell = ws.demonstration_cell_for(*cell)
 demos = load_demonstrations(default_bundle())[skill_cell]
-start = hitl_starts(ws, cell, 1, seed=0)[0]
+start = clear_starts(ws, cell, 1, seed=0)[0]
 robot = ws.robot()
 planner = gco.Planner(robot, ws.fcl_scene(robot))
 expert = ExpertDemonstrator(seed=0)

@@ -62,7 +62,7 @@ def _experiment(args) -> int:
     if args.starts is not None and args.starts < 1:
         raise ValueError(f"--starts must be >= 1, got {args.starts}")
     if args.name == "hitl":
-        from .hitl import run_hitl
+        from .experiments import run_hitl
 
         if args.methods:
             raise ValueError("--methods does not apply to hitl (it runs GCOT with and without "
@@ -109,7 +109,7 @@ def _plan_path(text: str) -> str:
 
 
 def _demonstrator(args):
-    from .refine import ExpertDemonstrator, FileDemonstrator, KeyboardDemonstrator
+    from .demonstrators import ExpertDemonstrator, FileDemonstrator, KeyboardDemonstrator
 
     kind = args.demonstrator
     if kind == "expert":
@@ -125,9 +125,11 @@ def _plan(args) -> int:
     import numpy as np
 
     from . import _core
-    from .experiments import default_bundle, load_demonstrations, planner_options
-    from .refine import (ask_terminal, describe_collision, plan_record, preview, refine,
-                         save_plan, validation_scene)
+    from .approval import ask_terminal, preview
+    from .demos import default_bundle, load_demonstrations
+    from .refine import describe_collision, plan_record, refine, save_plan
+    from .skill import planner_options
+    from .starts import clear_starts
     from .worksite import load_worksite
 
     ws = load_worksite(args.scene)
@@ -142,11 +144,9 @@ def _plan(args) -> int:
     if skill_cell not in raw:
         raise ValueError(f"no demonstrations for cell {skill_cell} in the bundle "
                          f"(cells: {sorted(raw)})")
-    from .hitl import hitl_starts
-
-    start = args.start if args.start is not None else hitl_starts(ws, cell, 1, args.seed)[0]
+    start = args.start if args.start is not None else clear_starts(ws, cell, 1, args.seed)[0]
     robot = ws.robot()
-    planner = _core.Planner(robot, validation_scene(ws, robot, args.clearance))
+    planner = _core.Planner(robot, ws.fcl_scene(robot, clearance=args.clearance))
     options = planner_options(args.method, ws, args.seed)
     demonstrator = _demonstrator(args) if args.refine else None
     if demonstrator is not None and hasattr(demonstrator, "clearance"):
@@ -201,7 +201,8 @@ def _plan(args) -> int:
 
 
 def _preview(args) -> int:
-    from .refine import load_plan, preview
+    from .approval import preview
+    from .refine import load_plan
     from .worksite import load_worksite
 
     rec = load_plan(args.plan)
@@ -237,12 +238,13 @@ def _execute(args) -> int:
 
 def _refinement_arguments(p: argparse.ArgumentParser, scope: str = "") -> None:
     """The refinement options `plan` and `experiment hitl` share."""
-    from .refine import DEFAULT_CLEARANCE
+    from .refine import DEFAULT_SHIFT_RATIO
+    from .worksite import DEFAULT_CLEARANCE
 
     p.add_argument("--max-rounds", type=int, default=3, help=f"{scope}corrective "
                    "demonstrations at most (default 3)")
-    p.add_argument("--shift-ratio", type=float, default=0.9, help=f"{scope}rho of Eq. 10 in "
-                   "[0, 1] (default 0.9)")
+    p.add_argument("--shift-ratio", type=float, default=DEFAULT_SHIFT_RATIO,
+                   help=f"{scope}rho of Eq. 10 in [0, 1] (default {DEFAULT_SHIFT_RATIO})")
     p.add_argument("--follow-guide", action=argparse.BooleanOptionalAction, default=True,
                    help=f"{scope}keep the whole plan rho of the way toward the corrective "
                    "demonstration, positions and critical orientations (our extension of Eq. 10, "

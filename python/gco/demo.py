@@ -10,8 +10,9 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
-from .experiments import (default_bundle, learn, load_demonstrations, nearest_skill,
-                          phase1_starts, phase2_starts, planner_options)
+from .demos import default_bundle, load_demonstrations
+from .skill import learn, nearest_skill, planner_options
+from .starts import phase1_starts, phase2_starts
 
 
 def run_demo(out: str | Path = "out", scene_path=None, bundle_dir=None, seed: int = 0,

@@ -261,3 +261,17 @@ def save_set(directory: str | Path, demos: Sequence, cells: Sequence[tuple[int, 
 
 def load_csvs(paths: Iterable[str | Path]) -> list:
     return [load_csv(p) for p in paths]
+
+
+def default_bundle() -> Path:
+    """The bundled demonstrations: the installed package's data/demos, else the source tree's."""
+    here = Path(__file__).resolve().parent
+    installed = here / "data" / "demos"
+    return installed if installed.is_dir() else here.parents[1] / "data" / "demos"
+
+
+def load_demonstrations(bundle: str | Path) -> dict[tuple[int, int], list]:
+    """The demonstrations of an NPZ bundle (or of a directory's demos.npz), by target cell."""
+    path = Path(bundle)
+    b = load_bundle(path / "demos.npz" if path.is_dir() else path)
+    return {cell: b.for_cell(cell) for cell in b.target_cells}

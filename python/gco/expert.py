@@ -37,6 +37,11 @@ experiments' own seeded samplers.
 Every demonstration the expert keeps is (1) collision-free in the FCL scene (tile and robot
 links, through IK) and (2) executed in PyBullet to a seated success; otherwise the next random
 draw is tried.
+
+:class:`ObstacleAwareExpert` is the expert made obstacle-aware, for corrective demonstrations
+(:class:`gco.demonstrators.ExpertDemonstrator`): from a given start it varies its free choices
+(via points of the approach, band, twist, tilt, hover, timing) and keeps the first draw that is
+collision free in the obstacle scene grown by a clearance and seats the tile in PyBullet.
 """
 
 from __future__ import annotations
@@ -47,7 +52,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._pose import pose, quat_axis_angle, quat_mul, slerp
-from .worksite import Worksite
+from .worksite import DEFAULT_CLEARANCE, Worksite
 
 EXPERT_STREAM = 0x6578_7065  # "expe": spawn key that separates the expert's random stream
 #: Where the expert starts (tool0): horizontal distance from the target cell centre toward the
@@ -371,3 +376,111 @@ def generate_demos(worksite: Worksite, seed: int, cells=None, per_cell: int = 4,
     if out_dir is not None:
         save_set(out_dir, demos, cell_list, names, scene=worksite.path.name, seed=seed)
     return demos, cell_list, names
+
+
+# ------------------------------------------------------------------------------- obstacles
+class ObstacleAwareExpert(VerifiedExpert):
+    """The scripted expert, checked in an obstacle scene, starting from a given pose.
+
+    On top of the expert's own variation it may route the approach through up to two via
+    points (below the grid, the tile level), and it widens the twist, the insertion tilt and
+    where the band sits in the opening."""
+
+    #: depth (m) of the tool under the grid plane when the approach goes low, and the
+    #: sideways offset (m) of a detour
+    TRANSIT_DEPTH = (0.0, 0.08)
+    DETOUR = 0.35
+    #: twist and insertion tilt (degrees) of a correction: wider than the expert's habit
+    TWIST = (36.0, 50.0)
+    TILT = (38.0, 50.0)
+    #: the order the draws cycle through the routes (0 straight, 1 low, 2 low with a detour),
+    #: for a scene with building services below the grid. Low first: a person told that the
+    #: plan hits something below the grid goes under it on purpose. A straight route that
+    #: happens to pass (in sprinkler_pipe.toml it scrapes under the pipe by millimetres) is a
+    #: poor guide: the re-planned trajectory loses that margin (measured with the paper's
+    #: first-waypoint shift, seeds 0-2: sprinkler 25/30 refined straight first, 30/30 low first).
+    ROUTES = (1, 1, 2, 0)
+    #: ... and with everything in the plenum: a detour below the grid avoids nothing there and
+    #: adds path the other demonstrations lack, which DTW compresses into jumps of the aligned
+    #: correction (duct_over_cell.toml, seeds 0-2: 28/30 refined low first, 30/30 straight first).
+    ROUTES_PLENUM = (0, 1, 1, 2)
+
+    def __init__(self, worksite: Worksite, world=None, clearance: float = DEFAULT_CLEARANCE):
+        super().__init__(worksite, world)
+        # a person keeps some distance from pipes and ducts: check with them grown
+        self.scene = worksite.fcl_scene(self.robot, clearance=clearance)
+        self.tile_scene = worksite.fcl_scene(clearance=clearance)
+        below = any(_lowest_z(size, at) < worksite.plane_height
+                    for _, size, at in worksite.obstacles)
+        self.routes = self.ROUTES if below else self.ROUTES_PLENUM
+
+    def draw_from(self, rng: np.random.Generator, cell, start_pose: np.ndarray,
+                  route: int) -> tuple[ExpertParams, list[np.ndarray]]:
+        """A draw of the expert's choices from `start_pose`, and the via points of its approach:
+        route 0 straight to the cell, 1 low (down first, across under everything, then up under
+        the cell), 2 low with a sideways detour."""
+        prm = self.draw(rng, cell)
+        prm.start = np.asarray(start_pose[:3], float).copy()
+        # More twist and a flatter tilt keep the tile lower over the robot's side of the cell
+        # (under a duct); the check below decides whether a draw still passes the opening.
+        prm.psi = self.twist_sign * math.radians(rng.uniform(*self.TWIST))
+        prm.theta0 = math.radians(rng.uniform(*self.TILT))
+        prm.band = np.array([rng.uniform(-0.055, -0.035), rng.uniform(-0.026, -0.010)])
+        prm.hover = rng.uniform(0.012, 0.028)
+        if route == 0:
+            return prm, []
+        frames = self.keyframes(cell, prm)
+        a = np.asarray(start_pose[:3], float)
+        b = np.asarray(frames[1][0][:3], float)  # the level pose under the tilted one
+        low = min(a[2], b[2]) - rng.uniform(*self.TRANSIT_DEPTH)
+        vias = [np.array([a[0], a[1], low])]
+        if route == 2:
+            d = b - a
+            side = np.array([-d[1], d[0], 0.0])
+            side /= max(np.linalg.norm(side), 1e-9)
+            mid = (a + b) / 2 + side * rng.choice([-1.0, 1.0]) * rng.uniform(0.5, 1.0) * self.DETOUR
+            vias.append(np.array([mid[0], mid[1], low]))
+        vias.append(np.array([b[0], b[1], low]))
+        return prm, vias
+
+    def path_from(self, cell, prm: ExpertParams, start_pose: np.ndarray, vias, rng):
+        """Keyframes with the start pose and via points, sampled as the expert does."""
+        frames = self.keyframes(cell, prm)
+        q0 = np.asarray(start_pose[3:], float)
+        frames[0] = (pose(start_pose[:3], q0), 0.0)
+        extra = []
+        for v in vias:
+            extra.append((pose(v, q0), 1.2))
+        frames = frames[:1] + extra + frames[1:]
+        T, P = self.nominal_path(cell, prm, rng=rng, frames=frames)
+        P[0] = np.asarray(start_pose, float)
+        return T, P
+
+    def demonstrate_from(self, cell, start_pose, rng: np.random.Generator,
+                         max_attempts: int = 40):
+        """(times, poses, outcome, attempts) of the first draw that passes every check. Draws
+        cycle through the routes in ROUTES or ROUTES_PLENUM order (see there)."""
+        start_pose = np.asarray(start_pose, float)
+
+        def candidates():
+            for k in range(max_attempts):
+                prm, vp = self.draw_from(rng, cell, start_pose, self.routes[k % len(self.routes)])
+                yield (prm, *self.path_from(cell, prm, start_pose, vp, rng))
+
+        found = self.first_verified(cell, candidates(), rng)
+        if found is not None:
+            _, T, P, out, tried = found
+            return T, P, out, tried
+        raise DemonstrationFailed(f"no collision-free demonstration for cell {tuple(cell)} from "
+                                  f"{np.round(start_pose[:3], 3).tolist()} in {max_attempts} draws")
+
+
+def _lowest_z(size, at) -> float:
+    """The lowest point of a box of full `size` at pose `at` (7,)."""
+    from itertools import product
+
+    from ._pose import quat_rotate
+
+    half = np.asarray(size, float) / 2
+    return float(at[2] + min(quat_rotate(at[3:], half * np.array(c, float))[2]
+                             for c in product((-1, 1), repeat=3)))

@@ -1,10 +1,9 @@
-"""Human-in-the-loop refinement (paper Figs. 17-18) and plan approval.
+"""Human-in-the-loop refinement (paper Figs. 17-18).
 
-Refinement
-----------
 :func:`refine` plans with GCOT; when the FCL validation reports a collision it asks a
-:class:`Demonstrator` for one new demonstration from the same start to the target cell, adds it
-to the raw demonstrations, preprocesses (RDP, resampling, DTW) and re-plans with
+:class:`gco.demonstrators.Demonstrator` for one new demonstration from the same start to the
+target cell, adds it to the raw demonstrations, preprocesses (RDP, resampling, DTW) and
+re-plans with
 ``PlannerOptions.guide`` set to the new demonstration's index and ``PlannerOptions.shift_ratio``
 = rho; this repeats until the plan is collision free or ``max_rounds`` demonstrations have been
 asked for. Every round is recorded in :class:`RefinementRound`.
@@ -41,316 +40,28 @@ the skill's own demonstration cell. Before it joins the set it is translated by 
 the two cell centres, so every demonstration of the set is expressed at the skill's cell (the
 planner translates them all to the target again; translation is exactly invertible).
 
-Demonstrators
--------------
-- :class:`KeyboardDemonstrator`: a person at the keyboard (the PyBullet GUI recorder of
-  :mod:`gco.teleop`); needs a display.
-- :class:`FileDemonstrator`: pre-recorded CSV or NPZ demonstrations, handed out in order.
-- :class:`ExpertDemonstrator`: the scripted expert (:mod:`gco.expert`) made obstacle-aware: it
-  varies its free choices (via points of the approach, band, twist, tilt, hover, timing) from a
-  seed and keeps the first draw that is collision free in the obstacle scene's FCL scene (tile
-  and robot links) and seats the tile in PyBullet.
-
-Validation margin
------------------
-:func:`validation_scene` builds the FCL scene plans are validated in, with the building-services
-obstacles (not the grid) grown by a clearance, 5 mm by default (:data:`DEFAULT_CLEARANCE`); the
-obstacle-aware expert keeps the same margin. At 0 (FCL's own 0.5 mm contact tolerance only) an
-accepted refined plan can graze the duct drop in PyBullet, which sees contacts about 1 mm
-sooner: seen in one of 30 cases while the drop was being placed and in the test suite's seed
-11; with the final scenes ``gco experiment hitl`` (seed 0) refines 30/30 at both 0 and 5 mm.
-
-Approval
---------
-:func:`preview` writes a rendered strip of the planned execution (PyBullet TinyRenderer,
-headless) and the cylinder plot, and plays the plan in the PyBullet GUI when asked and a
-display exists. :func:`approve_and_execute` calls an approval callback before anything is
-executed: a callback that returns False prevents execution; one that raises propagates and
-nothing is executed (all files written by this module are written atomically).
+Plans are validated in the worksite's FCL scene with the building-services obstacles grown by a
+clearance (:meth:`gco.worksite.Worksite.fcl_scene`, :data:`gco.worksite.DEFAULT_CLEARANCE`);
+the planner given to :func:`refine` carries that scene. Previewing and approving a plan is
+:mod:`gco.approval`; the plan files are the block at the end of this module.
 """
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Protocol, Sequence, runtime_checkable
+from typing import Callable, Sequence
 
 import numpy as np
 
 from . import _core
-from ._pose import pose
-from .expert import DemonstrationFailed, ExpertParams, VerifiedExpert, expert_rng
+from .demonstrators import Demonstrator, NoDemonstration
+from .skill import planner_options
 from .worksite import Worksite
 
+#: rho of Eq. 10 (see the module docstring)
 DEFAULT_SHIFT_RATIO = 0.9
-#: Margin (m) around building-services obstacles, for validation and for the expert alike:
-#: FCL's exact boxes against PyBullet's contacts (which see ~1 mm further) need a few mm.
-DEFAULT_CLEARANCE = 0.005
-
-
-# ------------------------------------------------------------------------------- protocol
-@runtime_checkable
-class Demonstrator(Protocol):
-    """Gives one new demonstration, from `start_pose` to the seated pose in `cell`."""
-
-    def demonstrate(self, worksite: Worksite, cell: tuple[int, int], start_pose: np.ndarray,
-                    collision: str) -> "_core.Demonstration":
-        """`collision` describes what the rejected plan hit ("" on a rejection without one)."""
-        ...
-
-
-class NoDemonstration(RuntimeError):
-    """A demonstrator could not provide a demonstration (none left, none recorded, ...)."""
-
-
-def _to_demo(T: np.ndarray, P: np.ndarray) -> "_core.Demonstration":
-    from .demos import _demonstration
-
-    return _demonstration(np.asarray(T, float), np.asarray(P[:, :3], float),
-                          np.asarray(P[:, 3:], float))
-
-
-def _poses(demo) -> np.ndarray:
-    return np.hstack([np.asarray(demo.positions, float), np.asarray(demo.orientations, float)])
-
-
-# ------------------------------------------------------------------------------- keyboard
-class KeyboardDemonstrator:
-    """A person demonstrates with the keyboard recorder (PyBullet GUI; needs a display).
-
-    The recorder starts at the plan's start pose; the demonstration is saved to
-    ``out_dir/correction_<k>.csv`` (atomically) and returned."""
-
-    def __init__(self, out_dir: str | Path = "corrections", rate: float = 50.0):
-        self.out_dir = Path(out_dir)
-        self.rate = rate
-        self.count = 0
-
-    def demonstrate(self, worksite, cell, start_pose, collision):
-        from . import teleop
-        from .demos import load_csv
-
-        if not teleop.has_display():
-            raise NoDemonstration("the keyboard demonstrator needs a display (DISPLAY / "
-                                  "WAYLAND_DISPLAY unset); use --demonstrator file or expert")
-        if collision:
-            print(f"the plan would collide: {collision}. Demonstrate a way around it.", flush=True)
-        path = self.out_dir / f"correction_{self.count}.csv"
-        self.count += 1
-        # A file left by an earlier session must not pass for this recording.
-        path.unlink(missing_ok=True)
-        status = teleop.run(worksite, tuple(cell), path, rate=self.rate,
-                            start_pose=np.asarray(start_pose, float))
-        if status not in (0, 130) or not path.is_file():
-            raise NoDemonstration(f"nothing recorded (recorder exit status {status})")
-        return load_csv(path)
-
-
-# ------------------------------------------------------------------------------- files
-class FileDemonstrator:
-    """Pre-recorded demonstrations (CSV files, or every demonstration of NPZ bundles), handed
-    out in the order given; :class:`NoDemonstration` when they run out."""
-
-    def __init__(self, paths: Sequence[str | Path]):
-        from .demos import load_bundle, load_csv
-
-        self.demos = []
-        for p in paths:
-            p = Path(p)
-            if p.suffix.lower() == ".npz":
-                self.demos.extend(load_bundle(p).demonstrations)
-            elif p.suffix.lower() == ".csv":
-                self.demos.append(load_csv(p))
-            else:
-                raise ValueError(f"{p}: expected a .csv demonstration or an .npz bundle")
-        if not self.demos:
-            raise ValueError("FileDemonstrator: no demonstrations given")
-        self.next = 0
-
-    def demonstrate(self, worksite, cell, start_pose, collision):
-        if self.next >= len(self.demos):
-            raise NoDemonstration(f"all {len(self.demos)} recorded demonstrations used")
-        d = self.demos[self.next]
-        self.next += 1
-        return d
-
-
-# ------------------------------------------------------------------------------- expert
-class ObstacleAwareExpert(VerifiedExpert):
-    """The scripted expert, checked in an obstacle scene, starting from a given pose.
-
-    On top of the expert's own variation it may route the approach through up to two via
-    points (below the grid, the tile level), and it widens the twist, the insertion tilt and
-    where the band sits in the opening."""
-
-    #: depth (m) of the tool under the grid plane when the approach goes low, and the
-    #: sideways offset (m) of a detour
-    TRANSIT_DEPTH = (0.0, 0.08)
-    DETOUR = 0.35
-    #: twist and insertion tilt (degrees) of a correction: wider than the expert's habit
-    TWIST = (36.0, 50.0)
-    TILT = (38.0, 50.0)
-    #: the order the draws cycle through the routes (0 straight, 1 low, 2 low with a detour),
-    #: for a scene with building services below the grid. Low first: a person told that the
-    #: plan hits something below the grid goes under it on purpose. A straight route that
-    #: happens to pass (in sprinkler_pipe.toml it scrapes under the pipe by millimetres) is a
-    #: poor guide: the re-planned trajectory loses that margin (measured with the paper's
-    #: first-waypoint shift, seeds 0-2: sprinkler 25/30 refined straight first, 30/30 low first).
-    ROUTES = (1, 1, 2, 0)
-    #: ... and with everything in the plenum: a detour below the grid avoids nothing there and
-    #: adds path the other demonstrations lack, which DTW compresses into jumps of the aligned
-    #: correction (duct_over_cell.toml, seeds 0-2: 28/30 refined low first, 30/30 straight first).
-    ROUTES_PLENUM = (0, 1, 1, 2)
-
-    def __init__(self, worksite: Worksite, world=None, clearance: float = DEFAULT_CLEARANCE):
-        super().__init__(worksite, world)
-        # a person keeps some distance from pipes and ducts: check with them grown
-        self.scene = validation_scene(worksite, self.robot, clearance)
-        self.tile_scene = validation_scene(worksite, None, clearance)
-        below = any(_lowest_z(size, at) < worksite.plane_height
-                    for _, size, at in worksite.obstacles)
-        self.routes = self.ROUTES if below else self.ROUTES_PLENUM
-
-    def draw_from(self, rng: np.random.Generator, cell, start_pose: np.ndarray,
-                  route: int) -> tuple[ExpertParams, list[np.ndarray]]:
-        """A draw of the expert's choices from `start_pose`, and the via points of its approach:
-        route 0 straight to the cell, 1 low (down first, across under everything, then up under
-        the cell), 2 low with a sideways detour."""
-        prm = self.draw(rng, cell)
-        prm.start = np.asarray(start_pose[:3], float).copy()
-        # More twist and a flatter tilt keep the tile lower over the robot's side of the cell
-        # (under a duct); the check below decides whether a draw still passes the opening.
-        prm.psi = self.twist_sign * math.radians(rng.uniform(*self.TWIST))
-        prm.theta0 = math.radians(rng.uniform(*self.TILT))
-        prm.band = np.array([rng.uniform(-0.055, -0.035), rng.uniform(-0.026, -0.010)])
-        prm.hover = rng.uniform(0.012, 0.028)
-        if route == 0:
-            return prm, []
-        frames = self.keyframes(cell, prm)
-        a = np.asarray(start_pose[:3], float)
-        b = np.asarray(frames[1][0][:3], float)  # the level pose under the tilted one
-        low = min(a[2], b[2]) - rng.uniform(*self.TRANSIT_DEPTH)
-        vias = [np.array([a[0], a[1], low])]
-        if route == 2:
-            d = b - a
-            side = np.array([-d[1], d[0], 0.0])
-            side /= max(np.linalg.norm(side), 1e-9)
-            mid = (a + b) / 2 + side * rng.choice([-1.0, 1.0]) * rng.uniform(0.5, 1.0) * self.DETOUR
-            vias.append(np.array([mid[0], mid[1], low]))
-        vias.append(np.array([b[0], b[1], low]))
-        return prm, vias
-
-    def path_from(self, cell, prm: ExpertParams, start_pose: np.ndarray, vias, rng):
-        """Keyframes with the start pose and via points, sampled as the expert does."""
-        frames = self.keyframes(cell, prm)
-        q0 = np.asarray(start_pose[3:], float)
-        frames[0] = (pose(start_pose[:3], q0), 0.0)
-        extra = []
-        for v in vias:
-            extra.append((pose(v, q0), 1.2))
-        frames = frames[:1] + extra + frames[1:]
-        T, P = self.nominal_path(cell, prm, rng=rng, frames=frames)
-        P[0] = np.asarray(start_pose, float)
-        return T, P
-
-    def demonstrate_from(self, cell, start_pose, rng: np.random.Generator,
-                         max_attempts: int = 40):
-        """(times, poses, outcome, attempts) of the first draw that passes every check. Draws
-        cycle through the routes in ROUTES or ROUTES_PLENUM order (see there)."""
-        start_pose = np.asarray(start_pose, float)
-
-        def candidates():
-            for k in range(max_attempts):
-                prm, vp = self.draw_from(rng, cell, start_pose, self.routes[k % len(self.routes)])
-                yield (prm, *self.path_from(cell, prm, start_pose, vp, rng))
-
-        found = self.first_verified(cell, candidates(), rng)
-        if found is not None:
-            _, T, P, out, tried = found
-            return T, P, out, tried
-        raise DemonstrationFailed(f"no collision-free demonstration for cell {tuple(cell)} from "
-                                  f"{np.round(start_pose[:3], 3).tolist()} in {max_attempts} draws")
-
-
-def _lowest_z(size, at) -> float:
-    """The lowest point of a box of full `size` at pose `at` (7,)."""
-    from itertools import product
-
-    from ._pose import quat_rotate
-
-    half = np.asarray(size, float) / 2
-    return float(at[2] + min(quat_rotate(at[3:], half * np.array(c, float))[2]
-                             for c in product((-1, 1), repeat=3)))
-
-
-class ExpertDemonstrator:
-    """The obstacle-aware scripted expert as a demonstrator (deterministic from `seed`).
-
-    Parameters
-    ----------
-    seed : int
-        Seed of its random stream (combined with the cell and a call counter).
-    clearance : float
-        Margin (m) it keeps from the building-services obstacles (see validation_scene).
-    max_attempts : int
-        Draws tried per demonstration before :class:`NoDemonstration`.
-    """
-
-    def __init__(self, seed: int = 0, max_attempts: int = 40,
-                 clearance: float = DEFAULT_CLEARANCE):
-        self.seed = int(seed)
-        self.clearance = float(clearance)
-        self.max_attempts = int(max_attempts)
-        self.calls = 0
-        self._experts: dict[str, ObstacleAwareExpert] = {}
-        self.last_attempts = 0
-
-    def _expert(self, worksite: Worksite) -> ObstacleAwareExpert:
-        key = str(worksite.path)
-        if key not in self._experts:
-            self._experts[key] = ObstacleAwareExpert(worksite, clearance=self.clearance)
-        return self._experts[key]
-
-    def close(self) -> None:
-        for e in self._experts.values():
-            e.world.close()
-        self._experts.clear()
-
-    def demonstrate(self, worksite, cell, start_pose, collision):
-        expert = self._expert(worksite)
-        rng = expert_rng(self.seed * 7919 + self.calls, tuple(cell))
-        self.calls += 1
-        try:
-            T, P, _out, tried = expert.demonstrate_from(cell, start_pose, rng, self.max_attempts)
-        except DemonstrationFailed as exc:
-            raise NoDemonstration(str(exc)) from None
-        self.last_attempts = tried
-        return _to_demo(T, P)
-
-
-# ------------------------------------------------------------------------------- validation
-GRID_PREFIXES = ("main_tee_", "cross_tee_", "slab")
-
-
-def validation_scene(worksite: Worksite, robot=None, clearance: float = DEFAULT_CLEARANCE):
-    """The FCL scene a plan is validated in before approval: the worksite's boxes with every
-    building-services obstacle (not the grid, not the slab) grown by `clearance` (m) on each
-    side, so an accepted plan passes them with at least that margin. The grid is not grown:
-    the tile passes the opening with only ~1 cm to spare by design."""
-    if not (clearance >= 0.0 and math.isfinite(clearance)):
-        raise ValueError(f"clearance must be a finite number >= 0, got {clearance}")
-    scene = _core.Scene()
-    for name, size, p in worksite.boxes():
-        if not name.startswith(GRID_PREFIXES):
-            size = np.asarray(size, float) + 2.0 * clearance
-        scene.add_obstacle(_core.OrientedBox(name, np.asarray(size, float), np.asarray(p, float)))
-    scene.set_carried(_core.OrientedBox("tile", np.asarray(worksite.tile_size, float),
-                                        worksite.tile_in_tool))
-    if robot is not None:
-        scene.set_robot(robot)
-    return scene
 
 
 # ------------------------------------------------------------------------------- refinement
@@ -428,7 +139,7 @@ def refine(planner, worksite: Worksite, demos_raw: Sequence, cell: tuple[int, in
     demos_raw : the skill's raw demonstrations (gco.Demonstration), recorded at `skill_cell`
     cell : target cell; start : start tool pose (7,)
     demonstrator : a Demonstrator, or None to plan once without refinement
-    options : gco.PlannerOptions (default: experiments.planner_options("GCOT", ...))
+    options : gco.PlannerOptions (default: gco.skill.planner_options("GCOT", ...))
     skill_cell : the cell the raw demonstrations were recorded at (default: the worksite's
         demonstration cell for `cell`); corrective demonstrations are translated to it
     follow_guide : sets ``options.follow_guide`` for every round: keep the whole re-planned
@@ -443,8 +154,6 @@ def refine(planner, worksite: Worksite, demos_raw: Sequence, cell: tuple[int, in
     -------
     RefinementResult (never executes anything)
     """
-    from .experiments import planner_options
-
     if max_rounds < 0:
         raise ValueError(f"max_rounds must be >= 0, got {max_rounds}")
     if not (0.0 <= shift_ratio <= 1.0):
@@ -621,92 +330,3 @@ def load_plan(path: str | Path) -> dict:
 def _is_int(v) -> bool:
     return not isinstance(v, bool) and isinstance(v, (int, float, np.integer, np.floating)) \
         and float(v).is_integer()
-
-
-# ------------------------------------------------------------------------------- approval
-def preview(plan_or_record, worksite: Worksite, out_dir: str | Path, cell=None, robot=None,
-            gui: bool = False, frames: int = 6) -> dict:
-    """Writes ``preview_strip.png`` (the planned execution rendered headless by TinyRenderer)
-    and ``preview_cylinder.png`` (for a record: its cylinder, re-encoded by :func:`cylinder_of`;
-    records written before they kept it get the strip only); with `gui` and a display
-    also plays the plan in the PyBullet GUI. Nothing is executed for real: the strip is a
-    simulated run. Returns the paths written and the simulated outcome."""
-    from .plots import cylinder_figure
-    from .sim import render_execution
-
-    out_dir = Path(out_dir)
-    if isinstance(plan_or_record, dict):
-        q = np.asarray(plan_or_record["joints"], float)
-        poses = np.asarray(plan_or_record["poses"], float)
-        cell = cell or plan_or_record["cell"]
-        cylinder = cylinder_of(plan_or_record)
-        insertion = int(plan_or_record.get("insertion", -1))
-        critical = np.asarray(plan_or_record.get("critical_indices", []), int)
-    else:
-        q = np.asarray(plan_or_record.joints, float)
-        poses = np.asarray(plan_or_record.poses, float)
-        cylinder = plan_or_record.cylinder
-        insertion = int(plan_or_record.insertion)
-        critical = np.asarray(plan_or_record.critical_indices, int)
-    if cell is None:
-        raise ValueError("preview: the target cell is needed")
-    robot = robot or worksite.robot()
-    written = {}
-    strip_path = out_dir / "preview_strip.png"
-    outcome = render_execution(worksite, q, tuple(cell), strip_path, frames=frames, robot=robot)
-    written["strip"] = str(strip_path)
-    if cylinder is not None:
-        demo_xyz = np.asarray(cylinder.positions)
-        p = cylinder_figure(cylinder, demo_xyz, poses[:, :3], out_dir / "preview_cylinder.png",
-                            insertion=insertion, critical=critical, start=poses[0, :3],
-                            target=poses[-1, :3], title="plan preview: cylinder and trajectory")
-        written["cylinder"] = str(p)
-    if gui:
-        from .teleop import has_display
-
-        if has_display():
-            from .sim import World
-
-            with World(worksite, gui=True) as w:
-                played = w.execute(q, tuple(cell), robot=robot)
-            written["gui"] = f"played ({played.status})"
-        else:
-            written["gui"] = "no display"
-    return dict(files=written, simulated=outcome.status)
-
-
-def ask_terminal(prompt: str = "Execute this plan? [y/N] ", stream_in=None, stream_out=None) -> bool:
-    """y/n in the terminal, defaulting to no (also on end of input)."""
-    import sys
-
-    stream_in = stream_in or sys.stdin
-    stream_out = stream_out or sys.stdout
-    stream_out.write(prompt)
-    stream_out.flush()
-    line = stream_in.readline()
-    return line.strip().lower() in ("y", "yes")
-
-
-@dataclass
-class ApprovalResult:
-    approved: bool
-    outcome: object = None   # gco.sim.Outcome when executed
-
-
-def approve_and_execute(q_path: np.ndarray, worksite: Worksite, cell, approve: Callable[[], bool],
-                        world=None, robot=None) -> ApprovalResult:
-    """Calls `approve()` first; executes in PyBullet only on True. An exception from `approve`
-    propagates before anything runs."""
-    if not approve():
-        return ApprovalResult(False)
-    from .sim import World
-
-    robot = robot or worksite.robot()
-    own = world is None
-    world = world or World(worksite)
-    try:
-        out = world.execute(np.asarray(q_path, float), tuple(cell), robot=robot)
-    finally:
-        if own:
-            world.close()
-    return ApprovalResult(True, out)

@@ -7,99 +7,39 @@ constraint. :meth:`World.execute` plays a time-parameterized joint path with pos
 records tile and robot contacts with the static bodies, releases the tile, moves the tool away,
 lets the tile settle under gravity and classifies the run (:class:`Outcome`).
 
-Outcome classes (the paper's Table 1):
-- ``ik_failed``: the joint path has waypoints whose IK did not converge (nothing is executed).
-- ``unable_to_pass``: the tile first touched the grid from below (its centre under the grid
-  plane) tilted less than ``level_tilt`` (default 30 degrees): oriented so that it cannot fit
-  the opening
-  (the shallowest tilt that passes this grid, with the best twist, is 22-25 degrees), pressed
-  against the tees (the paper's GC failures: position-only IK leaves the tile at 16-26 degrees
-  on the bundled demonstrations, all 12 fail this way).
-- ``collided``: any other contact of the tile or a robot link with a tee, the slab or an
-  obstacle (the first one is reported with its waypoint).
-- ``exceeded_threshold``: no collision, but the settled tile's volumetric difference to the
-  seated target is above the threshold (value reported).
-- ``success``: no collision and volumetric difference <= threshold.
-Contacts between the tile and the flanges of the target cell during the final seating, when
-the tile is within ``seat_tolerance`` of its target, are the intended contact and not counted.
+The outcome classes (the paper's Table 1) are decided by :func:`gco.outcome.classify_outcome`
+from what the run recorded. Contacts between the tile and the flanges of the target cell during
+the final seating, when the tile is within ``seat_tolerance`` of its target, are the intended
+contact and not counted.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import struct
+import sys
 import zlib
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
 from ._pose import compose, quat_angle, quat_rotate
-from .worksite import Worksite
-
-SUCCESS = "success"
-COLLIDED = "collided"
-UNABLE_TO_PASS = "unable_to_pass"
-EXCEEDED_THRESHOLD = "exceeded_threshold"
-IK_FAILED = "ik_failed"
-OUTCOMES = (SUCCESS, COLLIDED, UNABLE_TO_PASS, EXCEEDED_THRESHOLD, IK_FAILED)
+from .outcome import (COLLIDED, EXCEEDED_THRESHOLD, IK_FAILED, LEVEL_TILT, OUTCOMES,  # noqa: F401
+                      SUCCESS, UNABLE_TO_PASS, Contact, Outcome, classify_outcome)
+from .worksite import SLAB, Worksite, is_grid
 
 # Acceleration limits for time-parameterization: the KR 120's data sheet gives none; ~2x the
 # velocity limit per second is a gentle, realistic ramp (0.5 s to full speed).
 ACCEL_FACTOR = 2.0
 
 
-@dataclass
-class Contact:
-    time: float
-    waypoint: int
-    body: str            # static body hit (tee flange/web, slab, obstacle)
-    part: str            # "tile" or the robot link name
-    depth: float         # penetration depth, m (positive)
-
-    def __str__(self) -> str:  # pragma: no cover - cosmetic
-        return f"{self.part} hit {self.body} at waypoint {self.waypoint} (t={self.time:.2f} s)"
-
-
-@dataclass
-class Outcome:
-    """The result of one execution."""
-
-    status: str
-    volumetric_difference: float = float("nan")
-    threshold: float = float("nan")
-    final_tile_pose: np.ndarray | None = None
-    target_tile_pose: np.ndarray | None = None
-    first_contact: Contact | None = None
-    contacts: list[Contact] = field(default_factory=list)
-    max_tile_height: float = float("nan")   # highest lowest-corner z of the tile, m
-    duration: float = 0.0                     # s of simulated motion
-    ik_failure: int = -1                      # first failing waypoint when status is ik_failed
-    message: str = ""
-
-    @property
-    def success(self) -> bool:
-        return self.status == SUCCESS
-
-    def to_dict(self) -> dict:
-        """JSON-ready summary (poses as lists, the first contact as a dict)."""
-        fc = self.first_contact
-        return {
-            "status": self.status,
-            "volumetric_difference_m3": self.volumetric_difference,
-            "threshold_m3": self.threshold,
-            "final_tile_pose": None if self.final_tile_pose is None else list(map(float, self.final_tile_pose)),
-            "target_tile_pose": None if self.target_tile_pose is None else list(map(float, self.target_tile_pose)),
-            "first_contact": None if fc is None else {"time": fc.time, "waypoint": fc.waypoint,
-                                                      "body": fc.body, "part": fc.part,
-                                                      "depth": fc.depth},
-            "contacts": len(self.contacts),
-            "max_tile_height": self.max_tile_height,
-            "duration_s": self.duration,
-            "ik_failure": self.ik_failure,
-            "message": self.message,
-        }
+def has_display() -> bool:
+    """True when a GUI window can be opened (X11 / Wayland on Linux; always on macOS/Windows)."""
+    if sys.platform.startswith("linux"):
+        return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    return True
 
 
 def _core():
@@ -136,8 +76,6 @@ class World:
         self.ws = worksite
         self.time_step = time_step
         if gui:
-            from .teleop import has_display
-
             if not has_display():  # PyBullet would end the whole process instead of failing
                 raise RuntimeError("the PyBullet GUI needs a display (DISPLAY is not set)")
         self.cid = p.connect(p.GUI if gui else p.DIRECT)
@@ -189,9 +127,9 @@ class World:
 
     @staticmethod
     def _colour(name: str) -> list[float]:
-        if name.startswith(("main_tee", "cross_tee")):
+        if is_grid(name):
             return [0.92, 0.92, 0.95, 1]
-        if name == "slab":
+        if name == SLAB:
             return [0.55, 0.55, 0.55, 1]
         return [0.3, 0.5, 0.8, 1]
 
@@ -290,7 +228,8 @@ class World:
         than `penetration` (m) any static body."""
         return any(d <= -penetration for _, d in self.tile_contacts(tile_pose))
 
-    def _contacts_now(self, waypoint: int, t: float, tolerance: float) -> list[Contact]:
+    def _contacts_now(self, waypoint: int, t: float, tolerance: float,
+                      tile_pose: np.ndarray | None = None) -> list[Contact]:
         p = self.p
         out = []
         for body_a, part_of in ((self.tile, None), (self.robot, "robot")):
@@ -300,16 +239,16 @@ class World:
                 if name is None or pt[8] > -tolerance:
                     continue
                 part = "tile" if part_of is None else self.link_names.get(pt[3], str(pt[3]))
-                out.append(Contact(t, waypoint, name, part, -pt[8]))
+                out.append(Contact(t, waypoint, name, part, -pt[8], tile_pose))
         return out
 
     # --- execution --------------------------------------------------------------------------
     def execute(self, q_path: np.ndarray, target_cell: tuple[int, int], times: np.ndarray | None = None,
                 robot=None, velocity_scale: float = 1.0, contact_tolerance: float = 0.0005,
                 seat_tolerance: float = 0.004, settle_time: float = 1.5,
-                level_tilt: float = math.radians(30.0),
+                level_tilt: float = LEVEL_TILT,
                 frame_callback=None, frame_every: float = 0.0) -> Outcome:
-        """Plays a joint path and classifies the run.
+        """Plays a joint path and classifies the run (:func:`gco.outcome.classify_outcome`).
 
         Parameters
         ----------
@@ -336,7 +275,6 @@ class World:
             times = time_parameterize(q_path, self.velocity_limits, velocity_scale)
         times = np.asarray(times, float)
         target_tile, _ = self.ws.cell_target(*target_cell)
-        threshold = self.ws.volumetric_threshold()
         half = self.ws.tile_size / 2
         corners = np.array([[sx * half[0], sy * half[1], -half[2]]
                             for sx in (-1, 1) for sy in (-1, 1)])
@@ -345,8 +283,6 @@ class World:
         self.grasp()
         contacts: list[Contact] = []
         max_low = -math.inf
-        tilt_first = None
-        z_first = math.inf
         forces = [max(float(e), 1000.0) * 2 for e in self.effort_limits]
         n_steps = int(math.ceil(times[-1] / self.time_step))
         next_frame = 0.0
@@ -368,12 +304,9 @@ class World:
             max_low = max(max_low, low)
             near_seat = (np.linalg.norm(tp[:3] - target_tile[:3]) < seat_tolerance
                          and quat_angle(tp[3:], target_tile[3:]) < math.radians(3))
-            for c in self._contacts_now(k, t, contact_tolerance):
+            for c in self._contacts_now(k, t, contact_tolerance, tp):
                 if near_seat and c.part == "tile" and c.body.endswith("_flange"):
                     continue
-                if tilt_first is None:
-                    tilt_first = quat_angle(tp[3:], np.array([0, 0, 0, 1.0])) if c.part == "tile" else 90.0
-                    z_first = float(tp[2])
                 contacts.append(c)
             if frame_callback is not None and t >= next_frame:
                 frame_callback(self, t)
@@ -388,28 +321,10 @@ class World:
         self._retreat(robot, forces)
         for _ in range(int(settle_time / self.time_step)):
             self._call(p.stepSimulation)
-        final = self.tile_pose()
-        core = _core()
-        vd = float(core.volumetric_difference(self.ws.tile_box(target_tile, "desired"),
-                                              self.ws.tile_box(final, "placed")))
-        out = Outcome(status=SUCCESS, volumetric_difference=vd, threshold=threshold,
-                      final_tile_pose=final, target_tile_pose=target_tile, contacts=contacts,
-                      max_tile_height=max_low, duration=float(times[-1]))
-        if contacts:
-            out.first_contact = contacts[0]
-            grid_hit = contacts[0].body.startswith(("main_tee", "cross_tee"))
-            from_below = z_first < self.ws.plane_height
-            if grid_hit and from_below and tilt_first is not None and tilt_first < level_tilt:
-                out.status = UNABLE_TO_PASS
-                out.message = (f"the tile met the grid from below tilted only "
-                               f"{math.degrees(tilt_first):.0f} degrees: it cannot fit the opening "
-                               f"({contacts[0]})")
-            else:
-                out.status = COLLIDED
-                out.message = str(contacts[0])
-        elif vd > threshold:
-            out.status = EXCEEDED_THRESHOLD
-            out.message = f"volumetric difference {vd * 1e6:.1f} cm^3 > {threshold * 1e6:.1f} cm^3"
+        out = classify_outcome(contacts, self.tile_pose(), target_tile, self.ws.tile_size,
+                               self.ws.plane_height, level_tilt)
+        out.max_tile_height = max_low
+        out.duration = float(times[-1])
         return out
 
     def _retreat(self, robot, forces) -> None:

@@ -24,7 +24,6 @@ command exits with status 2.
 from __future__ import annotations
 
 import math
-import os
 import sys
 import time as _time
 from pathlib import Path
@@ -33,18 +32,12 @@ import numpy as np
 
 from ._pose import pose, quat_axis_angle, quat_mul
 from .demos import save_csv
+from .sim import has_display  # (also this module's API: tests and callers patch it here)
 from .worksite import Worksite
 
 LINEAR_SPEED = 0.10            # m/s at speed x 1
 ANGULAR_SPEED = math.radians(20.0)  # rad/s at speed x 1
 SPEEDS = (0.125, 0.25, 0.5, 1.0, 2.0, 4.0)
-
-
-def has_display() -> bool:
-    """True when a GUI window can be opened (X11 / Wayland on Linux; always on macOS/Windows)."""
-    if sys.platform.startswith("linux"):
-        return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-    return True
 
 
 class Recorder:
@@ -194,7 +187,7 @@ def run(worksite: Worksite, cell: tuple[int, int], out: str | Path, rate: float 
               "needs the PyBullet GUI. Run it on a desktop session, or use "
               "`gco generate-demos` for scripted demonstrations.", file=sys.stderr)
         return 2
-    from .sim import World
+    from .sim import World  # looked up at run time (tests swap in a DIRECT world)
 
     try:
         world = World(worksite, gui=True)

@@ -98,6 +98,28 @@ def _check_value(key: str, kind: str, value: Any) -> Any:
     raise AssertionError(kind)
 
 
+#: Name prefixes of the grid's boxes (boxes() names every tee flange and web so).
+GRID_PREFIXES = ("main_tee_", "cross_tee_")
+SLAB = "slab"
+#: Margin (m) around building-services obstacles when a plan is validated for approval, and
+#: for the obstacle-aware expert alike: FCL's exact boxes against PyBullet's contacts (which
+#: see ~1 mm further) need a few mm. At 0 (FCL's own 0.5 mm contact tolerance only) an
+#: accepted refined plan can graze the duct drop in PyBullet: seen in one of 30 cases while the
+#: drop was being placed and in the test suite's seed 11; with the final scenes ``gco
+#: experiment hitl`` (seed 0) refines 30/30 at both 0 and 5 mm.
+DEFAULT_CLEARANCE = 0.005
+
+
+def is_grid(name: str) -> bool:
+    """True for a box of the suspended grid (a tee's flange or web)."""
+    return name.startswith(GRID_PREFIXES)
+
+
+def is_structure(name: str) -> bool:
+    """True for the grid and the slab, False for building-services obstacles."""
+    return is_grid(name) or name == SLAB
+
+
 @dataclass(frozen=True)
 class Worksite:
     """A validated worksite. Lengths in metres, the world frame z up."""
@@ -233,7 +255,7 @@ class Worksite:
                         pose([x, mid[1], z_flange])))
             out.append((f"cross_tee_{k}_web", np.array([ww, span[1] + tw, web_h]),
                         pose([x, mid[1], z_web])))
-        out.append(("slab", np.array([span[0] + 1.0, span[1] + 1.0, self.slab_thickness]),
+        out.append((SLAB, np.array([span[0] + 1.0, span[1] + 1.0, self.slab_thickness]),
                     pose([mid[0], mid[1], self.slab_height + self.slab_thickness / 2.0])))
         out.extend((n, s.copy(), p.copy()) for n, s, p in self.obstacles)
         return out
@@ -259,14 +281,23 @@ class Worksite:
         robot.base_pose = self.base_pose
         return robot
 
-    def fcl_scene(self, robot=None, carry_tile: bool = True):
+    def fcl_scene(self, robot=None, carry_tile: bool = True, clearance: float = 0.0):
         """gco.Scene (FCL) with every box of boxes(), the tile carried at tool0 and, if given,
-        the robot's link shapes."""
+        the robot's link shapes. `clearance` (m) grows every building-services obstacle (not
+        the grid, not the slab: :func:`is_structure`) on each side, so a plan validated in the
+        scene passes them with at least that margin (:data:`DEFAULT_CLEARANCE` for plans that
+        are approved and executed); the grid is never grown, the tile passes the opening with
+        only ~1 cm to spare by design."""
         from . import _core
 
+        if not (clearance >= 0.0 and math.isfinite(clearance)):
+            raise ValueError(f"clearance must be a finite number >= 0, got {clearance}")
         scene = _core.Scene()
-        for box in self.oriented_boxes():
-            scene.add_obstacle(box)
+        for name, size, p in self.boxes():
+            if not is_structure(name):
+                size = np.asarray(size, float) + 2.0 * clearance
+            scene.add_obstacle(_core.OrientedBox(name, np.asarray(size, float),
+                                                 np.asarray(p, float)))
         if carry_tile:
             scene.set_carried(_core.OrientedBox("tile", np.asarray(self.tile_size, float),
                                                 self.tile_in_tool))
@@ -392,8 +423,7 @@ def parse_worksite(raw: dict, path: Path) -> Worksite:
                     continue
                 raise ValueError(f"missing key 'obstacles[{i}].{key}'")
             vals[key] = _check_value(f"obstacles[{i}].{key}", kind, ob[key])
-        if vals["name"] in names or vals["name"] == "slab" or vals["name"].startswith(
-                ("main_tee_", "cross_tee_")):
+        if vals["name"] in names or is_structure(vals["name"]):
             raise ValueError(f"obstacles[{i}].name: '{vals['name']}' is already used")
         names.add(vals["name"])
         rpy = np.radians(vals["rpy"])

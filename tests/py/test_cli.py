@@ -191,10 +191,10 @@ def test_gui_without_a_display_is_an_error_not_a_dead_process(monkeypatch):
 def test_results_json_is_strict(tmp_path):
     import json
 
-    from gco.experiments import write_json_atomic
+    from gco.atomic import write_json
 
     out = tmp_path / "r.json"
-    write_json_atomic(out, {"vd": float("nan"), "q": np.array([1.0, np.inf]), "n": np.int64(3)})
+    write_json(out, {"vd": float("nan"), "q": np.array([1.0, np.inf]), "n": np.int64(3)})
     assert json.loads(out.read_text(), parse_constant=lambda c: pytest.fail(c)) == {
         "vd": None, "q": [1.0, None], "n": 3}
 

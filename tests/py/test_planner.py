@@ -5,25 +5,13 @@ import numpy as np
 import pytest
 
 import gco
-from gco.experiments import (learn_bundle, phase1_cases, phase2_cases, planner_options, run_case,
-                             summarize)
-from gco.worksite import load_worksite
+from gco.experiments import phase1_cases, phase2_cases, run_case, summarize
+from gco.skill import planner_options
 
 
-@pytest.fixture(scope="module")
-def site():
-    return load_worksite()
-
-
-@pytest.fixture(scope="module")
-def skills():
-    return learn_bundle(gco.experiments.default_bundle())
-
-
-@pytest.fixture(scope="module")
-def planner(site):
-    robot = site.robot()
-    return gco.Planner(robot, site.fcl_scene(robot))
+@pytest.fixture
+def site(worksite):
+    return worksite
 
 
 def _first(cases, cell):

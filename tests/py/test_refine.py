@@ -10,12 +10,15 @@ import numpy as np
 import pytest
 
 import gco
-from gco.experiments import default_bundle, load_demonstrations, planner_options
-from gco.hitl import HITL_SCENES, hitl_starts, scene_obstacles
-from gco.refine import (ExpertDemonstrator, FileDemonstrator, NoDemonstration,
-                        approve_and_execute, refine, validation_scene)
+from gco.approval import approve_and_execute
+from gco.demonstrators import ExpertDemonstrator, FileDemonstrator, NoDemonstration
+from gco.demos import default_bundle, load_demonstrations
+from gco.experiments.hitl import HITL_SCENES, scene_obstacles
+from gco.refine import refine
 from gco.sim import World
-from gco.worksite import SCENES_DIR, load_worksite
+from gco.skill import planner_options
+from gco.starts import clear_starts
+from gco.worksite import DEFAULT_CLEARANCE, SCENES_DIR, load_worksite
 
 CELL = (2, 5)
 #: the target cell each obstacle scene is built around (the sprinkler pipe crosses the approach
@@ -24,11 +27,9 @@ SCENE_CELL = {"sprinkler_pipe.toml": (5, 2)}
 RAW = load_demonstrations(default_bundle())
 
 
-@pytest.fixture(scope="module")
-def default_site():
-    ws = load_worksite()
-    robot = ws.robot()
-    return ws, robot, gco.Planner(robot, ws.fcl_scene(robot))
+@pytest.fixture
+def default_site(worksite, robot, planner):
+    return worksite, robot, planner
 
 
 @pytest.mark.parametrize("scene", HITL_SCENES)
@@ -38,7 +39,7 @@ def test_obstacle_makes_the_plan_collide_and_refinement_clears_it(scene, default
     assert new  # (the sprinkler pipe comes with its hanger rods)
     cell = SCENE_CELL.get(scene, CELL)
     robot = ws.robot()
-    planner = gco.Planner(robot, validation_scene(ws, robot))
+    planner = gco.Planner(robot, ws.fcl_scene(robot, clearance=DEFAULT_CLEARANCE))
     skill_cell = ws.demonstration_cell_for(*cell)
     demos = RAW[skill_cell]
     _, target = ws.cell_target(*cell)
@@ -48,7 +49,7 @@ def test_obstacle_makes_the_plan_collide_and_refinement_clears_it(scene, default
         # starts from a seed the scenes were not designed with: most unrefined plans collide
         # (FCL) and PyBullet agrees, and every PyBullet collision was predicted
         cases = []
-        starts = hitl_starts(ws, cell, 4, seed=11)
+        starts = clear_starts(ws, cell, 4, seed=11)
         for start in starts:
             # without the obstacle the same case plans clean: the obstacle is what breaks it
             clean = default_site[2].plan(aligned, start, target, planner_options("GCOT", ws, 0))
@@ -102,7 +103,7 @@ def test_without_a_demonstrator_one_round_and_no_change(default_site):
     ws = load_worksite(SCENES_DIR / "cable_tray.toml")
     robot = ws.robot()
     planner = gco.Planner(robot, ws.fcl_scene(robot))
-    start = hitl_starts(ws, CELL, 1, seed=0)[0]
+    start = clear_starts(ws, CELL, 1, seed=0)[0]
     res = refine(planner, ws, RAW[(3, 5)], CELL, start, None)
     assert len(res.rounds) == 1 and not res.collision_free and res.demonstrations_added == 0
 
@@ -128,7 +129,7 @@ def test_a_rejecting_approver_leads_to_a_corrective_demonstration(default_site, 
     """In the clean scene the plan is fine, but the approver says no once: a demonstration is
     asked for (from the file demonstrator) and the next plan is guided by it."""
     ws, robot, planner = default_site
-    from gco.experiments import phase2_starts
+    from gco.starts import phase2_starts
 
     start = phase2_starts(ws, CELL, 1, 0)[0]
     answers = iter([False, True])
@@ -170,13 +171,14 @@ def test_refine_rejects_bad_arguments(default_site):
 def test_a_plan_file_carries_its_cylinder(default_site, tmp_path, ext):
     """Re-encoded from the file, the cylinder is the plan's own (an adapted one: the start is
     outside the demonstrations' cylinder), and previewing the file draws it."""
-    from gco.refine import cylinder_of, load_plan, plan_record, preview, save_plan
+    from gco.approval import preview
+    from gco.refine import cylinder_of, load_plan, plan_record, save_plan
 
     ws, _, planner = default_site
-    from gco.experiments import learn
+    from gco.skill import learn
 
     skill = learn(RAW[(3, 5)], (3, 5))
-    start = hitl_starts(ws, CELL, 1, seed=3)[0]
+    start = clear_starts(ws, CELL, 1, seed=3)[0]
     _, target = ws.cell_target(*CELL)
     plan = planner.plan(skill.aligned, start, target, planner_options("GCOT", ws, 3))
     assert plan.start_case == gco.StartCase.Outside  # the cylinder is not the skill's
@@ -195,7 +197,7 @@ def test_follow_guide_keeps_the_refined_plan_by_the_correction(default_site):
     """Our extension against the paper's reading, same inputs: with follow_guide the whole
     re-planned path stays near the corrective demonstration (rho = 0.9 of the way from the axis),
     with the first-waypoint shift alone it returns toward the average."""
-    from gco.experiments import phase2_starts
+    from gco.starts import phase2_starts
 
     ws, robot, planner = default_site
     start = phase2_starts(ws, CELL, 1, 4)[0]
@@ -215,7 +217,7 @@ def test_follow_guide_keeps_the_refined_plan_by_the_correction(default_site):
 
 
 def test_the_expert_goes_low_first_only_where_something_hangs_below_the_grid():
-    from gco.refine import ObstacleAwareExpert
+    from gco.expert import ObstacleAwareExpert
 
     for scene, routes in (("duct_over_cell.toml", ObstacleAwareExpert.ROUTES_PLENUM),
                           ("sprinkler_pipe.toml", ObstacleAwareExpert.ROUTES),

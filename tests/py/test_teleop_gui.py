@@ -116,7 +116,7 @@ def test_keyboard_demonstrator_records_from_the_plan_start(display, tmp_path):
     start = [c[0] - 0.25, c[1], 2.45, 0.0, 0.0, 0.0, 1.0]
     script = (
         "import sys, numpy as np\n"
-        "from gco.refine import KeyboardDemonstrator\n"
+        "from gco.demonstrators import KeyboardDemonstrator\n"
         "from gco.worksite import load_worksite\n"
         f"d = KeyboardDemonstrator(out_dir={str(tmp_path / 'corr')!r})\n"
         f"demo = d.demonstrate(load_worksite(), (2, 5), np.array({start!r}), 'tile hits duct')\n"

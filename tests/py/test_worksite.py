@@ -297,3 +297,25 @@ def test_bundled_demonstrations_transfer_to_their_targets(ws):
         ik = robot.inverse_kinematics_path(P, np.asarray(seed.q))
         assert ik.ok(), (t, ik.first_failure)
         assert scene.sweep_joints(np.asarray(ik.q), True, False).collision_free, t
+
+
+@pytest.mark.parametrize("clearance", [0.0, 0.005, 0.02])
+def test_the_fcl_scene_grows_building_services_by_the_clearance_and_nothing_else(clearance):
+    """One scene builder: every box of boxes(), the obstacles (not the tees, not the slab) grown
+    by the clearance on each side, in place; a clearance that is no margin is refused."""
+    from gco.worksite import SCENES_DIR, is_structure
+
+    ws = load_worksite(SCENES_DIR / "cable_tray.toml")
+    boxes = ws.boxes()
+    scene = ws.fcl_scene(clearance=clearance)
+    assert [b.name for b in scene.obstacles] == [n for n, _, _ in boxes]
+    grown = 0
+    for (name, size, at), box in zip(boxes, scene.obstacles):
+        extra = 0.0 if is_structure(name) else 2 * clearance
+        grown += not is_structure(name)
+        np.testing.assert_allclose(box.size, np.asarray(size) + extra, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(box.pose, at, rtol=0, atol=1e-12)
+    assert grown == len(ws.obstacles) >= 2  # the default duct and the tray
+    for bad in (-0.001, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="clearance"):
+            ws.fcl_scene(clearance=bad)

@@ -1,0 +1,207 @@
+"""``gco experiment hitl``: obstacle scenes, collision detection before execution, refinement.
+
+For each obstacle scene (:data:`HITL_SCENES`), the affected target cells are those where the
+unrefined GCOT plan of at least one of the starts collides with one of the scene's obstacles
+(not the grid). For every affected cell x `starts` starts (the phase-2 sampler, keeping starts
+where the tile is clear of the obstacles):
+
+1. plan GCOT without refinement and execute it in PyBullet anyway: every PyBullet collision
+   must have been predicted by the FCL validation (the detection rate);
+2. refine with the obstacle-aware expert demonstrator (:func:`gco.refine.refine`, at most
+   `max_rounds` corrective demonstrations) and execute the refined plan when it is collision
+   free (a plan that still collides is not executed: it counts as ``collided``).
+
+Reported per scene and overall: cases, PyBullet collisions of the unrefined plans and how many
+of them were predicted, success without and with refinement, rounds used; and, per method in
+the experiments' JSON convention, ``GCOT`` (no refinement) and ``GCOT+HITL``: every case gives
+one :class:`~gco.experiments.records.Result` of each.
+"""
+
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from .. import _core
+from ..atomic import write_json
+from ..refine import DEFAULT_SHIFT_RATIO, refine
+from ..skill import learn, nearest_skill, planner_options
+from ..starts import clear_starts
+from ..worksite import DEFAULT_CLEARANCE, SCENES_DIR, load_worksite
+from .records import Case, Result
+from .runner import Progress, Settings, context, run_cases
+from .tables import format_table, plan_and_execute, predicted_collision, summarize
+
+HITL_SCENES = ("duct_over_cell.toml", "sprinkler_pipe.toml", "cable_tray.toml")
+UNREFINED = "GCOT"
+
+
+def refined_method(follow_guide: bool = True) -> str:
+    """``GCOT+HITL``, or ``GCOT+HITL-paper`` with the paper's first-waypoint shift."""
+    return "GCOT+HITL" if follow_guide else "GCOT+HITL-paper"
+
+
+def scene_obstacles(worksite) -> set[str]:
+    return {name for name, _, _ in worksite.obstacles}
+
+
+def run_hitl_case(case: Case, settings: Settings) -> list[Result]:
+    """The unrefined GCOT plan executed anyway, then the refined one (executed when collision
+    free; one still predicted to collide counts as ``collided``): two results."""
+    ctx = context(case, settings)
+    unrefined = plan_and_execute(replace(case, method=UNREFINED), ctx)
+    ctx.demonstrator.seed = case.seed
+    ctx.demonstrator.calls = 0
+    res = refine(ctx.planner, ctx.worksite, ctx.demonstrations[case.skill_cell], case.target_cell,
+                 case.start, ctx.demonstrator, max_rounds=settings.max_rounds,
+                 skill_cell=case.skill_cell, shift_ratio=settings.shift_ratio,
+                 follow_guide=settings.follow_guide, seed=case.seed)
+    final = res.plan
+    refined = Result(case, "collided", final.status.name, float(final.times.plan_ms),
+                     final.times.as_dict(), predicted_collision=predicted_collision(final),
+                     refinement=[r.as_dict() for r in res.rounds],
+                     rounds=res.demonstrations_added,
+                     demonstrate_s=float(sum(r.demonstrate_s for r in res.rounds)))
+    if final.status == _core.PlanStatus.Ok:
+        out = ctx.world.execute(final.joints, case.target_cell, robot=ctx.robot)
+        refined.status = out.status
+        refined.volumetric_difference = float(out.volumetric_difference)
+        refined.message = out.message
+    elif final.status == _core.PlanStatus.IkFailed:
+        refined.status = "ik_failed"
+    else:
+        refined.message = "still predicted to collide: not executed"
+    return [unrefined, refined]
+
+
+def hitl_cases(scenes: Sequence[str | Path], starts: int, seed: int, bundle_dir,
+               cells: dict | None = None, clearance: float = DEFAULT_CLEARANCE,
+               follow_guide: bool = True) -> list[Case]:
+    """The cases of every scene: affected cells x `starts` starts."""
+    from ..demos import load_demonstrations
+
+    raw = load_demonstrations(bundle_dir)
+    skills = {c: learn(d, c) for c, d in sorted(raw.items())}
+    method = refined_method(follow_guide)
+    out: list[Case] = []
+    plain = scene_obstacles(load_worksite())
+    for scene in scenes:
+        path = Path(scene)
+        if not path.is_file():
+            path = SCENES_DIR / str(scene)
+        ws = load_worksite(path)
+        robot = ws.robot()
+        planner = _core.Planner(robot, ws.fcl_scene(robot, clearance=clearance))
+        mine = scene_obstacles(ws) - plain
+        for cell in (cells or {}).get(path.name, ws.target_cells):
+            cell = tuple(cell)
+            skill = nearest_skill(skills, ws, cell)
+            _, target = ws.cell_target(*cell)
+            ss = clear_starts(ws, cell, starts, seed)
+            hit = False
+            for k, st in enumerate(ss):
+                # Screened with the very plans the cases will run (same seed per start).
+                p = planner.plan(skill.aligned, st, target,
+                                 planner_options(UNREFINED, ws, seed * 100_003 + k))
+                if p.status == _core.PlanStatus.Collision and p.collision.first.obstacle in mine:
+                    hit = True
+                    break
+            if not hit:
+                continue
+            for k, st in enumerate(ss):
+                out.append(Case(len(out), method, skill.cell, cell, st, seed * 100_003 + k,
+                                scene=str(path)))
+    return out
+
+
+def _pairs(results: Sequence[Result]) -> list[tuple[Result, Result]]:
+    """(unrefined, refined) of every case, in case order."""
+    by_case: dict[int, dict[bool, Result]] = {}
+    for r in results:
+        by_case.setdefault(r.case.index, {})[r.case.method == UNREFINED] = r
+    return [(d[True], d[False]) for _, d in sorted(by_case.items())]
+
+
+def summarize_hitl(results: Sequence[Result]) -> dict:
+    def block(ps):
+        n = max(len(ps), 1)
+        collided = [u for u, _ in ps if u.status in ("collided", "unable_to_pass")]
+        rounds = [r.rounds for _, r in ps]
+        return dict(
+            cases=len(ps),
+            cells=sorted({tuple(r.case.target_cell) for _, r in ps}),
+            unrefined_collisions=len(collided),
+            predicted_of_those=sum(u.predicted for u in collided),
+            predicted_total=sum(u.predicted for u, _ in ps),
+            unrefined_success=sum(u.status == "success" for u, _ in ps),
+            refined_success=sum(r.status == "success" for _, r in ps),
+            refined_success_rate=100.0 * sum(r.status == "success" for _, r in ps) / n,
+            unrefined_success_rate=100.0 * sum(u.status == "success" for u, _ in ps) / n,
+            rounds_mean=float(np.mean(rounds)) if ps else 0.0,
+            rounds_max=max(rounds, default=0),
+            rounds_histogram={str(k): sum(x == k for x in rounds)
+                              for k in range(0, max(3, max(rounds, default=0)) + 1)},
+            demonstrate_s_mean=float(np.mean([r.demonstrate_s for _, r in ps])) if ps else 0.0,
+        )
+
+    pairs = _pairs(results)
+    names = [Path(r.case.scene).name for _, r in pairs]
+    scenes = {s: block([p for p, n in zip(pairs, names) if n == s]) for s in dict.fromkeys(names)}
+    return dict(scenes=scenes, total=block(pairs))
+
+
+def format_hitl(summary: dict) -> str:
+    head = (f"{'scene':<20} {'cells':<8} {'cases':>5} {'PB coll':>7} {'predicted':>9} "
+            f"{'ok unref':>8} {'ok refined':>10} {'rate %':>7} {'rounds 0/1/2/3..':>15} "
+            f"{'demo s':>7}")
+    lines = ["hitl: collisions predicted before execution, refinement (GCOT, expert "
+             "demonstrator)", head, "-" * len(head)]
+    rows = list(summary["scenes"].items()) + [("all", summary["total"])]
+    for name, s in rows:
+        cells = ",".join(f"{a}{b}" for a, b in s["cells"]) if name != "all" else ""
+        h = s["rounds_histogram"]
+        lines.append(
+            f"{name.replace('.toml', ''):<20} {cells:<8} {s['cases']:>5} "
+            f"{s['unrefined_collisions']:>7} {s['predicted_of_those']:>5}/{s['unrefined_collisions']:<3} "
+            f"{s['unrefined_success']:>8} {s['refined_success']:>10} "
+            f"{s['refined_success_rate']:>7.1f} {'/'.join(str(h[k]) for k in sorted(h, key=int)):>15} "
+            f"{s['demonstrate_s_mean']:>7.1f}")
+    return "\n".join(lines)
+
+
+def run_hitl(starts: int | None = None, seed: int = 0, jobs: int = 1, bundle_dir=None,
+             out=None, scenes: Sequence[str] | None = None, quiet: bool = False,
+             max_rounds: int = 3, shift_ratio: float = DEFAULT_SHIFT_RATIO,
+             clearance: float = DEFAULT_CLEARANCE, expert_clearance: float = DEFAULT_CLEARANCE,
+             follow_guide: bool = True) -> dict:
+    """Runs the hitl experiment, prints the tables and writes --out JSON."""
+    settings = Settings(bundle_dir=None if bundle_dir is None else str(bundle_dir),
+                        clearance=clearance, expert_clearance=expert_clearance,
+                        max_rounds=max_rounds, shift_ratio=shift_ratio, follow_guide=follow_guide)
+    cases = hitl_cases(scenes or HITL_SCENES, starts or 10, seed, settings.bundle(),
+                       clearance=clearance, follow_guide=follow_guide)
+    if not cases:
+        raise ValueError("no target cell of the given scenes is affected by their obstacles")
+    progress = None if quiet else Progress("hitl")
+    t0 = time.perf_counter()
+    results = run_cases(run_hitl_case, cases, settings, jobs, progress, chunksize=1)
+    summary = summarize_hitl(results)
+    methods = summarize(results)
+    if not quiet:
+        print(format_hitl(summary))
+        print()
+        print(format_table("hitl", methods))
+        print(f"({len(cases)} cases in {time.perf_counter() - t0:.0f} s)")
+    data = {"experiment": "hitl", "seed": seed, "max_rounds": max_rounds, "clearance": clearance,
+            "expert_clearance": expert_clearance,
+            "shift_ratio": shift_ratio, "follow_guide": follow_guide, "hitl": summary,
+            "methods": methods,
+            "cases": [r.as_dict() for r in results]}
+    if out:
+        write_json(out, data)
+    return data
