@@ -120,12 +120,12 @@ def test_colliding_plan_is_not_approved_and_fails_when_forced(tmp_path):
 
 
 def test_an_approver_that_raises_leaves_no_file(tmp_path, monkeypatch, capsys):
-    from gco import cli, refine
+    from gco import approval, cli
 
     def boom(*a, **k):
         raise RuntimeError("approver crashed")
 
-    monkeypatch.setattr(refine, "ask_terminal", boom)
+    monkeypatch.setattr(approval, "ask_terminal", boom)
     out = tmp_path / "p.json"
     rc = cli.main(["plan", "--cell", "2,5", "--out", str(out), "--approve", "ask",
                    "--preview-dir", str(tmp_path / "pv")])
