@@ -56,6 +56,9 @@ def main() -> None:
     m, n = 4, args.samples
     demos = [tile_demo(k, args.raw + 37 * k) for k in range(m)]
     opts = gco.PreprocessOptions(samples=n)
+    paper = gco.PreprocessOptions(samples=n)
+    paper.smooth = False
+    paper.reject_outliers = False
     still = [gco.remove_idle(d, opts.idle_position, opts.idle_angle) for d in demos]
     keys = [gco.rdp_keypoints(d, opts.eps_position, opts.eps_angle) for d in still]
     resampled = [gco.resample(d, n, k, opts.angle_scale) for d, k in zip(still, keys)]
@@ -74,8 +77,13 @@ def main() -> None:
         "dtw_per_pair_ms": median_ms(lambda: gco.dtw(a, b), args.runs),
         "dtw_per_pair_band100_ms": median_ms(lambda: gco.dtw(a, b, 100), args.runs),
         "align_medoid_ms": median_ms(lambda: gco.align(resampled), args.runs),
+        "smooth_per_demo_ms": median_ms(lambda: [gco.smooth(d) for d in demos], args.runs) / m,
         "preprocess_total_ms": median_ms(lambda: gco.preprocess(demos, opts), args.runs),
+        # the paper's steps alone (no smoothing, no outlier rejection): the cost before them
+        "preprocess_paper_steps_ms": median_ms(lambda: gco.preprocess(demos, paper), args.runs),
     }
+    figures["robust_over_paper_steps"] = (figures["preprocess_total_ms"]
+                                          / figures["preprocess_paper_steps_ms"])
     out = gco.preprocess(demos, opts)
     info = {
         "machine": platform.machine(),

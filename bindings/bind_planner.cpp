@@ -134,6 +134,14 @@ ik_position_tolerance, ik_orientation_tolerance, ik_max_iterations, ik_restarts,
           })
       .def_readwrite("follow_guide", &PlannerOptions::follow_guide,
                      "Eq. 10 at every section, for positions and critical orientations (our extension)")
+      .def_readwrite("anchor_goal", &PlannerOptions::anchor_goal,
+                     "goal anchoring: the plan ends on the target seat (our extension of Eq. 3-5)")
+      .def_readwrite("anchor_length", &PlannerOptions::anchor_length,
+                     "metres of axis over which eta fades to 0 before the seat")
+      .def_readwrite("anchor_hold", &PlannerOptions::anchor_hold,
+                     "metres at the end already on the anchored path")
+      .def_readwrite("seat_symmetry", &PlannerOptions::seat_symmetry,
+                     "equivalent yaws of the seated component (square tile 4, rectangle 2)")
       .def_readwrite("validate", &PlannerOptions::validate)
       .def_readwrite("continuous", &PlannerOptions::continuous)
       .def_readwrite("seed", &PlannerOptions::seed)

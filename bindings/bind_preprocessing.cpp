@@ -246,6 +246,23 @@ reference : AlignmentReference, default Medoid
       .def_readwrite("angle_scale", &PreprocessOptions::angle_scale)
       .def_readwrite("band", &PreprocessOptions::band)
       .def_readwrite("reference", &PreprocessOptions::reference)
+      // The robust steps (see preprocessing.hpp for what each does).
+      .def_readwrite("smooth", &PreprocessOptions::smooth, "smooth each demo (GCV strength)")
+      .def_readwrite("smoothing_max_period", &PreprocessOptions::smoothing_max_period,
+                     "s: cap of the smoother's half-gain period")
+      .def_readwrite("reject_outliers", &PreprocessOptions::reject_outliers,
+                     "drop demos that disagree with the consensus (kept >= min_demonstrations)")
+      .def_readwrite("outlier_threshold", &PreprocessOptions::outlier_threshold)
+      .def_readwrite("outlier_ratio", &PreprocessOptions::outlier_ratio)
+      .def_readwrite("outlier_path_ratio", &PreprocessOptions::outlier_path_ratio)
+      .def_readwrite("outlier_path_floor", &PreprocessOptions::outlier_path_floor)
+      .def_readwrite("outlier_end_floor", &PreprocessOptions::outlier_end_floor)
+      .def_readwrite("min_demonstrations", &PreprocessOptions::min_demonstrations)
+      .def_readwrite("trusted", &PreprocessOptions::trusted,
+                     "input indices never dropped as outliers (a corrective demonstration)")
+      .def_readwrite("end_tolerance", &PreprocessOptions::end_tolerance)
+      .def_readwrite("end_angle_tolerance", &PreprocessOptions::end_angle_tolerance)
+      .def_readwrite("max_disagreement", &PreprocessOptions::max_disagreement)
       .def("__repr__", [](const PreprocessOptions& o) {
         return "PreprocessOptions(samples=" + std::to_string(o.samples) +
                ", eps_position=" + std::to_string(o.eps_position) +
@@ -280,7 +297,27 @@ reference : AlignmentReference, default Medoid
           [](const PreprocessReport& r) { return vector_to_array(r.eps_angle_used); },
           "(m,) RDP angle tolerance used")
       .def_readonly("reference", &PreprocessReport::reference,
-                    "index of the reference demonstration")
+                    "index (into the input) of the reference demonstration")
+      .def_property_readonly(
+          "noise_position", [](const PreprocessReport& r) { return vector_to_array(r.noise_position); },
+          "(m,) rms removed by smoothing, m (a noise estimate)")
+      .def_property_readonly(
+          "noise_angle", [](const PreprocessReport& r) { return vector_to_array(r.noise_angle); },
+          "(m,) rms angle removed by smoothing, rad")
+      .def_property_readonly(
+          "path_score", [](const PreprocessReport& r) { return vector_to_array(r.path_score); },
+          "(m,) consensus path distance, m")
+      .def_property_readonly(
+          "end_score", [](const PreprocessReport& r) { return vector_to_array(r.end_score); },
+          "(m,) consensus final-pose distance, m")
+      .def_property_readonly(
+          "kept", [](const PreprocessReport& r) { return indices_to_array(r.kept); },
+          "input indices of the aligned demonstrations")
+      .def_property_readonly(
+          "dropped", [](const PreprocessReport& r) { return indices_to_array(r.dropped); },
+          "input indices of the dropped demonstrations")
+      .def_readonly("drop_reasons", &PreprocessReport::drop_reasons, "why each was dropped")
+      .def_readonly("warnings", &PreprocessReport::warnings, "e.g. demos disagreeing at the seat")
       .def("__repr__", [](const PreprocessReport& r) {
         std::string keys;
         for (const auto k : r.keypoints) keys += (keys.empty() ? "" : ", ") + std::to_string(k);
@@ -303,6 +340,17 @@ reference : AlignmentReference, default Medoid
                std::to_string(p.aligned.samples()) + ", reference " +
                std::to_string(p.report.reference) + ">";
       });
+
+  py::class_<Smoothed>(m, "Smoothed", "Result of gco.smooth: the demo and the strengths chosen.")
+      .def_readonly("demo", &Smoothed::demo, "the smoothed gco.Demonstration")
+      .def_readonly("strength_position", &Smoothed::strength_position, "GCV lambda, positions")
+      .def_readonly("strength_orientation", &Smoothed::strength_orientation,
+                    "GCV lambda, orientations")
+      .def_readonly("rms_position", &Smoothed::rms_position, "rms removed, m")
+      .def_readonly("rms_angle", &Smoothed::rms_angle, "rms removed, rad");
+  m.def("smooth", &smooth, py::arg("demo"), py::arg("max_period") = 1.0,
+        py::call_guard<py::gil_scoped_release>(),
+        "Whittaker smoothing of positions and orientations, strength by GCV (see the C++ doc).");
 
   m.def(
       "rdp_keypoints",

@@ -97,6 +97,89 @@ Eigen::Index line_samples(double length, double spacing) {
   return std::max<Eigen::Index>(2, static_cast<Eigen::Index>(std::ceil(length / spacing)));
 }
 
+// ------------------------------------------------------------------------ goal anchoring
+/// w of the goal anchoring (PlannerOptions::anchor_goal) for each row of a reproduction whose
+/// row i lies on section first + i: 1 keeps the reproduced offset, 0 is on the anchored axis.
+Eigen::VectorXd anchor_weights(const GeneralizedCylinder& gc, Eigen::Index first,
+                               const PlannerOptions& options) {
+  const Eigen::Index last = gc.sections() - 1;
+  const Eigen::Index rows = last - first + 1;
+  Eigen::VectorXd remaining(rows);
+  remaining(rows - 1) = 0.0;
+  for (Eigen::Index i = rows - 2; i >= 0; --i) {
+    remaining(i) = remaining(i + 1) + (gc.axis().row(first + i + 1) - gc.axis().row(first + i)).norm();
+  }
+  double length = options.anchor_length, hold = options.anchor_hold;
+  const double span = length + hold;
+  if (remaining(0) < span && span > 0) {  // a short path: both shrink in proportion
+    length *= remaining(0) / span;
+    hold *= remaining(0) / span;
+  }
+  Eigen::VectorXd w(rows);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const double u = length > 0 ? std::clamp((remaining(i) - hold) / length, 0.0, 1.0)
+                                : (remaining(i) > hold ? 1.0 : 0.0);
+    w(i) = u * u * (3.0 - 2.0 * u);
+  }
+  w(rows - 1) = 0.0;
+  return w;
+}
+
+/// Eq. 3-5 with η faded to 0 and the axis end moved onto the seat (rows of `reproduced` lie on
+/// sections first, first + 1, ...).
+void anchor_positions(const GeneralizedCylinder& gc, Eigen::Index first, const Eigen::VectorXd& w,
+                      const Eigen::Vector3d& seat, Positions& reproduced) {
+  const Eigen::RowVector3d shift = seat.transpose() - gc.axis().row(gc.sections() - 1);
+  for (Eigen::Index i = 0; i < reproduced.rows(); ++i) {
+    const Eigen::RowVector3d axis = gc.axis().row(first + i);
+    reproduced.row(i) = axis + w(i) * (reproduced.row(i) - axis) + (1.0 - w(i)) * shift;
+  }
+}
+
+/// The seated orientation turned by the one of `symmetry` equivalent yaws about `normal` that
+/// is nearest to the demonstrations' mean final orientation.
+Eigen::Quaterniond seat_orientation(const GeneralizedCylinder& gc, const Eigen::Quaterniond& seat,
+                                    const Eigen::Vector3d& normal, int symmetry) {
+  const auto& demos = gc.demonstrations().orientations;
+  if (symmetry <= 1 || demos.empty() || demos.front().rows() == 0) return seat;
+  Quaternions ends(static_cast<Eigen::Index>(demos.size()), 4);
+  for (std::size_t k = 0; k < demos.size(); ++k) {
+    ends.row(static_cast<Eigen::Index>(k)) = demos[k].row(demos[k].rows() - 1);
+  }
+  const Eigen::Quaterniond mean = average_quaternion(ends);
+  Eigen::Quaterniond best = seat;
+  double best_angle = 4.0;
+  for (int k = 0; k < symmetry; ++k) {
+    const Eigen::Quaterniond turned =
+        Eigen::Quaterniond(Eigen::AngleAxisd(2.0 * M_PI * k / symmetry, normal.normalized())) * seat;
+    const double angle = 2.0 * std::acos(std::min(1.0, std::abs(turned.coeffs().dot(mean.coeffs()))));
+    if (angle < best_angle - 1e-12) {
+      best_angle = angle;
+      best = turned;
+    }
+  }
+  return best.normalized();
+}
+
+/// Slerps the rows from `offset` on toward the seated orientation by 1 − w.
+void anchor_orientations(const Eigen::VectorXd& w, Eigen::Index offset, const Eigen::Quaterniond& seat,
+                         Quaternions& orientations) {
+  for (Eigen::Index i = 0; i < w.size(); ++i) {
+    const Eigen::Quaterniond q = quaternion_at(orientations, offset + i);
+    set_quaternion(orientations, offset + i, q.slerp(1.0 - w(i), seat).normalized());
+  }
+}
+
+void check_anchoring(const PlannerOptions& options) {
+  if (!(options.anchor_length > 0) || !std::isfinite(options.anchor_length)) {
+    throw std::invalid_argument("anchor_length must be finite and > 0");
+  }
+  if (!(options.anchor_hold >= 0) || !std::isfinite(options.anchor_hold)) {
+    throw std::invalid_argument("anchor_hold must be finite and >= 0");
+  }
+  if (options.seat_symmetry < 1) throw std::invalid_argument("seat_symmetry must be >= 1");
+}
+
 }  // namespace
 
 AlignedSet translate_to_target(const AlignedSet& demonstrations, const Eigen::Vector3d& target) {
@@ -181,6 +264,7 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
   if (!(options.connection_spacing >= 0)) {
     throw std::invalid_argument("connection_spacing must be >= 0 (0: the demos' mean spacing)");
   }
+  check_anchoring(options);
   if (options.validate && !scene_.has_robot() && !scene_.carried()) {
     throw std::invalid_argument(
         "validation needs a scene with the robot or a carried component (or validate = false)");
@@ -247,6 +331,11 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
       reproduction.positions.row(i) = guided(gc, reproduction.start_section + i).transpose();
     }
   }
+  Eigen::VectorXd anchor;  // goal anchoring weights per reproduced row (empty: off)
+  if (options.anchor_goal) {
+    anchor = anchor_weights(gc, reproduction.start_section, options);
+    anchor_positions(gc, reproduction.start_section, anchor, target.position, reproduction.positions);
+  }
   plan.similarity_ratio = reproduction.similarity_ratio;
   plan.first_section = reproduction.start_section;
   Positions positions = reproduction.positions;
@@ -298,7 +387,12 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
     plan.insertion = critical.insertion >= 0 ? critical.insertion + plan.connection : -1;
     for (auto& index : critical.indices) index += plan.connection;
     plan.critical_indices = critical.indices;
-    orientations = orientation_profile(n, start.orientation, critical, target.orientation);
+    const Eigen::Quaterniond seated =
+        options.anchor_goal ? seat_orientation(gc, target.orientation,
+                                               options.critical.plane_normal, options.seat_symmetry)
+                            : target.orientation;
+    orientations = orientation_profile(n, start.orientation, critical, seated);
+    if (anchor.size() > 0) anchor_orientations(anchor, plan.connection, seated, orientations);
   } else {
     // Position-only methods need the insertion point only (reported, not imposed).
     const Eigen::Index s_hat = insertion_point(gc, critical_options.window);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -37,6 +38,8 @@ void check_demo(const Demonstration& demo, const std::string& function) {
     throw std::invalid_argument(prefix + "a time exceeds 1e15 s in magnitude");
   }
 }
+
+constexpr double kPi = 3.14159265358979323846;
 
 // d / eps with d / 0 = inf for d > 0 (a zero tolerance keeps every departure).
 double ratio(double d, double eps) {
@@ -75,6 +78,145 @@ double rotation_angle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) 
   const Eigen::Vector4d v = u.dot(b.coeffs()) < 0.0 ? Eigen::Vector4d(-b.coeffs())
                                                     : Eigen::Vector4d(b.coeffs());
   return 4.0 * std::atan2((u - v).norm(), (u + v).norm());
+}
+
+// ------------------------------------------------------------------------------- smoothing
+namespace {
+
+// Cholesky factor of the symmetric pentadiagonal A = I + λ DᵀD, D the second difference
+// (rows [1 -2 1], n − 2 of them: no boundary condition, so straight ends are not bent). Rows of
+// the lower factor: diag d0(i), L(i, i-1) = d1(i), L(i, i-2) = d2(i).
+struct PentaFactor {
+  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  Eigen::VectorXd d0, d1, d2;
+
+  PentaFactor(Eigen::Index n, double lambda) : d0(n), d1(n), d2(n) {
+    Eigen::VectorXd a0 = Eigen::VectorXd::Ones(n), a1 = Eigen::VectorXd::Zero(n),
+                    a2 = Eigen::VectorXd::Zero(n);  // A(i,i), A(i,i-1), A(i,i-2)
+    const double c[3] = {1.0, -2.0, 1.0};
+    for (Eigen::Index r = 0; r + 2 < n; ++r) {
+      for (int a = 0; a < 3; ++a) {
+        a0(r + a) += lambda * c[a] * c[a];
+        for (int b = 0; b < a; ++b) (a - b == 1 ? a1 : a2)(r + a) += lambda * c[a] * c[b];
+      }
+    }
+    for (Eigen::Index i = 0; i < n; ++i) {
+      d2(i) = i >= 2 ? a2(i) / d0(i - 2) : 0.0;
+      d1(i) = i >= 1 ? (a1(i) - (i >= 2 ? d2(i) * d1(i - 1) : 0.0)) / d0(i - 1) : 0.0;
+      d0(i) = std::sqrt(std::max(a0(i) - d1(i) * d1(i) - d2(i) * d2(i), 1e-300));
+    }
+  }
+
+  // Solves A x = y for every column of y, in place. Row by row over all columns at once: the
+  // columns are independent chains, so their latencies overlap.
+  void solve(Eigen::MatrixXd& y) const {
+    const Eigen::Index n = d0.size(), cols = y.cols();
+    const Eigen::ArrayXd inv = d0.array().inverse();
+    RowMatrix x = y;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      for (Eigen::Index c = 0; c < cols; ++c) {
+        double v = x(i, c);
+        if (i >= 1) v -= d1(i) * x(i - 1, c);
+        if (i >= 2) v -= d2(i) * x(i - 2, c);
+        x(i, c) = v * inv(i);
+      }
+    }
+    for (Eigen::Index i = n - 1; i >= 0; --i) {
+      for (Eigen::Index c = 0; c < cols; ++c) {
+        double v = x(i, c);
+        if (i + 1 < n) v -= d1(i + 1) * x(i + 1, c);
+        if (i + 2 < n) v -= d2(i + 2) * x(i + 2, c);
+        x(i, c) = v * inv(i);
+      }
+    }
+    y = x;
+  }
+};
+
+// Whittaker smoothing of the columns of y with one λ per column group (groups[g] columns from
+// the left, in order), each chosen by GCV on [1e-4, lambda_max]; one factorisation per λ serves
+// every group. Returns the λ of each group (0: left unchanged); y is overwritten.
+std::vector<double> whittaker_gcv(Eigen::MatrixXd& y, const std::vector<Eigen::Index>& groups,
+                                  double lambda_max) {
+  const Eigen::Index n = y.rows();
+  constexpr double kLambdaMin = 1e-4;
+  std::vector<double> chosen(groups.size(), 0.0);
+  if (n < 5 || !(lambda_max > kLambdaMin)) return chosen;
+  // tr H from the eigenvalues μ_k² of the reflecting-end Laplacian squared (the DCT-II
+  // diagonalises it): it differs from DᵀD only in the two boundary rows, which changes tr H by
+  // O(1) against n − tr H in the hundreds. O(n) per λ instead of a selected inverse.
+  Eigen::ArrayXd mu2(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double mu = 2.0 - 2.0 * std::cos(kPi * static_cast<double>(k) / static_cast<double>(n));
+    mu2(k) = mu * mu;
+  }
+  constexpr int kGrid = 28;
+  const double lo = std::log(kLambdaMin), hi = std::log(lambda_max);
+  std::vector<double> best_score(groups.size(), std::numeric_limits<double>::infinity());
+  Eigen::MatrixXd best = y, trial;
+  for (int g = 0; g < kGrid; ++g) {
+    const double lambda = std::exp(lo + (hi - lo) * g / (kGrid - 1));
+    trial = y;
+    PentaFactor(n, lambda).solve(trial);
+    const double dof = static_cast<double>(n) - (1.0 / (1.0 + lambda * mu2)).sum();
+    Eigen::Index col = 0;
+    for (std::size_t k = 0; k < groups.size(); ++k) {
+      const Eigen::Index w = groups[k];
+      const double rss = (trial.middleCols(col, w) - y.middleCols(col, w)).squaredNorm();
+      const double score = static_cast<double>(n) * rss / (dof * dof);
+      if (score < best_score[k]) {
+        best_score[k] = score;
+        chosen[k] = lambda;
+        best.middleCols(col, w) = trial.middleCols(col, w);
+      }
+      col += w;
+    }
+  }
+  y = std::move(best);
+  return chosen;
+}
+
+}  // namespace
+
+Smoothed smooth(const Demonstration& demo, double max_period) {
+  check_demo(demo, "smooth");
+  if (!std::isfinite(max_period)) {
+    throw std::invalid_argument("smooth: max_period must be finite");
+  }
+  Smoothed out;
+  out.demo = demo;
+  const Eigen::Index n = demo.size();
+  if (n < 5 || max_period <= 0.0) return out;
+  // Half-gain period of the smoother: 2π λ^{1/4} samples, capped at max_period seconds.
+  Eigen::VectorXd dt = demo.time.tail(n - 1) - demo.time.head(n - 1);
+  std::nth_element(dt.data(), dt.data() + dt.size() / 2, dt.data() + dt.size());
+  const double period_samples = max_period / dt(dt.size() / 2);
+  const double lambda_max = std::pow(period_samples / (2.0 * kPi), 4.0);
+
+  Quaternions q = demo.orientations;
+  for (Eigen::Index i = 0; i < n; ++i) q.row(i).normalize();
+  make_sign_continuous(q);
+  Eigen::MatrixXd y(n, 7);
+  y << demo.positions, q;
+  const std::vector<double> lambda = whittaker_gcv(y, {3, 4}, lambda_max);
+  out.strength_position = lambda[0];
+  out.strength_orientation = lambda[1];
+  out.demo.positions = y.leftCols(3);
+  out.rms_position = std::sqrt((out.demo.positions - demo.positions).rowwise().squaredNorm().mean());
+  Quaternions qs = y.rightCols(4);
+  double sum2 = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double norm = qs.row(i).norm();
+    // A chordal mean of rotations less than 180° apart never vanishes; keep the raw sample if
+    // it ever did.
+    if (norm > 1e-6) qs.row(i) /= norm; else qs.row(i) = q.row(i);
+    const double a = rotation_angle(quaternion_at(q, i),
+                                    Eigen::Quaterniond(qs(i, 3), qs(i, 0), qs(i, 1), qs(i, 2)));
+    sum2 += a * a;
+  }
+  out.demo.orientations = qs;
+  out.rms_angle = std::sqrt(sum2 / static_cast<double>(n));
+  return out;
 }
 
 // ------------------------------------------------------------------------------------- RDP
@@ -262,12 +404,43 @@ Demonstration resample(const Demonstration& demo, Eigen::Index n,
 }
 
 // ------------------------------------------------------------------------------ alignment
-AlignedSet align(const std::vector<Demonstration>& resampled, AlignmentReference reference,
-                 Eigen::Index band, std::vector<double>* costs, Eigen::Index* reference_index) {
+namespace {
+
+// The demo warped onto the reference by the DTW path r (reference first in r when ref_first):
+// reference index j takes the demo at the fractional index (lo + hi) / 2 of its matched run.
+void warp_onto(const Demonstration& demo, const DtwResult& r, bool ref_first, Eigen::Index n,
+               Positions& positions, Quaternions& orientations) {
+  std::vector<Eigen::Index> lo(static_cast<std::size_t>(n), std::numeric_limits<Eigen::Index>::max());
+  std::vector<Eigen::Index> hi(static_cast<std::size_t>(n), -1);
+  for (const auto& [x, y] : r.path) {
+    const Eigen::Index j = ref_first ? x : y;  // reference index
+    const Eigen::Index i = ref_first ? y : x;  // demo index
+    auto& l = lo[static_cast<std::size_t>(j)];
+    auto& h = hi[static_cast<std::size_t>(j)];
+    l = std::min(l, i);
+    h = std::max(h, i);
+  }
+  Demonstration aligned;
+  aligned.time.resize(n);
+  aligned.positions.resize(n, 3);
+  aligned.orientations.resize(n, 4);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    // The path visits every reference index, so [lo, hi] is never empty.
+    const Eigen::Index l = lo[static_cast<std::size_t>(j)];
+    const Eigen::Index h = hi[static_cast<std::size_t>(j)];
+    const Eigen::Index base = (l + h) / 2;
+    const double f = ((l + h) % 2 == 0) ? 0.0 : 0.5;
+    interpolate_into(demo, base, f, aligned, j);
+  }
+  make_sign_continuous(aligned.orientations);
+  positions = std::move(aligned.positions);
+  orientations = std::move(aligned.orientations);
+}
+
+void check_resampled(const std::vector<Demonstration>& resampled) {
   if (resampled.empty()) throw std::invalid_argument("align: no demonstrations");
   const Eigen::Index n = resampled.front().size();
-  const std::size_t m = resampled.size();
-  for (std::size_t k = 0; k < m; ++k) {
+  for (std::size_t k = 0; k < resampled.size(); ++k) {
     const auto& d = resampled[k];
     if (d.size() != n || d.orientations.rows() != n) {
       throw std::invalid_argument("align: demonstration " + std::to_string(k) + " has " +
@@ -278,74 +451,255 @@ AlignedSet align(const std::vector<Demonstration>& resampled, AlignmentReference
     }
     if (n == 0) throw std::invalid_argument("align: demonstrations are empty");
   }
+}
 
-  // DTW of every pair needed: all pairs for the medoid, reference-vs-rest for First.
-  std::vector<std::vector<DtwResult>> pair(m, std::vector<DtwResult>(m));
-  std::vector<std::vector<bool>> have(m, std::vector<bool>(m, false));
-  auto run = [&](std::size_t i, std::size_t j) {  // i < j
-    pair[i][j] = dtw(resampled[i].positions, resampled[j].positions, band);
-    have[i][j] = true;
-  };
-  std::size_t ref = 0;
-  if (reference == AlignmentReference::Medoid && m > 2) {
-    std::vector<double> total(m, 0.0);
-    for (std::size_t i = 0; i < m; ++i) {
-      for (std::size_t j = i + 1; j < m; ++j) {
-        run(i, j);
-        total[i] += pair[i][j].cost;
-        total[j] += pair[i][j].cost;
-      }
+// DTW results of the pairs (i < j) of a set, computed on demand and kept.
+class PairTable {
+ public:
+  PairTable(const std::vector<Demonstration>& demos, Eigen::Index band)
+      : demos_(demos), band_(band), table_(demos.size() * demos.size()),
+        have_(demos.size() * demos.size(), 0) {}
+
+  const DtwResult& get(std::size_t i, std::size_t j) {  // i != j; the path has i's index first
+    const std::size_t a = std::min(i, j), b = std::max(i, j);
+    const std::size_t at = a * demos_.size() + b;
+    if (!have_[at]) {
+      table_[at] = dtw(demos_[a].positions, demos_[b].positions, band_);
+      have_[at] = 1;
     }
-    ref = static_cast<std::size_t>(std::min_element(total.begin(), total.end()) - total.begin());
-  } else {
-    // With two demos both are medoids; take the first, as for First.
-    for (std::size_t k = 1; k < m; ++k) run(0, k);
+    return table_[at];
   }
 
+ private:
+  const std::vector<Demonstration>& demos_;
+  Eigen::Index band_;
+  std::vector<DtwResult> table_;
+  std::vector<char> have_;
+};
+
+// The medoid of `members` (least total DTW cost to the others), or the first with fewer than 3.
+std::size_t medoid_of(const std::vector<std::size_t>& members, PairTable& pairs) {
+  if (members.size() < 3) return members.front();
+  std::size_t best = members.front();
+  double best_total = std::numeric_limits<double>::infinity();
+  for (const std::size_t i : members) {
+    double total = 0.0;
+    for (const std::size_t j : members) {
+      if (j != i) total += pairs.get(i, j).cost;
+    }
+    if (total < best_total) {
+      best_total = total;
+      best = i;
+    }
+  }
+  return best;
+}
+
+AlignedSet align_members(const std::vector<Demonstration>& resampled,
+                         const std::vector<std::size_t>& members, std::size_t ref,
+                         PairTable& pairs, std::vector<double>* costs) {
+  const Eigen::Index n = resampled.front().size();
   AlignedSet out;
-  out.positions.resize(m);
-  out.orientations.resize(m);
-  if (costs) costs->assign(m, 0.0);
-  std::vector<Eigen::Index> lo(static_cast<std::size_t>(n)), hi(static_cast<std::size_t>(n));
-  for (std::size_t k = 0; k < m; ++k) {
-    const auto& demo = resampled[k];
+  out.positions.resize(members.size());
+  out.orientations.resize(members.size());
+  for (std::size_t slot = 0; slot < members.size(); ++slot) {
+    const std::size_t k = members[slot];
     if (k == ref) {
-      out.positions[k] = demo.positions;
-      out.orientations[k] = demo.orientations;
+      out.positions[slot] = resampled[k].positions;
+      out.orientations[slot] = resampled[k].orientations;
+      if (costs) (*costs)[k] = 0.0;
       continue;
     }
-    const bool ref_first = ref < k;
-    const DtwResult& r = ref_first ? pair[ref][k] : pair[k][ref];
+    const DtwResult& r = pairs.get(ref, k);
     if (costs) (*costs)[k] = r.cost;
-    std::fill(lo.begin(), lo.end(), std::numeric_limits<Eigen::Index>::max());
-    std::fill(hi.begin(), hi.end(), -1);
-    for (const auto& [x, y] : r.path) {
-      const Eigen::Index j = ref_first ? x : y;  // reference index
-      const Eigen::Index i = ref_first ? y : x;  // demo index
-      auto& l = lo[static_cast<std::size_t>(j)];
-      auto& h = hi[static_cast<std::size_t>(j)];
-      l = std::min(l, i);
-      h = std::max(h, i);
-    }
-    Demonstration aligned;
-    aligned.time.resize(n);
-    aligned.positions.resize(n, 3);
-    aligned.orientations.resize(n, 4);
-    for (Eigen::Index j = 0; j < n; ++j) {
-      // The path visits every reference index, so [lo, hi] is never empty.
-      const Eigen::Index l = lo[static_cast<std::size_t>(j)];
-      const Eigen::Index h = hi[static_cast<std::size_t>(j)];
-      const Eigen::Index base = (l + h) / 2;
-      const double f = ((l + h) % 2 == 0) ? 0.0 : 0.5;
-      interpolate_into(demo, base, f, aligned, j);
-    }
-    make_sign_continuous(aligned.orientations);
-    out.positions[k] = std::move(aligned.positions);
-    out.orientations[k] = std::move(aligned.orientations);
+    warp_onto(resampled[k], r, ref < k, n, out.positions[slot], out.orientations[slot]);
   }
+  return out;
+}
+
+}  // namespace
+
+AlignedSet align(const std::vector<Demonstration>& resampled, AlignmentReference reference,
+                 Eigen::Index band, std::vector<double>* costs, Eigen::Index* reference_index) {
+  check_resampled(resampled);
+  std::vector<std::size_t> members(resampled.size());
+  for (std::size_t k = 0; k < members.size(); ++k) members[k] = k;
+  PairTable pairs(resampled, band);
+  // With two demos both are medoids; take the first, as for First.
+  const std::size_t ref =
+      reference == AlignmentReference::Medoid ? medoid_of(members, pairs) : std::size_t{0};
+  if (costs) costs->assign(resampled.size(), 0.0);
+  AlignedSet out = align_members(resampled, members, ref, pairs, costs);
   if (reference_index) *reference_index = static_cast<Eigen::Index>(ref);
   return out;
 }
+
+// ------------------------------------------------------------------------ robust consensus
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const std::size_t h = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h), v.end());
+  const double upper = v[h];
+  if (v.size() % 2 == 1) return upper;
+  return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h)));
+}
+
+std::string format_m(double metres) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.4f m", metres);
+  return buf;
+}
+
+struct Consensus {
+  std::vector<double> path, end;  // per input demo, over the current members
+};
+
+// Score (a): mean pose distance along the DTW path; (b): distance between final poses. Both
+// count orientation at angle_scale metres per radian. Each demo's score is the median over
+// the other members.
+Consensus consensus(const std::vector<Demonstration>& resampled,
+                    const std::vector<std::size_t>& members, PairTable& pairs,
+                    double angle_scale) {
+  const std::size_t m = resampled.size();
+  const Eigen::Index n = resampled.front().size();
+  Consensus c{std::vector<double>(m, 0.0), std::vector<double>(m, 0.0)};
+  for (const std::size_t i : members) {
+    std::vector<double> path, end;
+    for (const std::size_t j : members) {
+      if (j == i) continue;
+      const DtwResult& r = pairs.get(i, j);
+      const bool i_first = i < j;
+      double angles = 0.0;
+      for (const auto& [x, y] : r.path) {
+        const Eigen::Index a = i_first ? x : y, b = i_first ? y : x;
+        angles += rotation_angle(quat(resampled[i].orientations, a),
+                                 quat(resampled[j].orientations, b));
+      }
+      path.push_back((r.cost + angle_scale * angles) / static_cast<double>(r.path.size()));
+      end.push_back((resampled[i].positions.row(n - 1) - resampled[j].positions.row(n - 1)).norm() +
+                    angle_scale * rotation_angle(quat(resampled[i].orientations, n - 1),
+                                                 quat(resampled[j].orientations, n - 1)));
+    }
+    c.path[i] = median(path);
+    c.end[i] = median(end);
+  }
+  return c;
+}
+
+// The outlier threshold of one score over the members: median + max(z·1.4826·MAD, ratio·median,
+// floor).
+double outlier_limit(const std::vector<double>& score, const std::vector<std::size_t>& members,
+                     const PreprocessOptions& o, double ratio, double floor, double* med) {
+  std::vector<double> v;
+  for (const std::size_t i : members) v.push_back(score[i]);
+  const double mid = median(v);
+  for (double& x : v) x = std::abs(x - mid);
+  const double mad = 1.4826 * median(v);
+  *med = mid;
+  return mid + std::max({o.outlier_threshold * mad, ratio * mid, floor});
+}
+
+// Drops the worst outlier while more than min_demonstrations remain; records why.
+void reject_outliers(const std::vector<Demonstration>& resampled, std::vector<std::size_t>& members,
+                     PairTable& pairs, const PreprocessOptions& o, PreprocessReport& report) {
+  Consensus c = consensus(resampled, members, pairs, o.angle_scale);
+  while (members.size() > static_cast<std::size_t>(o.min_demonstrations)) {
+    double path_med = 0, end_med = 0;
+    const double path_limit = outlier_limit(c.path, members, o, o.outlier_path_ratio,
+                                           o.outlier_path_floor, &path_med);
+    const double end_limit = outlier_limit(c.end, members, o, o.outlier_ratio,
+                                          o.outlier_end_floor, &end_med);
+    double worst = 1.0;
+    std::size_t at = members.size();
+    bool by_end = false;
+    for (std::size_t slot = 0; slot < members.size(); ++slot) {
+      const std::size_t i = members[slot];
+      if (std::find(o.trusted.begin(), o.trusted.end(), static_cast<Eigen::Index>(i)) !=
+          o.trusted.end()) {
+        continue;
+      }
+      const double rp = c.path[i] / path_limit, re = c.end[i] / end_limit;
+      if (std::max(rp, re) > worst) {
+        worst = std::max(rp, re);
+        at = slot;
+        by_end = re >= rp;
+      }
+    }
+    if (at == members.size()) break;
+    const std::size_t i = members[at];
+    report.dropped.push_back(static_cast<Eigen::Index>(i));
+    report.drop_reasons.push_back(
+        "demonstration " + std::to_string(i) + " dropped as an outlier: " +
+        (by_end ? "its final pose is " + format_m(c.end[i]) +
+                      " from the others' (median of the set " + format_m(end_med) +
+                      ", limit " + format_m(end_limit) + ")"
+                : "its path is on average " + format_m(c.path[i]) +
+                      " from the others' (median of the set " + format_m(path_med) +
+                      ", limit " + format_m(path_limit) + ")"));
+    members.erase(members.begin() + static_cast<std::ptrdiff_t>(at));
+    c = consensus(resampled, members, pairs, o.angle_scale);
+  }
+  report.path_score = c.path;
+  report.end_score = c.end;
+}
+
+// Warnings (and the error beyond max_disagreement) on how far the members' final poses lie from
+// their median position and chordal-mean orientation.
+void check_agreement(const std::vector<Demonstration>& resampled,
+                     const std::vector<std::size_t>& members, const PreprocessOptions& o,
+                     PreprocessReport& report) {
+  const Eigen::Index n = resampled.front().size();
+  Eigen::Vector3d mid;
+  for (int c = 0; c < 3; ++c) {
+    std::vector<double> v;
+    for (const std::size_t i : members) v.push_back(resampled[i].positions(n - 1, c));
+    mid(c) = median(v);
+  }
+  Eigen::Vector4d mean = Eigen::Vector4d::Zero();
+  const Eigen::Vector4d first = quat(resampled[members.front()].orientations, n - 1).coeffs();
+  for (const std::size_t i : members) {
+    const Eigen::Vector4d q = quat(resampled[i].orientations, n - 1).coeffs();
+    mean += q.dot(first) < 0 ? Eigen::Vector4d(-q) : q;
+  }
+  const Eigen::Quaterniond q_mid(Eigen::Vector4d(mean.normalized()));
+  double far = 0, turned = 0;
+  std::size_t far_i = members.front(), turned_i = members.front();
+  for (const std::size_t i : members) {
+    const double d = (resampled[i].positions.row(n - 1).transpose() - mid).norm();
+    const double a = rotation_angle(quat(resampled[i].orientations, n - 1), q_mid);
+    if (d > far) far = d, far_i = i;
+    if (a > turned) turned = a, turned_i = i;
+  }
+  // Two demos are no consensus to disagree with (and no cylinder): warnings only.
+  if (o.max_disagreement > 0 && far > o.max_disagreement && members.size() >= 3) {
+    throw std::invalid_argument(
+        "preprocess: demonstration " + std::to_string(far_i) + " ends " + format_m(far) +
+        " from the median end of the kept demonstrations (limit " + format_m(o.max_disagreement) +
+        "): they cannot all be demonstrations of one target, and no consensus of " +
+        std::to_string(o.min_demonstrations) + " or more agrees" +
+        (report.dropped.empty() ? std::string()
+                                : " (already dropped: " + std::to_string(report.dropped.size()) +
+                                      ")"));
+  }
+  if (far > o.end_tolerance) {
+    report.warnings.push_back("the demonstrations disagree at the seat: demonstration " +
+                              std::to_string(far_i) + " ends " + format_m(far) +
+                              " from their median end, more than the opening allows (" +
+                              format_m(o.end_tolerance) + ")");
+  }
+  if (turned > o.end_angle_tolerance) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "the demonstrations disagree at the seat: demonstration %zu ends turned %.2f deg "
+                  "from their mean orientation (tolerance %.2f deg)",
+                  turned_i, turned * 180.0 / kPi, o.end_angle_tolerance * 180.0 / kPi);
+    report.warnings.emplace_back(buf);
+  }
+}
+
+}  // namespace
 
 // ----------------------------------------------------------------------------- pipeline
 Preprocessed preprocess(const std::vector<Demonstration>& demos, const PreprocessOptions& options) {
@@ -361,6 +715,28 @@ Preprocessed preprocess(const std::vector<Demonstration>& demos, const Preproces
   if (!std::isfinite(options.angle_scale) || options.angle_scale < 0.0) {
     throw std::invalid_argument("preprocess: angle_scale must be finite and >= 0");
   }
+  if (!std::isfinite(options.smoothing_max_period)) {
+    throw std::invalid_argument("preprocess: smoothing_max_period must be finite");
+  }
+  for (const auto& [value, name] :
+       {std::pair{options.outlier_threshold, "outlier_threshold"},
+        std::pair{options.outlier_ratio, "outlier_ratio"},
+        std::pair{options.outlier_path_ratio, "outlier_path_ratio"},
+        std::pair{options.outlier_path_floor, "outlier_path_floor"},
+        std::pair{options.outlier_end_floor, "outlier_end_floor"},
+        std::pair{options.end_tolerance, "end_tolerance"},
+        std::pair{options.end_angle_tolerance, "end_angle_tolerance"}}) {
+    check_tolerance(value, "preprocess", name);
+    if (!std::isfinite(value)) {
+      throw std::invalid_argument(std::string("preprocess: ") + name + " must be finite");
+    }
+  }
+  if (std::isnan(options.max_disagreement)) {
+    throw std::invalid_argument("preprocess: max_disagreement must not be NaN");
+  }
+  if (options.min_demonstrations < 1) {
+    throw std::invalid_argument("preprocess: min_demonstrations must be >= 1");
+  }
   for (std::size_t k = 0; k < demos.size(); ++k) {
     try {
       check_demo(demos[k], "");
@@ -375,7 +751,18 @@ Preprocessed preprocess(const std::vector<Demonstration>& demos, const Preproces
   const auto cap = std::max<std::size_t>(2, static_cast<std::size_t>(options.samples / 2));
   std::vector<Demonstration> resampled;
   resampled.reserve(demos.size());
-  for (const auto& demo : demos) {
+  for (const auto& raw : demos) {
+    Smoothed smoothed;
+    if (options.smooth) {
+      smoothed = smooth(raw, options.smoothing_max_period);
+    } else {
+      smoothed.demo = raw;
+    }
+    const Demonstration& demo = smoothed.demo;
+    report.smoothing_position.push_back(smoothed.strength_position);
+    report.smoothing_orientation.push_back(smoothed.strength_orientation);
+    report.noise_position.push_back(smoothed.rms_position);
+    report.noise_angle.push_back(smoothed.rms_angle);
     const Demonstration still_removed =
         remove_idle(demo, options.idle_position, options.idle_angle);
     double eps_p = options.eps_position, eps_a = options.eps_angle;
@@ -396,8 +783,27 @@ Preprocessed preprocess(const std::vector<Demonstration>& demos, const Preproces
     report.eps_angle_used.push_back(eps_a);
     resampled.push_back(resample(still_removed, options.samples, keys, options.angle_scale));
   }
-  result.aligned = align(resampled, options.reference, options.band, &report.dtw_costs,
-                         &report.reference);
+
+  const std::size_t m = resampled.size();
+  std::vector<std::size_t> members(m);
+  for (std::size_t k = 0; k < m; ++k) members[k] = k;
+  PairTable pairs(resampled, options.band);
+  report.path_score.assign(m, 0.0);
+  report.end_score.assign(m, 0.0);
+  if (options.reject_outliers && m > static_cast<std::size_t>(options.min_demonstrations)) {
+    reject_outliers(resampled, members, pairs, options, report);
+  }
+  if (m >= 2) check_agreement(resampled, members, options, report);
+  const std::size_t ref = options.reference == AlignmentReference::Medoid
+                              ? medoid_of(members, pairs)
+                              : members.front();
+  report.dtw_costs.assign(m, 0.0);
+  result.aligned = align_members(resampled, members, ref, pairs, &report.dtw_costs);
+  for (const Eigen::Index k : report.dropped) {
+    report.dtw_costs[static_cast<std::size_t>(k)] = pairs.get(ref, static_cast<std::size_t>(k)).cost;
+  }
+  report.reference = static_cast<Eigen::Index>(ref);
+  for (const std::size_t k : members) report.kept.push_back(static_cast<Eigen::Index>(k));
   return result;
 }
 

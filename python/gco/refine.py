@@ -194,8 +194,12 @@ def refine(planner, worksite: Worksite, demos_raw: Sequence, cell: tuple[int, in
         rnd.demonstrated = f"{type(demonstrator).__name__}: {len(new)} samples, {float(np.asarray(new.time)[-1]):.1f} s"
         rnd.demonstration_samples = len(new)
         demos.append(_translated(new, offset))
-        guide = len(demos) - 1  # preprocess keeps the input order
-        aligned = _core.preprocess(demos, pre_opt).aligned
+        # The correction differs from the others on purpose: never dropped as an outlier; its
+        # index in the aligned set is its place among the kept demonstrations.
+        pre_opt.trusted = [len(demos) - 1]
+        pre = _core.preprocess(demos, pre_opt)
+        aligned = pre.aligned
+        guide = [int(k) for k in pre.report.kept].index(len(demos) - 1)
     return RefinementResult(plan, aligned, demos, rounds, guide, bool(follow_guide))
 
 

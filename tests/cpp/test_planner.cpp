@@ -147,6 +147,7 @@ TEST(Planner, GcoFollowsTheCriticalOrientationsAndIkReproducesThePoses) {
   gco::PlannerOptions o;
   o.method = gco::Method::GCO;
   o.validate = false;
+  o.anchor_goal = false;  // the averages alone, to the last section
   o.critical.policy = gco::CriticalPolicy::EverySection;
   const auto target = pose(Eigen::Vector3d(1.3, 0, 2.2), gco::quaternion_at(set.orientations[0], 299));
   auto robot = kr120();
@@ -209,6 +210,7 @@ TEST(Refinement, GuideShiftsTheFirstWaypointTowardTheCorrectiveDemonstration) {
   gco::PlannerOptions o;
   o.method = gco::Method::GCOT;
   o.validate = false;
+  o.anchor_goal = false;  // Eq. 10 alone, to the last section
   o.guide = 2;
   o.shift_ratio = 0.8;
   const Eigen::Vector3d target(1.2, 0.1, 2.25);
@@ -248,6 +250,7 @@ void expect_follow_guide(gco::PlannerOptions o, const Eigen::Vector3d& p0, gco::
   const auto target = pose({1.3, 0.0, 2.2}, gco::quaternion_at(set.orientations[0], 149));
   o.method = gco::Method::GCOT;
   o.validate = false;
+  o.anchor_goal = false;  // Eq. 10 alone, to the last section
   o.guide = 2;
   for (const double rho : {0.25, 1.0}) {
     o.shift_ratio = rho;

@@ -414,6 +414,7 @@ TEST(Preprocess, PureInPlaceRotationSpreadsSamplesEvenlyInAngle) {
   }
   gco::PreprocessOptions opt;
   opt.samples = n;
+  opt.smooth = false;  // the resampling alone, exactly
   const auto r = gco::preprocess({d, d, d}, opt);
   EXPECT_GT(r.report.keypoints[0], 2);  // the accelerating turn departs from a time-slerp
   const auto& q = r.aligned.orientations[0];
@@ -521,6 +522,7 @@ TEST(Preprocess, FourNoisyDemosGiveAlignedMByN) {
     const auto demos = noisy_demos(4, seed);
     gco::PreprocessOptions opt;
     opt.samples = 500;
+    opt.smooth = false;  // the paper's steps: the idle start must stay exactly idle
     const auto r = gco::preprocess(demos, opt);
     ASSERT_EQ(r.aligned.demonstrations(), 4u);
     ASSERT_EQ(r.aligned.samples(), 500);
@@ -559,6 +561,8 @@ TEST(Preprocess, MedoidAvoidsTheOutlierAndFirstIsZero) {
   demos[0].positions.col(2).array() += 0.3;  // demo 0 far from the rest
   gco::PreprocessOptions opt;
   opt.samples = 200;
+  opt.reject_outliers = false;  // the reference choice alone (rejection would drop demo 0)
+  opt.max_disagreement = 0;
   EXPECT_NE(gco::preprocess(demos, opt).report.reference, 0);
   opt.reference = gco::AlignmentReference::First;
   EXPECT_EQ(gco::preprocess(demos, opt).report.reference, 0);
@@ -580,6 +584,7 @@ TEST(Preprocess, NoisierThanToleranceCoarsensKeyPoints) {
   const auto demos = noisy_demos(2, 5, 5e-3);  // 5 mm noise vs 1 mm tolerance
   gco::PreprocessOptions opt;
   opt.samples = 400;
+  opt.smooth = false;  // raw noise reaches RDP
   const auto r = gco::preprocess(demos, opt);
   for (std::size_t k = 0; k < 2; ++k) {
     EXPECT_LE(r.report.keypoints[k], 200);

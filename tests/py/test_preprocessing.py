@@ -278,6 +278,9 @@ def demo_sets(draw):
        st.sampled_from([gco.AlignmentReference.Medoid, gco.AlignmentReference.First]))
 def test_degenerate_demo_sets_preprocess_without_nan(demos, n, band, reference):
     opts = gco.PreprocessOptions(samples=n, band=band, reference=reference)
+    # Random sets are no demonstrations of one target: numerics only, no consensus steps.
+    opts.reject_outliers = False
+    opts.max_disagreement = 0.0
     out = gco.preprocess(demos, opts)
     assert out.positions.shape == (len(demos), n, 3)
     assert np.isfinite(out.positions).all()

@@ -92,7 +92,11 @@ def test_the_corrective_demonstration_keeps_its_index_and_leads_the_plan(default
     skill_cell = ws.demonstration_cell_for(*CELL)
     demos = list(RAW[skill_cell])
     extra = RAW[(1, 3)][0]  # any demonstration: its end tells it apart
-    pre = gco.preprocess(demos + [extra], gco.PreprocessOptions())
+    opts = gco.PreprocessOptions()
+    # The paper's steps alone: the marker demo is of another cell (an outlier on purpose), and
+    # smoothing would move the ends this test reads.
+    opts.smooth, opts.reject_outliers, opts.max_disagreement = False, False, 0.0
+    pre = gco.preprocess(demos + [extra], opts)
     ends = np.asarray(pre.aligned.positions)[:, -1, :]
     np.testing.assert_allclose(ends[-1], np.asarray(extra.positions)[-1], atol=1e-5)
     for d, e in zip(demos, ends[:-1]):
@@ -125,6 +129,14 @@ def test_file_demonstrator_in_order_then_exhausted(tmp_path):
         FileDemonstrator([tmp_path / "x.txt"])
 
 
+def _in_target_cell(ws, demo):
+    """A recorded demonstration of CELL, as a demonstrator gives it (refine translates it onto
+    the skill's cell): here one of the skill's own, moved to CELL."""
+    from gco.refine import _translated
+
+    return _translated(demo, ws.cell_center(*CELL) - ws.cell_center(3, 5))
+
+
 def test_a_rejecting_approver_leads_to_a_corrective_demonstration(default_site, tmp_path):
     """In the clean scene the plan is fine, but the approver says no once: a demonstration is
     asked for (from the file demonstrator) and the next plan is guided by it."""
@@ -134,7 +146,7 @@ def test_a_rejecting_approver_leads_to_a_corrective_demonstration(default_site, 
     start = phase2_starts(ws, CELL, 1, 0)[0]
     answers = iter([False, True])
     fd = FileDemonstrator.__new__(FileDemonstrator)
-    fd.demos, fd.next = [RAW[(3, 5)][0]], 0  # a recorded demonstration of the skill's cell
+    fd.demos, fd.next = [_in_target_cell(ws, RAW[(3, 5)][0])], 0
     res = refine(planner, ws, RAW[(3, 5)], CELL, start, fd, max_rounds=2,
                  approve=lambda plan: next(answers))
     assert [r.plan_status for r in res.rounds] == ["Ok", "Ok"]
@@ -204,7 +216,7 @@ def test_follow_guide_keeps_the_refined_plan_by_the_correction(default_site):
     nearest = {}
     for follow in (True, False):
         fd = FileDemonstrator.__new__(FileDemonstrator)
-        fd.demos, fd.next = [RAW[(3, 5)][2]], 0
+        fd.demos, fd.next = [_in_target_cell(ws, RAW[(3, 5)][2])], 0
         answers = iter([False, True])
         res = refine(planner, ws, RAW[(3, 5)], CELL, start, fd, max_rounds=1,
                      approve=lambda plan: next(answers), follow_guide=follow)

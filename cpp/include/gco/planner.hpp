@@ -67,6 +67,24 @@ struct PlannerOptions {
   /// correction that the other demonstrations would dilute (a flatter pass under a duct) then
   /// reaches the plan. Needs guide >= 0 to take effect.
   bool follow_guide = false;
+  /// Goal anchoring, our extension of Eq. 3-5. The paper keeps the start's relative offset
+  /// (η of Eq. 5) to the very end, so a plan ends η |g Γ| from the axis end, and the axis end is
+  /// the demos' mean end: wherever imperfect demonstrations spread at the seat, the plan misses
+  /// it, and with 1.5 mm between tile and web it hits one. The seat is known from the scene
+  /// (the target pose given to plan(), a measured seat when the cell was measured). Over the
+  /// final approach, w(s) = smoothstep((r(s) − anchor_hold) / anchor_length) of the remaining
+  /// axis arc length r(s), each waypoint becomes Γ(s) + w (p(s) − Γ(s)) + (1 − w)(seat −
+  /// Γ(end)): η fades to 0 and the axis end slides onto the seat, so the plan ends on it exactly
+  /// and the last anchor_hold metres follow the demos' mean final approach. Oriented methods also
+  /// slerp the orientation toward the seated one by 1 − w; of the seat_symmetry yaws about the
+  /// plane normal that look the same (a square tile 4, a rectangular one 2), the one nearest the
+  /// demos' mean final orientation is taken, so anchoring never forces a twist. When the path is
+  /// shorter than anchor_length + anchor_hold both shrink in proportion. Applied to every
+  /// method's positions (GC, GCT too) and to GCO/GCOT orientations.
+  bool anchor_goal = true;
+  double anchor_length = 0.10;  ///< metres of axis over which η fades to 0 (> 0)
+  double anchor_hold = 0.05;    ///< metres at the end already on the anchored path (>= 0)
+  int seat_symmetry = 1;        ///< equivalent yaws of the seated component (>= 1)
   bool validate = true;     ///< sweep the joint path through the scene
   bool continuous = true;   ///< also check between waypoints
   std::uint64_t seed = 0;   ///< first waypoint on section 1 in the Outside case; IK restarts

@@ -1,6 +1,9 @@
 #pragma once
 /// Step 1 of the paper ("Generalized Cylinders for Robot Learning from Demonstration"): turn m
-/// raw demonstrations of different lengths into m × n aligned poses. Idle runs are removed,
+/// raw demonstrations of different lengths into m × n aligned poses. Our robust steps come
+/// first and last: each demo is smoothed (strength chosen from its own data, see smooth()), and
+/// demonstrations that disagree with the consensus are dropped and reported (see
+/// PreprocessOptions::reject_outliers). Then, as the paper: idle runs are removed,
 /// Ramer–Douglas–Peucker (RDP) picks key points on position AND orientation (a human tilts the
 /// tile while the position barely moves; position-only RDP would delete exactly that), each demo
 /// is resampled to n samples by arc length keeping the key points, and dynamic time warping (DTW)
@@ -10,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -59,6 +63,34 @@ struct DtwResult {
 /// exceed 2^30 cells (use a band).
 DtwResult dtw(const Positions& a, const Positions& b, Eigen::Index band = -1);
 
+/// What smooth() did to one demonstration.
+struct Smoothed {
+  Demonstration demo;             ///< the smoothed demonstration (same samples and times)
+  double strength_position = 0;   ///< λ chosen by GCV for the positions (0: not smoothed)
+  double strength_orientation = 0;  ///< λ chosen by GCV for the orientations
+  double rms_position = 0;        ///< rms distance between raw and smoothed positions, metres
+  double rms_angle = 0;           ///< rms angle between raw and smoothed orientations, radians
+};
+
+/// Whittaker–Henderson smoothing (a discrete smoothing spline) of positions and orientations:
+/// x̂ = argmin |x − y|² + λ |D x|², D the second difference (no boundary condition, so a curve
+/// that ends moving is not bent flat at its ends), one pentadiagonal system, O(n). The strength
+/// λ is chosen from the data by generalized cross-validation, GCV(λ) = n·RSS / (n − tr H)²,
+/// minimised over a log grid, separately for positions (x, y, z jointly) and orientations. Why
+/// this rather than Savitzky–Golay: GCV needs no noise model (Savitzky–Golay needs a window and
+/// a noise estimate), a clean curve gets λ ≈ 0 and is left as it was, and tr H has a closed form
+/// up to the two boundary rows (Σ 1/(1 + λ μ_k²), μ_k = 2 − 2 cos(π k / n), exact for the
+/// reflecting-end operator), so the search costs O(n) per λ. Orientations are smoothed on the
+/// quaternion manifold by the chordal mean: the sign-continuous unit quaternions are smoothed as
+/// vectors of R⁴ and projected back to unit norm, which is the rotation average that Markley's
+/// method (Eq. 7–9) gives for nearby samples and needs no chart that could wrap. Samples are
+/// taken as evenly spaced in time (a tracker's fixed rate); λ is capped so that the half-gain
+/// period of the smoother stays under `max_period` seconds (from the median sample interval),
+/// so no amount of noise can smooth away a deliberate motion. Demos shorter than 5 samples, or
+/// `max_period` <= 0, are returned unchanged. Throws std::invalid_argument on an invalid demo
+/// or a non-finite max_period.
+Smoothed smooth(const Demonstration& demo, double max_period = 1.0);
+
 /// Which demonstration the others are warped onto.
 enum class AlignmentReference {
   Medoid,  ///< the demo with the least total DTW cost to all others (robust to an outlier demo)
@@ -75,6 +107,40 @@ struct PreprocessOptions {
   double angle_scale = 0.1;      ///< metres of arc length per radian of rotation
   Eigen::Index band = -1;        ///< Sakoe–Chiba band half-width in samples; < 0: none
   AlignmentReference reference = AlignmentReference::Medoid;  ///< DTW reference
+  // ---- robust steps (our extension; the paper assumes clean demonstrations)
+  bool smooth = true;               ///< smooth() every demo before idle removal
+  double smoothing_max_period = 1.0;  ///< seconds: cap of the smoother's half-gain period
+  /// Drop demonstrations that disagree with the others (robust consensus, below) while more
+  /// than `min_demonstrations` remain. Two scores per demo, each the median over the other
+  /// demos: (a) the mean distance along their DTW path (metres, orientation counted at
+  /// angle_scale m/rad) and (b) the distance between their final poses (every demonstration of
+  /// one target ends on its seat). A demo is an outlier on a score when it exceeds median +
+  /// max(outlier_threshold · 1.4826 · MAD, ratio · median, floor). The worst outlier is dropped
+  /// first and the scores recomputed. Needs every pair's DTW (the medoid does too). The final
+  /// pose carries most of the decision: demos start apart on purpose (a human picks the tile up
+  /// wherever it lies), so a whole-path distance varies fourfold between clean demos, and the
+  /// path score only catches gross route outliers.
+  bool reject_outliers = true;
+  double outlier_threshold = 3.5;   ///< robust z-score (scaled MADs) of an outlier
+  double outlier_ratio = 1.0;       ///< ...and above (1 + ratio) × the median end score
+  double outlier_path_ratio = 4.0;  ///< the same for the path score
+  /// Path scores within this of the median are never outliers.
+  double outlier_path_floor = 0.05;  ///< metres
+  double outlier_end_floor = 0.01;   ///< metres, the same for final poses
+  Eigen::Index min_demonstrations = 3;  ///< never keep fewer (the cylinder needs 3)
+  /// Input indices never dropped as outliers: a corrective demonstration of the
+  /// human-in-the-loop refinement differs from the others on purpose.
+  std::vector<Eigen::Index> trusted;
+  /// A warning (report) when the kept demos' final positions lie farther than this from their
+  /// median: the tile has ±1.5 mm per axis between the webs, so seated ends lie within 4.2 mm
+  /// of each other; farther apart they cannot all be seated (the planner's goal anchoring
+  /// still ends on the seat).
+  double end_tolerance = 5e-3;      ///< metres
+  double end_angle_tolerance = 0.035;  ///< radians (2°), the same for final orientations
+  /// Kept demos whose final positions lie farther than this from their median cannot be
+  /// demonstrations of one target: std::invalid_argument naming the farthest (checked with 3
+  /// or more kept; two are no consensus).
+  double max_disagreement = 0.05;   ///< metres; <= 0: no check
 };
 
 /// What preprocess() did, one entry per demonstration (input order).
@@ -88,7 +154,18 @@ struct PreprocessReport {
   /// are doubled (a zero one first set to 1e-6) until at most n / 2 key points remain.
   std::vector<double> eps_position_used;  ///< metres
   std::vector<double> eps_angle_used;     ///< radians
-  Eigen::Index reference = 0;  ///< index of the reference demonstration
+  Eigen::Index reference = 0;  ///< index (into the input) of the reference demonstration
+  // ---- robust steps; per-demo vectors are in input order
+  std::vector<double> smoothing_position;     ///< λ of smooth() (0: not smoothed)
+  std::vector<double> smoothing_orientation;  ///< λ of smooth()
+  std::vector<double> noise_position;  ///< rms removed by smoothing, metres (a noise estimate)
+  std::vector<double> noise_angle;     ///< the same for orientations, radians
+  std::vector<double> path_score;      ///< consensus score (a), metres (0 when not computed)
+  std::vector<double> end_score;       ///< consensus score (b), metres (0 when not computed)
+  std::vector<Eigen::Index> kept;      ///< input indices of the aligned demonstrations, in order
+  std::vector<Eigen::Index> dropped;   ///< input indices of the dropped ones, in drop order
+  std::vector<std::string> drop_reasons;  ///< one sentence per dropped demo, naming it
+  std::vector<std::string> warnings;      ///< e.g. demos that end farther apart than the opening
 };
 
 /// The aligned set and the report.
@@ -97,10 +174,12 @@ struct Preprocessed {
   PreprocessReport report;  ///< what was done
 };
 
-/// Validates every demo (Demonstration::validate), removes idle runs, finds RDP key points,
-/// resamples to n and aligns all to the reference by DTW: m × n poses; orientations follow the
-/// position index map (see align()). Throws std::invalid_argument on an empty list, an invalid
-/// demo (message names it) or invalid options.
+/// Validates every demo (Demonstration::validate), smooths it, removes idle runs, finds RDP key
+/// points, resamples to n, drops outliers and aligns the kept ones to the reference by DTW:
+/// m' × n poses; orientations follow the position index map (see align()). Throws
+/// std::invalid_argument on an empty list, an invalid demo (a NaN sample, ...: the message names
+/// it), invalid options, or kept demos that disagree beyond max_disagreement (names the
+/// farthest; fewer than min_demonstrations consistent ones remain).
 Preprocessed preprocess(const std::vector<Demonstration>& demos,
                         const PreprocessOptions& options = {});
 
