@@ -111,7 +111,7 @@ def run_pybullet(robot: gco.Robot, targets: np.ndarray, start: np.ndarray) -> di
         for i in range(p.getNumJoints(body, physicsClientId=client)):
             info = p.getJointInfo(body, i, physicsClientId=client)
             index[info[1].decode()] = i
-            if info[12].decode() == "tool0":
+            if info[12].decode() == "tcp":
                 tool = i
         joints = [index[name] for name in robot.joint_names]
         lo, hi = list(robot.lower_limits), list(robot.upper_limits)

@@ -186,7 +186,7 @@ ik_position_tolerance, ik_orientation_tolerance, ik_max_iterations, ik_restarts,
       .def_readonly("method", &Plan::method)
       .def_readonly("start_case", &Plan::start_case)
       .def_property_readonly("poses", [](const Plan& p) { return poses_to_array(p.poses); },
-                             "(N, 7) tool0 poses (x, y, z, qx, qy, qz, qw), world frame")
+                             "(N, 7) tcp poses (x, y, z, qx, qy, qz, qw), world frame")
       .def_readonly("joints", &Plan::joints, "(N, dof) joint path")
       .def_property_readonly(
           "ik_status",

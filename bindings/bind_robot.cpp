@@ -141,7 +141,7 @@ Poses are 7 numbers (x, y, z, qx, qy, qz, qw) in the WORLD frame: world_T_tool =
 base_pose * base_T_tool(q). Copies (copy.copy) share the model and have their own base pose.
 )doc")
       .def_static("from_urdf_file", &Robot::from_urdf_file, py::arg("path"),
-                  py::arg("base_link") = "base_link", py::arg("tip_link") = "tool0", R"doc(
+                  py::arg("base_link") = "base_link", py::arg("tip_link") = "tcp", R"doc(
 Load the chain base_link → tip_link from a URDF file.
 
 Raises
@@ -150,7 +150,7 @@ ValueError
     missing file, malformed URDF, unknown link, tip not below base, no movable joints.
 )doc")
       .def_static("from_urdf_string", &Robot::from_urdf_string, py::arg("xml"),
-                  py::arg("base_link") = "base_link", py::arg("tip_link") = "tool0",
+                  py::arg("base_link") = "base_link", py::arg("tip_link") = "tcp",
                   "Load the chain base_link → tip_link from URDF text (errors as from_urdf_file).")
       .def("__copy__", [](const Robot& r) { return Robot(r); })
       .def("__deepcopy__", [](const Robot& r, const py::dict&) { return Robot(r); }, py::arg("memo"))
@@ -275,16 +275,19 @@ of the primitive in the link frame).
                std::to_string(r.dof()) + " dof>";
       });
 
+  // Both timings take the same arguments, checked the same way.
+  const auto timing = [](auto fn) {
+    return [fn](const py::handle& q, const py::handle& velocity_limits,
+                const py::handle& acceleration_limits, double velocity_scale) {
+      const Eigen::MatrixXd path = matrix_arg(q, "q", -1);
+      const Eigen::VectorXd v = vector_arg(velocity_limits, "velocity_limits", path.cols());
+      const Eigen::VectorXd a = vector_arg(acceleration_limits, "acceleration_limits", path.cols());
+      py::gil_scoped_release release;
+      return fn(path, v, a, velocity_scale);
+    };
+  };
   m.def(
-      "time_parameterize",
-      [](const py::handle& q, const py::handle& velocity_limits,
-         const py::handle& acceleration_limits, double velocity_scale) {
-        const Eigen::MatrixXd path = matrix_arg(q, "q", -1);
-        const Eigen::VectorXd v = vector_arg(velocity_limits, "velocity_limits", path.cols());
-        const Eigen::VectorXd a = vector_arg(acceleration_limits, "acceleration_limits", path.cols());
-        py::gil_scoped_release release;
-        return time_parameterize(path, v, a, velocity_scale);
-      },
+      "time_parameterize", timing(&time_parameterize),
       py::arg("q"), py::arg("velocity_limits"), py::arg("acceleration_limits"),
       py::arg("velocity_scale") = 1.0, R"doc(
 Times for a joint path so no joint exceeds its velocity or acceleration limit.
@@ -301,6 +304,23 @@ velocity_scale : float in (0, 1]
 Returns
 -------
 (N,) times in seconds, t[0] = 0, non-decreasing
+)doc");
+
+  py::class_<Trajectory>(m, "Trajectory", "A timed joint trajectory (time, positions, velocities, "
+                                          "accelerations), as a controller is sent it.")
+      .def_readonly("time", &Trajectory::time, "(N,) s from the start")
+      .def_readonly("positions", &Trajectory::positions, "(N, dof) rad")
+      .def_readonly("velocities", &Trajectory::velocities, "(N, dof) rad/s, zero at both ends")
+      .def_readonly("accelerations", &Trajectory::accelerations, "(N, dof) rad/s^2");
+  m.def(
+      "timed_trajectory", timing(&timed_trajectory),
+      py::arg("q"), py::arg("velocity_limits"), py::arg("acceleration_limits"),
+      py::arg("velocity_scale") = 1.0, R"doc(
+time_parameterize with the velocity and acceleration at every waypoint (gco.Trajectory).
+
+The velocity at a waypoint is the time-weighted mean of its two segments' velocities (zero at
+both ends), the acceleration their difference over the half segments around it: within
+velocity_limits and acceleration_limits (x velocity_scale, x velocity_scale^2).
 )doc");
 }
 

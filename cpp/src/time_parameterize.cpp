@@ -1,12 +1,15 @@
 // Time-parameterization of a joint path along its waypoints (path parameter = index): caps on
-// the path rate at every waypoint from the velocity limits and the bend there, a forward and a
-// backward pass for the acceleration limits (start and end at rest), then a check of the
-// discrete acceleration at every waypoint that lowers caps where it fails.
+// the path rate at every waypoint by reachability analysis (TOPP-RA's scheme on central
+// differences), a forward and a backward pass for the acceleration limits (start and end at
+// rest), then a check of the discrete acceleration at every waypoint that lowers caps where it
+// fails.
 #include "gco/robot.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace gco {
 
@@ -52,31 +55,78 @@ Eigen::VectorXd time_parameterize(const Eigen::MatrixXd& q, const Eigen::VectorX
     const double worst = (dq.row(k).transpose().array().abs() / amax).maxCoeff();
     seg_accel(k) = worst > 0 ? 1.0 / worst : kHuge;
   }
-  // Caps at waypoints: velocity on both neighbouring segments, and the corner term (the joint
-  // velocity turns by (dq_k − dq_k−1) · sdot over a time ~1/sdot).
-  Eigen::VectorXd cap = Eigen::VectorXd::Constant(n, kHuge);
+  // Caps at waypoints from reachability analysis (the TOPP-RA scheme, Pham & Pham 2018): x = ṡ²
+  // at each waypoint, path velocity q' and curvature q'' by central differences, the joint
+  // acceleration q' s̈ + q'' ṡ² within its limit, x_{k+1} = x_k + 2 s̈_k. A backward pass finds
+  // the largest x from which the end can still be reached at rest, a forward pass the fastest
+  // profile within it. The checks below keep the result within the limits of our discrete
+  // model (constant velocity between waypoints) where the two differ.
+  Eigen::MatrixXd d1(n, dof), d2 = Eigen::MatrixXd::Zero(n, dof);
   for (Eigen::Index k = 0; k < n; ++k) {
-    for (Eigen::Index j = 0; j < dof; ++j) {
-      const double left = k >= 1 ? std::abs(dq(k - 1, j)) : 0.0;
-      const double right = k < segments ? std::abs(dq(k, j)) : 0.0;
-      const double m = std::max(left, right);
-      if (m > 0) cap(k) = std::min(cap(k), vmax(j) / m);
-      if (k >= 1 && k < segments) {
-        const double turn = std::abs(dq(k, j) - dq(k - 1, j));
-        if (turn > 0) cap(k) = std::min(cap(k), std::sqrt(amax(j) / turn));
-      }
-    }
+    const Eigen::Index a = std::max<Eigen::Index>(k - 1, 0), b = std::min(k + 1, segments);
+    d1.row(k) = (q.row(b) - q.row(a)) / static_cast<double>(b - a);
+    if (k >= 1 && k < segments) d2.row(k) = q.row(k + 1) - 2.0 * q.row(k) + q.row(k - 1);
   }
-  cap(0) = 0.0;  // start and end at rest
-  cap(segments) = 0.0;
-
-  Eigen::VectorXd sdot(n);
-  auto times_from = [&](const Eigen::VectorXd& c) {
-    sdot = c;
-    for (Eigen::Index k = 0; k < segments; ++k)  // speed up no faster than allowed
-      sdot(k + 1) = std::min(sdot(k + 1), std::sqrt(sdot(k) * sdot(k) + 2.0 * seg_accel(k)));
-    for (Eigen::Index k = segments - 1; k >= 0; --k)  // slow down in time
-      sdot(k) = std::min(sdot(k), std::sqrt(sdot(k + 1) * sdot(k + 1) + 2.0 * seg_accel(k)));
+  Eigen::VectorXd xvel = Eigen::VectorXd::Constant(n, kHuge);  // velocity limit on x
+  for (Eigen::Index k = 0; k < n; ++k)
+    for (Eigen::Index j = 0; j < dof; ++j) {
+      const double m = std::max({std::abs(d1(k, j)), k >= 1 ? std::abs(dq(k - 1, j)) : 0.0,
+                                 k < segments ? std::abs(dq(k, j)) : 0.0});
+      if (m > 0) xvel(k) = std::min(xvel(k), (vmax(j) / m) * (vmax(j) / m));
+    }
+  // The interval of path accelerations u allowed at waypoint k with x = ṡ² there.
+  auto u_range = [&](Eigen::Index k, double x, double& lo, double& hi) {
+    lo = -kHuge;
+    hi = kHuge;
+    for (Eigen::Index j = 0; j < dof; ++j) {
+      const double a = d1(k, j), c = d2(k, j) * x;
+      if (std::abs(a) < 1e-15) {
+        if (std::abs(c) > amax(j)) lo = kHuge;  // infeasible whatever u
+        continue;
+      }
+      double l = (-amax(j) - c) / a, h = (amax(j) - c) / a;
+      if (l > h) std::swap(l, h);
+      lo = std::max(lo, l);
+      hi = std::min(hi, h);
+    }
+  };
+  Eigen::VectorXd xmax(n), sdot(n);
+  auto profile = [&]() {
+    xmax(segments) = 0.0;  // controllable: the end is reachable at rest from any x <= xmax
+    for (Eigen::Index k = segments - 1; k >= 0; --k) {
+      // feasible x form an interval [0, x*] (lo is convex and hi concave in x): bisect
+      auto feasible = [&](double x) {
+        double lo, hi;
+        u_range(k, x, lo, hi);
+        lo = std::max(lo, -x / 2.0);                 // x_{k+1} >= 0
+        hi = std::min(hi, (xmax(k + 1) - x) / 2.0);  // x_{k+1} within the next set
+        return lo <= hi + 1e-12;
+      };
+      double good = 0.0, bad = xvel(k);
+      if (feasible(bad)) {
+        good = bad;
+      } else {
+        for (int it = 0; it < 60 && bad - good > 1e-12 * std::max(1.0, bad); ++it) {
+          const double mid = 0.5 * (good + bad);
+          (feasible(mid) ? good : bad) = mid;
+        }
+      }
+      xmax(k) = good;
+    }
+    double x = 0.0;  // start at rest
+    for (Eigen::Index k = 0; k < n; ++k) {
+      x = std::min(x, xmax(k));
+      sdot(k) = std::sqrt(std::max(0.0, x));
+      if (k == segments) break;
+      double lo, hi;
+      u_range(k, x, lo, hi);
+      x = std::min(x + 2.0 * std::max(hi, 0.0), xmax(k + 1));
+    }
+    sdot(0) = 0.0;  // start and end at rest
+    sdot(segments) = 0.0;
+  };
+  // Constant path acceleration on each segment: it takes 2 / (sdot_k + sdot_k+1).
+  auto times_from = [&]() {
     Eigen::VectorXd tt = Eigen::VectorXd::Zero(n);
     for (Eigen::Index k = 0; k < segments; ++k) {
       const double sum = sdot(k) + sdot(k + 1);
@@ -101,19 +151,21 @@ Eigen::VectorXd time_parameterize(const Eigen::MatrixXd& q, const Eigen::VectorX
     }
     return worst;
   };
-  // The caps are estimates where the path bends: lower them where the check fails, and as the
-  // last resort slow everything uniformly (accelerations scale with 1/c²).
+  // Central differences and our segments differ slightly where the path bends: lower the
+  // velocity bound where the check fails and re-plan the profile; as the last resort slow
+  // everything uniformly (accelerations scale with 1/c²).
   for (int round = 0; round < 60; ++round) {
-    t = times_from(cap);
+    profile();
+    t = times_from();
     bool violated = false;
     for (Eigen::Index k = 0; k < n; ++k) {
       const double r = accel_ratio(t, k);
       if (r > 1.0 + 1e-9) {
         violated = true;
-        // Lower the rate actually reached here (lowering an inactive cap would do nothing).
+        // Lower the rate actually reached here (lowering an inactive bound would do nothing).
         const double f = (1.0 - 1e-6) / std::sqrt(r);
         for (Eigen::Index i = std::max<Eigen::Index>(0, k - 1); i <= std::min(segments, k + 1); ++i)
-          cap(i) = std::min(cap(i), sdot(i) * f);
+          xvel(i) = std::min(xvel(i), sdot(i) * sdot(i) * f * f);
       }
     }
     if (!violated) return t;
@@ -122,6 +174,36 @@ Eigen::VectorXd time_parameterize(const Eigen::MatrixXd& q, const Eigen::VectorX
   for (Eigen::Index k = 0; k < n; ++k) worst = std::max(worst, accel_ratio(t, k));
   if (worst > 1.0) t *= std::sqrt(worst) * (1.0 + 1e-9);
   return t;
+}
+
+Trajectory timed_trajectory(const Eigen::MatrixXd& q, const Eigen::VectorXd& velocity_limits,
+                            const Eigen::VectorXd& acceleration_limits, double velocity_scale) {
+  Trajectory tr;
+  tr.time = time_parameterize(q, velocity_limits, acceleration_limits, velocity_scale);
+  tr.positions = q;
+  const Eigen::Index n = q.rows(), dof = q.cols();
+  tr.velocities = Eigen::MatrixXd::Zero(n, dof);
+  tr.accelerations = Eigen::MatrixXd::Zero(n, dof);
+  // Constant velocity on each segment (a zero-length step holds still).
+  Eigen::MatrixXd seg = Eigen::MatrixXd::Zero(std::max<Eigen::Index>(n - 1, 0), dof);
+  for (Eigen::Index k = 0; k + 1 < n; ++k) {
+    const double dt = tr.time(k + 1) - tr.time(k);
+    if (dt > 0) seg.row(k) = (q.row(k + 1) - q.row(k)) / dt;
+  }
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double left = k >= 1 ? tr.time(k) - tr.time(k - 1) : 0.0;
+    const double right = k + 1 < n ? tr.time(k + 1) - tr.time(k) : 0.0;
+    const Eigen::RowVectorXd vl = k >= 1 ? Eigen::RowVectorXd(seg.row(k - 1))
+                                         : Eigen::RowVectorXd::Zero(dof);
+    const Eigen::RowVectorXd vr = k + 1 < n ? Eigen::RowVectorXd(seg.row(k))
+                                            : Eigen::RowVectorXd::Zero(dof);
+    // Start and end at rest: the velocity there is zero, not the first segment's.
+    if (k > 0 && k + 1 < n && left + right > 0)
+      tr.velocities.row(k) = (right * vl + left * vr) / (left + right);
+    const double span = 0.5 * (left + right);
+    if (span > 0) tr.accelerations.row(k) = (vr - vl) / span;
+  }
+  return tr;
 }
 
 }  // namespace gco

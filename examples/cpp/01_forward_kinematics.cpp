@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   }
   try {
     const gco::Robot robot = gco::Robot::from_urdf_file(argv[1], argc > 2 ? argv[2] : "base_link",
-                                                        argc > 3 ? argv[3] : "tool0");
+                                                        argc > 3 ? argv[3] : "tcp");
     std::printf("%s: %d joints, %s -> %s\n", robot.name().c_str(), robot.dof(),
                 robot.base_link().c_str(), robot.tip_link().c_str());
 
@@ -21,9 +21,9 @@ int main(int argc, char** argv) {
     const gco::Pose tool = robot.forward_kinematics(q);
     std::printf("nominal q (rad):");
     for (int i = 0; i < q.size(); ++i) std::printf(" %.4f", q(i));
-    std::printf("\ntool0 position (m): %.4f %.4f %.4f\n", tool.position.x(), tool.position.y(),
+    std::printf("\ntip position (m): %.4f %.4f %.4f\n", tool.position.x(), tool.position.y(),
                 tool.position.z());
-    std::printf("tool0 orientation (x y z w): %.4f %.4f %.4f %.4f\n", tool.orientation.x(),
+    std::printf("tip orientation (x y z w): %.4f %.4f %.4f %.4f\n", tool.orientation.x(),
                 tool.orientation.y(), tool.orientation.z(), tool.orientation.w());
 
     // IK back to that pose from a seed 0.3 rad away on every joint (clamped into limits).

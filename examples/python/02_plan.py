@@ -10,7 +10,7 @@ import gco
 from gco.demos import default_bundle, load_demonstrations
 from gco.skill import learn, planner_options
 from gco.starts import phase2_starts
-from gco.refine import plan_record, save_plan
+from gco.planfile import plan_record, save_plan
 from gco.worksite import load_worksite
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "examples_out")

@@ -8,17 +8,17 @@ import sys
 from pathlib import Path
 
 from gco.approval import ask_terminal, preview
-from gco.refine import load_plan, save_plan
+from gco.planfile import load_plan, save_plan
 from gco.worksite import load_worksite
 
 args = [a for a in sys.argv[1:] if not a.startswith("--")]
 out = Path(args[0] if args else "examples_out")
 rec = load_plan(out / "plan.json")
-ws = load_worksite(rec["scene"])
+ws = load_worksite(rec.scene)
 info = preview(rec, ws, out)                           # headless: TinyRenderer
 print(f"preview: {', '.join(info['files'].values())} (simulated outcome: {info['simulated']})")
-approved = rec["status"] == "Ok" and ("--yes" in sys.argv or ask_terminal())
-rec["approved"] = bool(approved)
+approved = rec.status == "Ok" and ("--yes" in sys.argv or ask_terminal())
+rec.approved = bool(approved)
 save_plan(out / "plan.json", rec)
 print(f"approved: {'yes' if approved else 'no'}")
 sys.exit(0 if approved else 1)

@@ -6,13 +6,13 @@ import sys
 from pathlib import Path
 
 from gco.approval import approve_and_execute
-from gco.refine import load_plan
+from gco.planfile import load_plan
 from gco.worksite import load_worksite
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "examples_out")
 rec = load_plan(out / "plan.json")
-ws = load_worksite(rec["scene"])
-res = approve_and_execute(rec["joints"], ws, rec["cell"], approve=lambda: rec.get("approved", False))
+ws = load_worksite(rec.scene)
+res = approve_and_execute(rec.joints, ws, rec.cell, approve=lambda: rec.approved)
 if not res.approved:
     print("not approved: nothing executed")
     sys.exit(1)

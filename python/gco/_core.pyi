@@ -158,9 +158,9 @@ class PathIkResult:
 
 class Robot:
     @staticmethod
-    def from_urdf_file(path: str, base_link: str = "base_link", tip_link: str = "tool0") -> Robot: ...
+    def from_urdf_file(path: str, base_link: str = "base_link", tip_link: str = "tcp") -> Robot: ...
     @staticmethod
-    def from_urdf_string(xml: str, base_link: str = "base_link", tip_link: str = "tool0") -> Robot: ...
+    def from_urdf_string(xml: str, base_link: str = "base_link", tip_link: str = "tcp") -> Robot: ...
     def __copy__(self) -> Robot: ...
     def __deepcopy__(self, memo: dict[Any, Any]) -> Robot: ...
     @property
@@ -223,6 +223,23 @@ def time_parameterize(
     acceleration_limits: ArrayLike,
     velocity_scale: float = 1.0,
 ) -> FloatArray: ...
+
+class Trajectory:
+    @property
+    def time(self) -> FloatArray: ...  # (N,)
+    @property
+    def positions(self) -> FloatArray: ...  # (N, dof)
+    @property
+    def velocities(self) -> FloatArray: ...
+    @property
+    def accelerations(self) -> FloatArray: ...
+
+def timed_trajectory(
+    q: ArrayLike,
+    velocity_limits: ArrayLike,
+    acceleration_limits: ArrayLike,
+    velocity_scale: float = 1.0,
+) -> Trajectory: ...
 
 # ---------------------------------------------------------------- end robot
 

@@ -15,34 +15,27 @@ from typing import Callable
 
 import numpy as np
 
-from .refine import cylinder_of
 from .worksite import Worksite
 
 
 def preview(plan_or_record, worksite: Worksite, out_dir: str | Path, cell=None, robot=None,
             gui: bool = False, frames: int = 6) -> dict:
     """Writes ``preview_strip.png`` (the planned execution rendered headless by TinyRenderer)
-    and ``preview_cylinder.png`` (for a record: its cylinder, re-encoded by :func:`cylinder_of`;
-    records written before they kept it get the strip only); with `gui` and a display
+    and ``preview_cylinder.png`` (for a record: its cylinder, re-encoded by
+    :func:`gco.planfile.cylinder_of`); with `gui` and a display
     also plays the plan in the PyBullet GUI. Nothing is executed for real: the strip is a
     simulated run. Returns the paths written and the simulated outcome."""
     from .plots import cylinder_figure
     from .sim import render_execution
 
     out_dir = Path(out_dir)
-    if isinstance(plan_or_record, dict):
-        q = np.asarray(plan_or_record["joints"], float)
-        poses = np.asarray(plan_or_record["poses"], float)
-        cell = cell or plan_or_record["cell"]
-        cylinder = cylinder_of(plan_or_record)
-        insertion = int(plan_or_record.get("insertion", -1))
-        critical = np.asarray(plan_or_record.get("critical_indices", []), int)
-    else:
-        q = np.asarray(plan_or_record.joints, float)
-        poses = np.asarray(plan_or_record.poses, float)
-        cylinder = plan_or_record.cylinder
-        insertion = int(plan_or_record.insertion)
-        critical = np.asarray(plan_or_record.critical_indices, int)
+    # a gco.Plan, or a gco.planfile.PlanRecord (the same attributes, and its cell)
+    q = np.asarray(plan_or_record.joints, float)
+    poses = np.asarray(plan_or_record.poses, float)
+    cell = cell or getattr(plan_or_record, "cell", None)
+    cylinder = plan_or_record.cylinder
+    insertion = int(plan_or_record.insertion)
+    critical = np.asarray(plan_or_record.critical_indices, int)
     if cell is None:
         raise ValueError("preview: the target cell is needed")
     robot = robot or worksite.robot()

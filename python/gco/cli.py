@@ -127,7 +127,8 @@ def _plan(args) -> int:
     from . import _core
     from .approval import ask_terminal, preview
     from .demos import default_bundle, load_demonstrations
-    from .refine import describe_collision, plan_record, refine, save_plan
+    from .planfile import plan_record, save_plan
+    from .refine import describe_collision, refine
     from .skill import planner_options
     from .starts import clear_starts
     from .worksite import load_worksite
@@ -192,7 +193,7 @@ def _plan(args) -> int:
     approved = None
     if plan.status == _core.PlanStatus.Ok:
         approved = True if ask_in_loop else decide(plan)
-    rec = plan_record(plan, ws, cell, start,
+    rec = plan_record(plan, ws, cell, start, robot=robot,
                       extra=dict(approved=bool(approved), skill_cell=list(skill_cell),
                                  refinement=res.as_dict()))
     save_plan(args.out, rec)
@@ -202,11 +203,11 @@ def _plan(args) -> int:
 
 def _preview(args) -> int:
     from .approval import preview
-    from .refine import load_plan
+    from .planfile import load_plan
     from .worksite import load_worksite
 
     rec = load_plan(args.plan)
-    ws = load_worksite(args.scene or rec["scene"])
+    ws = load_worksite(args.scene or rec.scene)
     info = preview(rec, ws, args.out, gui=args.gui)
     print(f"preview of {args.plan}: {', '.join(f'{k}: {v}' for k, v in info['files'].items())}; "
           f"simulated outcome: {info['simulated']}")
@@ -214,26 +215,37 @@ def _preview(args) -> int:
 
 
 def _execute(args) -> int:
-    from .refine import load_plan
+    from .planfile import load_plan
     from .sim import World
     from .worksite import load_worksite
 
     rec = load_plan(args.plan)
-    ws = load_worksite(args.scene or rec["scene"])
-    if not rec.get("approved", False) and not args.force:
-        print(f"gco execute: {args.plan} was not approved (plan status {rec.get('status')}); "
+    ws = load_worksite(args.scene or rec.scene)
+    if not rec.approved and not args.force:
+        print(f"gco execute: {args.plan} was not approved (plan status {rec.status}); "
               "approve it with `gco plan --approve` or pass --force", file=sys.stderr)
         return 1
     robot = ws.robot()
-    if rec["joints"].shape[1] != robot.dof:
-        raise ValueError(f"{args.plan}: joints have {rec['joints'].shape[1]} columns, the robot "
+    if rec.joints.shape[1] != robot.dof:
+        raise ValueError(f"{args.plan}: joints have {rec.joints.shape[1]} columns, the robot "
                          f"has {robot.dof}")
+    tr = rec.trajectory  # the exported trajectory, played as it is exported
     with World(ws, gui=args.gui) as world:
-        out = world.execute(rec["joints"], rec["cell"], robot=robot)
+        out = world.execute(rec.joints if tr is None else tr.positions, rec.cell, robot=robot,
+                            times=None if tr is None else tr.time)
     print(f"outcome: {out.status}, volumetric difference {out.volumetric_difference * 1e6:.2f} "
-          f"cm^3 (threshold {out.threshold * 1e6:.1f} cm^3)"
+          f"cm^3 (threshold {out.threshold * 1e6:.1f} cm^3), {out.duration:.2f} s"
           + (f", {out.message}" if out.message else ""))
     return 0 if out.success else 1
+
+
+def _export(args) -> int:
+    from .export import export
+
+    written = export(args.plan, args.format, args.out, force=args.force,
+                     **({"krl_motion": args.krl_motion} if args.krl_motion else {}))
+    print(written.summary)
+    return 0
 
 
 def _refinement_arguments(p: argparse.ArgumentParser, scope: str = "") -> None:
@@ -353,6 +365,18 @@ def main(argv: list[str] | None = None) -> int:
     ex.add_argument("--gui", action="store_true", help="PyBullet GUI (needs a display)")
     ex.add_argument("--force", action="store_true", help="execute a plan that was not approved")
     ex.set_defaults(func=_execute)
+
+    from .export import FORMATS
+
+    xp = sub.add_parser("export", help="write an approved plan's trajectory for a controller: "
+                        f"{', '.join(FORMATS)}")
+    xp.add_argument("plan", type=_plan_path, help="plan file (.json or .npz)")
+    xp.add_argument("--format", required=True, help=f"one of {', '.join(FORMATS)}")
+    xp.add_argument("--out", required=True, help="output file (krl: the .src; its .dat beside it)")
+    xp.add_argument("--force", action="store_true", help="export a plan that was not approved")
+    xp.add_argument("--krl-motion", choices=("SPTP", "PTP"), default=None, help="krl: SPTP "
+                    "spline (KSS 8.3+, default) or PTP ... C_PTP (older controllers)")
+    xp.set_defaults(func=_export)
 
     args = parser.parse_args(argv)
     try:

@@ -1,8 +1,9 @@
 """Demonstration files: one CSV per demonstration and an NPZ bundle of several.
 
-CSV: header ``t,x,y,z,qx,qy,qz,qw`` (extra columns are ignored, missing ones are an error),
-one row per sample: time (s) and the tool0 pose in the world frame (m, unit quaternion x, y, z,
-w). NPZ bundle: ``names`` (k,), ``cells`` (k, 2), ``lengths`` (k,) and the concatenated
+CSV: a ``# frame: <link>`` line (the link whose poses these are; a file without one is read as
+``tcp``, the tool's tip, the only frame gco learns from), then the header ``t,x,y,z,qx,qy,qz,qw``
+(extra columns are ignored, missing ones are an error), one row per sample: time (s) and the
+tcp pose in the world frame (m, unit quaternion x, y, z, w). NPZ bundle: ``names`` (k,), ``cells`` (k, 2), ``lengths`` (k,) and the concatenated
 ``time`` (sum,), ``positions`` (sum, 3), ``orientations`` (sum, 4), plus ``scene`` (the worksite
 file name) and ``seed``.
 
@@ -26,6 +27,7 @@ import numpy as np
 from .atomic import write_bytes
 
 COLUMNS = ("t", "x", "y", "z", "qx", "qy", "qz", "qw")
+FRAME = "tcp"
 QUATERNION_TOLERANCE = 1e-3
 
 
@@ -82,7 +84,7 @@ def csv_text(time, positions, orientations) -> str:
     t, p, q = np.asarray(time, float), np.asarray(positions, float), np.asarray(orientations, float)
     _check_rows("demonstration", t, p, q)
     out = io.StringIO()
-    out.write(",".join(COLUMNS) + "\n")
+    out.write(f"# frame: {FRAME}\n" + ",".join(COLUMNS) + "\n")
     for row in np.column_stack([t, p, q]):
         out.write(",".join(repr(float(v)) for v in row) + "\n")
     return out.getvalue()
@@ -100,6 +102,7 @@ def load_csv(path: str | Path):
     if not path.is_file():
         raise ValueError(f"{path}: no such file")
     with open(path, newline="") as f:
+        skipped = _frame_line(path, f)
         reader = csv.reader(f)
         try:
             header = [h.strip() for h in next(reader)]
@@ -111,7 +114,7 @@ def load_csv(path: str | Path):
                              f"(header: {','.join(header)})")
         idx = [header.index(c) for c in COLUMNS]
         rows, lines = [], []
-        for lineno, row in enumerate(reader, start=2):
+        for lineno, row in enumerate(reader, start=2 + skipped):
             if not row or all(not c.strip() for c in row):
                 continue
             if len(row) < len(header):
@@ -129,6 +132,21 @@ def load_csv(path: str | Path):
     t, p, q = data[:, 0], data[:, 1:4], data[:, 4:8]
     _check_rows(str(path), t, p, q, lines=lines)
     return _demonstration(t, p, q)
+
+
+def _frame_line(path: Path, f) -> int:
+    """Consumes a leading ``# frame: <link>`` line, if any (returns 1, else 0, and leaves `f`
+    at the header); ValueError for a frame other than the tcp."""
+    start = f.tell()
+    line = f.readline()
+    if not line.startswith("#"):
+        f.seek(start)
+        return 0
+    key, _, link = line[1:].partition(":")
+    if key.strip() != "frame" or link.strip() != FRAME:
+        raise ValueError(f"{path}: poses in {line[1:].strip()!r}; gco reads demonstrations of "
+                         f"the {FRAME} ('# frame: {FRAME}')")
+    return 1
 
 
 def _is_float(s: str) -> bool:

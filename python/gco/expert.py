@@ -55,7 +55,7 @@ from ._pose import pose, quat_axis_angle, quat_mul, slerp
 from .worksite import DEFAULT_CLEARANCE, Worksite
 
 EXPERT_STREAM = 0x6578_7065  # "expe": spawn key that separates the expert's random stream
-#: Where the expert starts (tool0): horizontal distance from the target cell centre toward the
+#: Where the expert starts (tcp): horizontal distance from the target cell centre toward the
 #: robot (m), angle off that direction (rad), and depth of the tile top under the grid plane (m).
 #: Experiment samplers should stay out of it (or at least use their own seed streams).
 START_REGION = {"radius": (0.10, 0.30), "angle": (-0.6, 0.6), "depth": (0.26, 0.34)}
@@ -70,7 +70,7 @@ class ExpertParams:
     theta0: float         # tilt during the insertion (rad)
     theta1: float         # tilt when the lower edge leaves the flanges (rad)
     band: np.ndarray      # band point from the cell centre: (toward the robot, along the tees) m
-    start: np.ndarray     # start tool0 position (world)
+    start: np.ndarray     # start tcp position (world)
     start_yaw: float      # start yaw of the tile (rad)
     hover: float          # gap between the tile underside and the web top while levelled (m)
     speed: float          # speed factor (1 = nominal)
@@ -196,7 +196,7 @@ class Expert:
 
     def nominal_path(self, cell, prm: ExpertParams, rate: float = RATE, rng=None,
                      noise: bool = True, frames=None) -> tuple[np.ndarray, np.ndarray]:
-        """Samples the keyframe motion at `rate`: times (N,) and tool0 poses (N, 7).
+        """Samples the keyframe motion at `rate`: times (N,) and tcp poses (N, 7).
 
         Minimum-jerk timing per segment, idle pauses, hand jitter and orientation noise (when
         `noise`). The last sample is exactly the seated tool pose. `frames` replaces

@@ -2,7 +2,7 @@
 
 The world is built from :meth:`gco.worksite.Worksite.boxes` (the same list the FCL scene is built
 from): every tee flange and web, the slab and the obstacles are static boxes; the robot URDF
-stands at the worksite's base pose; the tile is a dynamic box held at tool0 by a fixed
+stands at the worksite's base pose; the tile is a dynamic box held at the tcp by a fixed
 constraint. :meth:`World.execute` plays a time-parameterized joint path with position control,
 records tile and robot contacts with the static bodies, releases the tile, moves the tool away,
 lets the tile settle under gravity and classifies the run (:class:`Outcome`).
@@ -30,11 +30,6 @@ from .outcome import (COLLIDED, EXCEEDED_THRESHOLD, IK_FAILED, LEVEL_TILT, OUTCO
                       SUCCESS, UNABLE_TO_PASS, Contact, Outcome, classify_outcome)
 from .worksite import SLAB, Worksite, is_grid
 
-# Acceleration limits for time-parameterization: the KR 120's data sheet gives none; ~2x the
-# velocity limit per second is a gentle, realistic ramp (0.5 s to full speed).
-ACCEL_FACTOR = 2.0
-
-
 def has_display() -> bool:
     """True when a GUI window can be opened (X11 / Wayland on Linux; always on macOS/Windows)."""
     if sys.platform.startswith("linux"):
@@ -48,13 +43,12 @@ def _core():
     return core
 
 
-def time_parameterize(q: np.ndarray, velocity_limits: np.ndarray,
-                      velocity_scale: float = 1.0) -> np.ndarray:
-    """Times per waypoint within the velocity limits and ACCEL_FACTOR x those as acceleration
-    limits (gco.time_parameterize)."""
-    vel = np.asarray(velocity_limits, float)
-    return np.asarray(_core().time_parameterize(np.asarray(q, float), vel, ACCEL_FACTOR * vel,
-                                                velocity_scale))
+def time_parameterize(q: np.ndarray, limits, velocity_scale: float = 1.0) -> np.ndarray:
+    """Times per waypoint within `limits` (gco.planfile.JointLimits): the timing of a plan
+    file's trajectory (gco.timing.trajectory), so a plan plays as it is exported."""
+    from .timing import trajectory
+
+    return trajectory(q, limits, velocity_scale).time
 
 
 class World:
@@ -115,6 +109,9 @@ class World:
         if self.tool_link < 0:
             raise ValueError(f"tip link {worksite.tip_link!r} not in {worksite.urdf}")
         self.velocity_limits = np.array(self.velocity_limits)
+        from .timing import limits_of
+
+        self.limits = limits_of(worksite.urdf, worksite.robot())  # the robot description's
         self.tile = self._box(worksite.tile_size, self._tool_tile_pose(), mass=worksite.tile_mass,
                               rgba=[0.93, 0.92, 0.86, 1])
         self._call(p.changeDynamics, self.tile, -1, lateralFriction=0.6)
@@ -254,8 +251,9 @@ class World:
         ----------
         q_path : (N, dof) joint path; the robot starts at q_path[0] holding the tile.
         target_cell : (row, col) where the tile should end up.
-        times : (N,) waypoint times; default gco.time_parameterize within the URDF velocity
-            limits (and ACCEL_FACTOR x them as acceleration limits), scaled by velocity_scale.
+        times : (N,) waypoint times, e.g. a plan file's ``trajectory.time``; default the same
+            timing (gco.timing.trajectory within the robot description's limits), scaled by
+            velocity_scale.
         robot : gco.Robot, used to retreat the tool straight down after the release; without
             it the tool's collisions with the tile are switched off instead.
         contact_tolerance : penetration (m) below which a touch is not a collision.
@@ -272,7 +270,7 @@ class World:
         if not np.all(np.isfinite(q_path)):
             raise ValueError("q_path: non-finite joint values")
         if times is None:
-            times = time_parameterize(q_path, self.velocity_limits, velocity_scale)
+            times = time_parameterize(q_path, self.limits, velocity_scale)
         times = np.asarray(times, float)
         target_tile, _ = self.ws.cell_target(*target_cell)
         half = self.ws.tile_size / 2
@@ -396,7 +394,7 @@ def render_execution(worksite: Worksite, q_path: np.ndarray, target_cell, path: 
     """Executes q_path in a headless world, grabbing `frames` evenly spread frames, and writes
     them as one strip PNG (Fig. 24). Returns the outcome."""
     with World(worksite) as world:
-        times = time_parameterize(q_path, world.velocity_limits)
+        times = time_parameterize(q_path, world.limits)
         grabbed: list[np.ndarray] = []
         centre = worksite.cell_center(*target_cell)
         target = [centre[0], centre[1], centre[2] - 0.5]
@@ -414,7 +412,7 @@ def render_execution(worksite: Worksite, q_path: np.ndarray, target_cell, path: 
 
 def execute_tool_path(world: World, robot, poses: np.ndarray, target_cell, seed_q=None,
                       rng_seed: int = 0, **execute_kwargs) -> Outcome:
-    """IK (gco.Robot.inverse_kinematics_path) for a tool0 pose path, then World.execute.
+    """IK (gco.Robot.inverse_kinematics_path) for a tcp pose path, then World.execute.
 
     Returns an ``ik_failed`` outcome, with the first failing waypoint, when any waypoint has no
     converged solution (nothing is executed then)."""

@@ -15,7 +15,7 @@ t                  back to the start pose (not recorded)
 enter              save and quit            escape / q   quit (saves if recorded)
 =================  ==========================================================
 
-Poses are recorded at a fixed rate (default 50 Hz) while recording is on: the tool0 pose the
+Poses are recorded at a fixed rate (default 50 Hz) while recording is on: the tcp pose the
 robot actually reached through IK (gco.Robot), in the world frame. Ctrl-C saves what was
 recorded so far (atomically) before exiting. Without a display the recorder says so and the
 command exits with status 2.
@@ -180,7 +180,7 @@ def default_start(worksite: Worksite, cell: tuple[int, int]) -> np.ndarray:
 def run(worksite: Worksite, cell: tuple[int, int], out: str | Path, rate: float = 50.0,
         start_pose: np.ndarray | None = None) -> int:
     """The interactive recorder (blocking). Returns the process exit status. `start_pose`
-    (tool0, 7) defaults to :func:`default_start` (a corrective demonstration starts where the
+    (tcp, 7) defaults to :func:`default_start` (a corrective demonstration starts where the
     rejected plan starts)."""
     if not has_display():
         print("gco record: no display (DISPLAY / WAYLAND_DISPLAY unset): the keyboard recorder "

@@ -169,7 +169,7 @@ class Worksite:
 
     @property
     def tile_in_tool(self) -> np.ndarray:
-        """Tile centre pose in the tool0 frame: the suction face holds the tile's underside at
+        """Tile centre pose in the tcp frame: the suction face holds the tile's underside at
         its centre, tool z along the tile normal."""
         return pose([0.0, 0.0, float(self.tile_size[2]) / 2.0])
 
@@ -188,7 +188,7 @@ class Worksite:
         return np.array([x, y, self.plane_height])
 
     def cell_target(self, row: int, col: int) -> tuple[np.ndarray, np.ndarray]:
-        """The seated tile pose in cell (row, col) and the tool0 pose that holds it there."""
+        """The seated tile pose in cell (row, col) and the tcp pose that holds it there."""
         c = self.cell_center(row, col)
         tile = pose([c[0], c[1], self.seated_height + float(self.tile_size[2]) / 2.0])
         return tile, self.tool_pose_for_tile(tile)
@@ -282,7 +282,7 @@ class Worksite:
         return robot
 
     def fcl_scene(self, robot=None, carry_tile: bool = True, clearance: float = 0.0):
-        """gco.Scene (FCL) with every box of boxes(), the tile carried at tool0 and, if given,
+        """gco.Scene (FCL) with every box of boxes(), the tile carried at the tcp and, if given,
         the robot's link shapes. `clearance` (m) grows every building-services obstacle (not
         the grid, not the slab: :func:`is_structure`) on each side, so a plan validated in the
         scene passes them with at least that margin (:data:`DEFAULT_CLEARANCE` for plans that
@@ -435,7 +435,7 @@ def parse_worksite(raw: dict, path: Path) -> Worksite:
         tee_depth=g["tee_depth"], flange_thickness=g["flange_thickness"],
         web_thickness=g["web_thickness"], slab_height=slab["height"],
         slab_thickness=slab["thickness"], tile_size=size, tile_mass=t.get("mass", 1.6),
-        urdf=urdf, base_link=r.get("base_link", "base_link"), tip_link=r.get("tip_link", "tool0"),
+        urdf=urdf, base_link=r.get("base_link", "base_link"), tip_link=r.get("tip_link", "tcp"),
         base_pose=base_pose, platform_size=r.get("platform_size"),
         demonstration_cells=cells.get("demonstration", []), target_cells=cells.get("targets", []),
         obstacles=obstacles,

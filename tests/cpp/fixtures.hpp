@@ -20,7 +20,7 @@ inline OrientedBox make_box(const std::string& name, Eigen::Vector3d size, Eigen
 
 inline Robot kr120() {
   return Robot::from_urdf_file(std::string(GCO_ASSETS_DIR) + "/urdf/kuka_kr120r2500pro.urdf",
-                               "base_link", "tool0");
+                               "base_link", "tcp");
 }
 
 }  // namespace gco::test

@@ -27,7 +27,7 @@ struct Arm {
   // Joint origins (parent frame, no rotation) and axes, a1..a6.
   std::array<Eigen::Vector3d, 6> origin;
   std::array<Eigen::Vector3d, 6> axis;
-  Eigen::Vector3d a6_to_tool0;  ///< translation from the a6 frame to tool0 (flange + tool)
+  Eigen::Vector3d a6_to_tcp;  ///< translation from the a6 frame to tcp (flange + tool)
   std::array<double, 6> lower_deg, upper_deg;
 };
 
@@ -39,7 +39,7 @@ Arm kr120() {
               Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 0)};
   a.axis = {Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, 1, 0),
             Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(-1, 0, 0)};
-  a.a6_to_tool0 = Eigen::Vector3d(0.215 + 0.20, 0, 0);  // flange 0.215, suction tool 0.20
+  a.a6_to_tcp = Eigen::Vector3d(0.215 + 0.20, 0, 0);  // flange 0.215, suction tool 0.20
   a.lower_deg = {-185, -155, -130, -350, -130, -350};
   a.upper_deg = {185, 35, 154, 350, 130, 350};
   return a;
@@ -53,20 +53,20 @@ Arm kr6() {
               Eigen::Vector3d(0.42, 0, 0), Eigen::Vector3d(0.08, 0, 0)};
   a.axis = {Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, 1, 0),
             Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(-1, 0, 0)};
-  a.a6_to_tool0 = Eigen::Vector3d::Zero();  // tool0 at the flange = the a6 frame
+  a.a6_to_tcp = Eigen::Vector3d::Zero();  // no tool: tcp = tool0 at the flange = the a6 frame
   a.lower_deg = {-170, -190, -120, -185, -120, -350};
   a.upper_deg = {170, 45, 156, 185, 120, 350};
   return a;
 }
 
-/// Hand-written FK: T(o1) R(k1, q1) ... T(o6) R(k6, q6) T(tool) Ry(90°) (tool0 z = flange x).
+/// Hand-written FK: T(o1) R(k1, q1) ... T(o6) R(k6, q6) T(tool) Ry(90°) (tool0 and tcp z = flange x).
 Eigen::Isometry3d hand_fk(const Arm& a, const Eigen::VectorXd& q) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   for (int i = 0; i < 6; ++i) {
     T.translate(a.origin[i]);
     T.rotate(Eigen::AngleAxisd(q(i), a.axis[i]));
   }
-  T.translate(a.a6_to_tool0);
+  T.translate(a.a6_to_tcp);
   T.rotate(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
   return T;
 }
@@ -114,7 +114,7 @@ TEST_P(RobotSuite, ForwardKinematicsAtZeroIsStretchedArm) {
   // All joints at zero: every offset adds up along x/z, tool0 z points along world +x.
   Eigen::Vector3d expected = Eigen::Vector3d::Zero();
   for (const auto& o : a.origin) expected += o;
-  expected += a.a6_to_tool0;
+  expected += a.a6_to_tcp;
   const Pose p = robot_->forward_kinematics(Eigen::VectorXd(Eigen::VectorXd::Zero(6)));
   EXPECT_LT((p.position - expected).norm(), 1e-12);
   const Eigen::Matrix3d R = p.orientation.toRotationMatrix();
@@ -129,7 +129,7 @@ TEST_P(RobotSuite, ForwardKinematicsA1QuarterTurn) {
   q(0) = M_PI / 2;
   Eigen::Vector3d stretched = Eigen::Vector3d::Zero();
   for (const auto& o : a.origin) stretched += o;
-  stretched += a.a6_to_tool0;
+  stretched += a.a6_to_tcp;
   const Pose p = robot_->forward_kinematics(q);
   EXPECT_NEAR(p.position.x(), 0.0, 1e-12);
   EXPECT_NEAR(p.position.y(), -stretched.x(), 1e-12);
@@ -145,7 +145,7 @@ TEST_P(RobotSuite, ForwardKinematicsA2RaisesUpperArm) {
   q(2) = M_PI / 2;  // forearm back to horizontal
   const Eigen::Vector3d shoulder = a.origin[0] + a.origin[1];
   const Eigen::Vector3d elbow = shoulder + Eigen::Vector3d(0, 0, a.origin[2].x());
-  const Eigen::Vector3d forearm = a.origin[3] + a.origin[4] + a.origin[5] + a.a6_to_tool0;
+  const Eigen::Vector3d forearm = a.origin[3] + a.origin[4] + a.origin[5] + a.a6_to_tcp;
   const Pose p = robot_->forward_kinematics(q);
   EXPECT_LT((p.position - (elbow + forearm)).norm(), 1e-12);
 }
@@ -492,19 +492,27 @@ TEST(RobotFromString, FlangeTipKeepsTheToolAsFixedChild) {
   const auto i = std::find(lf.begin(), lf.end(), "tool_body") - lf.begin();
   const auto j = std::find(lt.begin(), lt.end(), "tool_body") - lt.begin();
   EXPECT_LT((pf[static_cast<std::size_t>(i)].position - pt[static_cast<std::size_t>(j)].position).norm(), 1e-12);
-  // The flange is 0.20 m behind tool0 along tool0's z.
-  const Pose tool0 = full.forward_kinematics(q);
+  // The flange is 0.20 m behind the tcp along the tcp's z.
+  const Pose tcp = full.forward_kinematics(q);
   const Pose flange = r.forward_kinematics(q);
-  const Eigen::Vector3d z = tool0.orientation.toRotationMatrix().col(2);
-  EXPECT_LT((tool0.position - 0.20 * z - flange.position).norm(), 1e-12);
+  const Eigen::Vector3d z = tcp.orientation.toRotationMatrix().col(2);
+  EXPECT_LT((tcp.position - 0.20 * z - flange.position).norm(), 1e-12);
+  // ROS-I: tool0 is the flange, with z along the flange's x (outward) and the tcp's orientation.
+  const Robot to_tool0 = Robot::from_urdf_file(std::string(GCO_ASSETS_DIR) + "/urdf/kuka_kr120r2500pro.urdf",
+                                               "base_link", "tool0");
+  const Pose tool0 = to_tool0.forward_kinematics(q);
+  EXPECT_LT((tool0.position - flange.position).norm(), 1e-12);
+  EXPECT_LT((tool0.orientation.toRotationMatrix().col(2) -
+             flange.orientation.toRotationMatrix().col(0)).norm(), 1e-12);
+  EXPECT_LT(tool0.orientation.angularDistance(tcp.orientation), 1e-12);
 }
 
 TEST(RobotFromString, PrismaticAndContinuousJointsChain) {
   const std::string xml = R"(<robot name="toy">
-    <link name="base_link"/><link name="a"/><link name="tool0"/>
+    <link name="base_link"/><link name="a"/><link name="tcp"/>
     <joint name="slide" type="prismatic"><parent link="base_link"/><child link="a"/>
       <origin xyz="0 0 1"/><axis xyz="1 0 0"/><limit lower="-0.5" upper="0.5" effort="1" velocity="1"/></joint>
-    <joint name="spin" type="continuous"><parent link="a"/><child link="tool0"/>
+    <joint name="spin" type="continuous"><parent link="a"/><child link="tcp"/>
       <origin xyz="0 0.3 0"/><axis xyz="0 0 1"/></joint>
   </robot>)";
   const Robot r = Robot::from_urdf_string(xml);
@@ -590,6 +598,35 @@ TEST(TimeParameterize, RespectsVelocityAndAccelerationLimits) {
   EXPECT_THROW(gco::time_parameterize(Eigen::MatrixXd::Zero(3, 2), Eigen::Vector2d::Ones(),
                                       Eigen::Vector2d::Ones(), 0.0),
                std::invalid_argument);
+}
+
+TEST(TimedTrajectory, VelocitiesAndAccelerationsOfTheTrapezoid) {
+  // A straight joint-space line timed by the trapezoid: at rest at both ends, cruising at the
+  // limiting joint's velocity limit in the middle, accelerating at its limit at the start.
+  const Eigen::Vector3d dist(1.0, -0.5, 0.2), vmax(1.0, 2.0, 0.5), amax(3.0, 1.0, 2.0);
+  const int n = 2000;
+  Eigen::MatrixXd q(n, 3);
+  for (int i = 0; i < n; ++i) q.row(i) = (dist * (static_cast<double>(i) / (n - 1))).transpose();
+  const gco::Trajectory tr = gco::timed_trajectory(q, vmax, amax);
+  ASSERT_EQ(tr.time.size(), n);
+  EXPECT_EQ(tr.time, gco::time_parameterize(q, vmax, amax));
+  EXPECT_EQ(tr.positions, q);
+  EXPECT_EQ(tr.velocities.row(0).norm(), 0.0);
+  EXPECT_EQ(tr.velocities.row(n - 1).norm(), 0.0);
+  // Path rate limited by joint 0 (v 1.0 over 1.0 rad) and joint 1 (a 1.0 over 0.5 rad).
+  const double vs = 1.0, as = 2.0;
+  const Eigen::Vector3d cruise = dist * vs;
+  EXPECT_LT((tr.velocities.row(n / 2).transpose() - cruise).norm(), 1e-6);
+  EXPECT_NEAR(tr.accelerations(n / 20, 1), dist(1) * as, 0.02 * std::abs(dist(1) * as));
+  for (int k = 0; k < n; ++k) {
+    EXPECT_LE(tr.velocities.row(k).cwiseAbs().transpose().cwiseQuotient(vmax).maxCoeff(), 1 + 1e-6);
+    EXPECT_LE(tr.accelerations.row(k).cwiseAbs().transpose().cwiseQuotient(amax).maxCoeff(), 1 + 1e-6);
+  }
+  // The velocities integrate back to the path (trapezoidal rule).
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();
+  for (int k = 0; k + 1 < n; ++k)
+    x += 0.5 * (tr.time(k + 1) - tr.time(k)) * (tr.velocities.row(k) + tr.velocities.row(k + 1)).transpose();
+  EXPECT_LT((x - dist).norm(), 1e-3);
 }
 
 }  // namespace

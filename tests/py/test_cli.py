@@ -70,7 +70,7 @@ def test_execute_rejects_a_foreign_file(tmp_path):
 
 
 def test_plan_round_trip_and_execute_exit_codes(tmp_path):
-    from gco.refine import load_plan
+    from gco.planfile import load_plan
 
     js, npz = tmp_path / "p.json", tmp_path / "p.npz"
     r = gco("plan", "--cell", "2,5", "--out", js, "--approve", "yes", "--seed", "1")
@@ -79,20 +79,22 @@ def test_plan_round_trip_and_execute_exit_codes(tmp_path):
     r = gco("plan", "--cell", "2,5", "--out", npz, "--approve", "yes", "--seed", "1")
     assert r.returncode == 0, r.stderr
     a, b = load_plan(js), load_plan(npz)
-    assert a["joints"].shape == b["joints"].shape and a["joints"].shape[1] == 6
-    np.testing.assert_array_equal(a["joints"], b["joints"])  # the same seed, the same plan
-    np.testing.assert_array_equal(a["poses"], b["poses"])
-    assert a["cell"] == b["cell"] == (2, 5) and a["approved"] and b["approved"]
+    assert a.joints.shape == b.joints.shape and a.joints.shape[1] == 6
+    np.testing.assert_array_equal(a.joints, b.joints)  # the same seed, the same plan
+    np.testing.assert_array_equal(a.poses, b.poses)
+    np.testing.assert_array_equal(a.trajectory.velocities, b.trajectory.velocities)
+    assert a.cell == b.cell == (2, 5) and a.approved and b.approved
     # the plan file's joints reproduce its own tool poses (independent FK)
     from gco.worksite import load_worksite
 
     robot = load_worksite().robot()
-    for i in (0, len(a["joints"]) // 2, len(a["joints"]) - 1):
-        fk = np.asarray(robot.forward_kinematics(a["joints"][i]))
-        np.testing.assert_allclose(fk[:3], a["poses"][i][:3], atol=2e-3)
+    for i in (0, len(a.joints) // 2, len(a.joints) - 1):
+        fk = np.asarray(robot.forward_kinematics(a.joints[i]))
+        np.testing.assert_allclose(fk[:3], a.poses[i][:3], atol=2e-3)
     r = gco("execute", npz)
     assert r.returncode == 0, r.stdout + r.stderr
     assert r.stdout.startswith("outcome: success")
+    assert f"{a.trajectory.duration:.2f} s" in r.stdout  # played as exported
 
 
 def test_plan_ask_defaults_to_no_and_execute_refuses(tmp_path):
@@ -136,14 +138,15 @@ def test_an_approver_that_raises_leaves_no_file(tmp_path, monkeypatch, capsys):
 
 
 def test_save_plan_is_atomic(tmp_path):
-    from gco.refine import PLAN_FORMAT, save_plan
+    from gco.planfile import PlanRecord, save_plan
 
     out = tmp_path / "p.json"
-    save_plan(out, {"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "poses": [], "cell": [2, 5]})
+    rec = PlanRecord(scene="x", cell=(2, 5), joints=np.zeros((2, 6)), poses=np.zeros((2, 7)))
+    save_plan(out, rec)
     before = out.read_bytes()
+    rec.extra["bad"] = object()
     with pytest.raises(TypeError):
-        save_plan(out, {"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5],
-                        "poses": [], "bad": object()})
+        save_plan(out, rec)
     assert out.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.json"]
 
@@ -152,7 +155,7 @@ def test_malformed_plan_files_exit_2_with_a_message(tmp_path, capsys):
     import json
 
     from gco import cli
-    from gco.refine import PLAN_FORMAT
+    from gco.planfile import FORMAT as PLAN_FORMAT
 
     P = [[0.0] * 7] * 2
     for bad, word in (({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "poses": P, "scene": "x"}, "cell"),

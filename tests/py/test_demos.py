@@ -32,9 +32,28 @@ def test_csv_round_trip_is_exact(tmp_path, seed):
     assert isinstance(d, gco.Demonstration)
     assert np.array_equal(d.time, t) and np.array_equal(d.positions, p)
     assert np.array_equal(d.orientations, q)
-    assert path.read_text().splitlines()[0] == "t,x,y,z,qx,qy,qz,qw"
+    assert path.read_text().splitlines()[:2] == ["# frame: tcp", "t,x,y,z,qx,qy,qz,qw"]
     demos.save_csv(tmp_path / "e.csv", d)  # a Demonstration saves the same bytes
     assert (tmp_path / "e.csv").read_bytes() == path.read_bytes()
+
+
+def test_csv_frame_line(tmp_path):
+    """No frame line: read as the tcp; another frame: refused; rows keep their file lines."""
+    t, p, q = _random_demo(np.random.default_rng(3))
+    text = demos.csv_text(t, p, q)
+    bare = tmp_path / "bare.csv"
+    bare.write_text(text.split("\n", 1)[1])
+    assert np.array_equal(demos.load_csv(bare).positions, p)
+    flange = tmp_path / "flange.csv"
+    flange.write_text(text.replace("# frame: tcp", "# frame: tool0"))
+    with pytest.raises(ValueError, match="tool0"):
+        demos.load_csv(flange)
+    bad = tmp_path / "bad.csv"
+    lines = text.splitlines()
+    lines[4] = lines[4].replace(",", ",x", 1)
+    bad.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ValueError, match="row 5:"):
+        demos.load_csv(bad)
 
 
 def test_bundle_round_trip_and_determinism(tmp_path):

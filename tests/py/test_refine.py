@@ -184,7 +184,7 @@ def test_a_plan_file_carries_its_cylinder(default_site, tmp_path, ext):
     """Re-encoded from the file, the cylinder is the plan's own (an adapted one: the start is
     outside the demonstrations' cylinder), and previewing the file draws it."""
     from gco.approval import preview
-    from gco.refine import cylinder_of, load_plan, plan_record, save_plan
+    from gco.planfile import cylinder_of, load_plan, plan_record, save_plan
 
     ws, _, planner = default_site
     from gco.skill import learn
@@ -200,7 +200,7 @@ def test_a_plan_file_carries_its_cylinder(default_site, tmp_path, ext):
     np.testing.assert_allclose(cyl.axis, plan.cylinder.axis, atol=1e-12)
     np.testing.assert_allclose(cyl.areas, plan.cylinder.areas, rtol=1e-9)
     assert not np.allclose(np.asarray(cyl.areas)[:50], np.asarray(skill.cylinder.areas)[:50])
-    assert rec["critical_indices"] == [int(i) for i in plan.critical_indices]
+    assert rec.critical_indices == [int(i) for i in plan.critical_indices]
     files = preview(rec, ws, tmp_path / "pv")["files"]
     assert Path(files["cylinder"]).stat().st_size > 10_000
 

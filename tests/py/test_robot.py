@@ -69,7 +69,7 @@ def test_fk_matches_pybullet_on_1000_configurations(loaded):
     qs = random_configurations(loaded.robot, 1000, seed=1)
     ours = loaded.robot.forward_kinematics(qs)
     assert ours.shape == (1000, 7)
-    theirs = np.array([loaded.bullet_link_pose(q, "tool0") for q in qs])
+    theirs = np.array([loaded.bullet_link_pose(q, "tcp") for q in qs])
     assert np.max(np.linalg.norm(ours[:, :3] - theirs[:, :3], axis=1)) <= 1e-6
     assert np.max(quat_angle(ours[:, 3:], theirs[:, 3:])) <= 1e-6
 
@@ -102,7 +102,7 @@ def test_base_pose_matches_pybullet_base(loaded, bullet):
     try:
         for q in random_configurations(robot, 100, seed=3):
             ours = robot.forward_kinematics(q)
-            theirs = loaded.bullet_link_pose(q, "tool0")
+            theirs = loaded.bullet_link_pose(q, "tcp")
             assert np.linalg.norm(ours[:3] - theirs[:3]) <= 1e-6
             assert quat_angle(ours[3:], theirs[3:])[0] <= 1e-6
     finally:
@@ -121,7 +121,7 @@ def test_ik_round_trip_checked_by_pybullet(loaded):
             assert r.status != gco.IkStatus.Converged
             continue
         solved += 1
-        reached = loaded.bullet_link_pose(r.q, "tool0")
+        reached = loaded.bullet_link_pose(r.q, "tcp")
         assert np.linalg.norm(reached[:3] - target[:3]) <= 1e-6
         assert quat_angle(reached[3:], target[3:])[0] <= 1e-5
     assert solved >= 198

@@ -127,8 +127,10 @@ def test_unreachable_path_is_ik_failed(ws, robot, world):
 def test_time_parameterization_within_velocity_limits(ws, robot, bundle):
     P = _poses(bundle.demonstrations[3])
     q = np.asarray(robot.inverse_kinematics_path(P, _seed(ws, robot, P[0])).q)
+    from gco.timing import limits_of
+
     vel = np.asarray(robot.velocity_limits)
-    t = time_parameterize(q, vel)
+    t = time_parameterize(q, limits_of(ws.urdf, robot))
     dt = np.diff(t)
     assert t[0] == 0 and np.all(dt >= 0)
     moving = dt > 0

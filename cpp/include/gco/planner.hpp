@@ -100,7 +100,7 @@ struct Plan {
   PlanStatus status = PlanStatus::Ok;
   Method method = Method::GCO;
   StartCase start_case = StartCase::InsideCylinder;
-  std::vector<Pose> poses;                ///< tool0 waypoints, world frame
+  std::vector<Pose> poses;                ///< tcp waypoints, world frame
   Eigen::MatrixXd joints;                 ///< waypoints × dof
   std::vector<IkStatus> ik_status;        ///< per waypoint
   Eigen::Index first_ik_failure = -1;

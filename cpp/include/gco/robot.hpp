@@ -70,9 +70,9 @@ class Robot {
   /// that does not descend from the base, an unsupported joint type, or a chain without
   /// movable joints.
   static Robot from_urdf_file(const std::string& path, const std::string& base_link = "base_link",
-                              const std::string& tip_link = "tool0");
+                              const std::string& tip_link = "tcp");
   static Robot from_urdf_string(const std::string& xml, const std::string& base_link = "base_link",
-                                const std::string& tip_link = "tool0");
+                                const std::string& tip_link = "tcp");
 
   int dof() const;
   std::string name() const;                 ///< the URDF robot name
@@ -137,5 +137,23 @@ class Robot {
 Eigen::VectorXd time_parameterize(const Eigen::MatrixXd& q, const Eigen::VectorXd& velocity_limits,
                                   const Eigen::VectorXd& acceleration_limits,
                                   double velocity_scale = 1.0);
+
+/// A timed joint trajectory: what a controller is sent (a ROS JointTrajectory, a KRL program).
+struct Trajectory {
+  Eigen::VectorXd time;           ///< s from the start, t₀ = 0, non-decreasing (N)
+  Eigen::MatrixXd positions;      ///< rad (m for prismatic), N × dof
+  Eigen::MatrixXd velocities;     ///< rad/s at each waypoint, zero at both ends
+  Eigen::MatrixXd accelerations;  ///< rad/s² at each waypoint
+};
+
+/// time_parameterize, with the velocity and acceleration at every waypoint from the same
+/// timing: the velocity is the time-weighted mean of the two neighbouring segments' constant
+/// velocities (second-order accurate on uneven steps), the acceleration their difference over
+/// the half segments around the waypoint, exactly the quantity time_parameterize keeps within
+/// the acceleration limit. So |velocities| <= velocity_limits and |accelerations| <=
+/// acceleration_limits (each × velocity_scale, × velocity_scale²). Same exceptions.
+Trajectory timed_trajectory(const Eigen::MatrixXd& q, const Eigen::VectorXd& velocity_limits,
+                            const Eigen::VectorXd& acceleration_limits,
+                            double velocity_scale = 1.0);
 
 }  // namespace gco

@@ -19,7 +19,7 @@ class Case:
     method: str
     skill_cell: tuple[int, int]
     target_cell: tuple[int, int]
-    start: np.ndarray          # tool0 pose (7,)
+    start: np.ndarray          # tcp pose (7,)
     seed: int
     scene: str | None = None
 
