@@ -5,7 +5,6 @@ spline are the same path."""
 import numpy as np
 import pytest
 
-
 from gco.timing import JointLimits, limits_of, toppra_duration, trajectory
 from gco.worksite import load_worksite
 
