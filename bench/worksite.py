@@ -5,7 +5,9 @@ A 1,500-waypoint expert installation path (the scripted expert's keyframe motion
 (assets/scenes/ceiling_t24.toml: 7 x 7 cells, 65 static boxes). Prints median milliseconds of:
 
 - FCL (gco.Scene.sweep_poses, tile only): discrete (the waypoints) and continuous (between them);
-- FCL with the robot (gco.Scene.sweep_joints on the IK joint path: links + tile), discrete;
+- FCL with the robot (gco.Scene.sweep_joints on the IK joint path: links + tile), discrete and
+  continuous, with the honest pair set (the tile against the robot, self-collision) and with the
+  old one (obstacles only), in the same run;
 - the same discrete tile check with PyBullet's own queries: (a) broadphase
   getOverlappingObjects + getClosestPoints per candidate body, (b) resetBasePositionAndOrientation
   + performCollisionDetection + getContactPoints;
@@ -96,6 +98,14 @@ def main() -> int:
     q = np.asarray(ik.q)
     res["fcl_sweep_joints_discrete_ms"], rep_j = median_ms(
         lambda: full_scene.sweep_joints(q, False, False), args.runs)
+    res["fcl_sweep_joints_continuous_ms"], _ = median_ms(
+        lambda: full_scene.sweep_joints(q, True, False), args.runs)
+    old_pairs = ws.fcl_scene(robot)
+    old_pairs.robot_checks = False
+    res["fcl_sweep_joints_discrete_old_pairs_ms"], _ = median_ms(
+        lambda: old_pairs.sweep_joints(q, False, False), args.runs)
+    res["fcl_sweep_joints_continuous_old_pairs_ms"], _ = median_ms(
+        lambda: old_pairs.sweep_joints(q, True, False), args.runs)
 
     exec_runs = max(1, min(3, args.runs))
     res["pybullet_execution_ms"], out = median_ms(
@@ -119,6 +129,8 @@ def main() -> int:
     print(f"worksite benchmark: {n} waypoints, {res['static_boxes']} static boxes, "
           f"median of {args.runs} runs ({exec_runs} for the execution)")
     for key in ("fcl_sweep_discrete_ms", "fcl_sweep_continuous_ms", "fcl_sweep_joints_discrete_ms",
+                "fcl_sweep_joints_continuous_ms", "fcl_sweep_joints_discrete_old_pairs_ms",
+                "fcl_sweep_joints_continuous_old_pairs_ms",
                 "pybullet_closest_points_ms", "pybullet_collision_detection_ms", "ik_path_ms",
                 "pybullet_execution_ms"):
         print(f"  {key:34s} {res[key]:10.2f}")

@@ -80,6 +80,11 @@ The window excludes the shared start and end where the demonstrations coincide b
              "Every waypoint within component_half_diagonal of the installation plane (Table 2).")
       .value("EverySection", CriticalPolicy::EverySection, "One per waypoint.");
 
+  py::enum_<Spread>(m, "Spread", "How NearPlane with k > 0 chooses its k waypoints.")
+      .value("Even", Spread::Even, "Evenly by index (Table 2 as the paper describes it).")
+      .value("Adaptive", Spread::Adaptive,
+             "Greedily where the slerp between keys departs most from the demonstrations' mean.");
+
   py::class_<CriticalOrientations>(m, "CriticalOrientations",
                                    "Critical orientations: waypoint indices and their averages.")
       .def(py::init([](const py::handle& indices, const py::handle& orientations,
@@ -121,10 +126,14 @@ The window excludes the shared start and end where the demonstrations coincide b
       [](const GeneralizedCylinder& gc, CriticalPolicy policy, Eigen::Index k,
          const py::handle& plane_point, const py::handle& plane_normal,
          double component_half_diagonal, double window_begin, double window_end,
-         const py::handle& trajectory) {
+         const py::handle& trajectory, Spread spread, const py::handle& profile_start,
+         const py::handle& profile_final) {
         CriticalOptions o;
         o.policy = policy;
         o.k = k;
+        o.spread = spread;
+        if (!profile_start.is_none()) o.profile_start = quat_arg(profile_start, "profile_start");
+        if (!profile_final.is_none()) o.profile_final = quat_arg(profile_final, "profile_final");
         o.plane_point = vector_arg(plane_point, "plane_point", 3);
         o.plane_normal = vector_arg(plane_normal, "plane_normal", 3);
         o.component_half_diagonal = component_half_diagonal;
@@ -145,7 +154,9 @@ The window excludes the shared start and end where the demonstrations coincide b
       py::arg("plane_normal") = Eigen::Vector3d::UnitZ(),
       py::arg("component_half_diagonal") = 0.0,
       py::arg("window_begin") = InsertionWindow{}.begin,
-      py::arg("window_end") = InsertionWindow{}.end, py::arg("trajectory") = py::none(), R"doc(
+      py::arg("window_end") = InsertionWindow{}.end, py::arg("trajectory") = py::none(),
+      py::arg("spread") = Spread::Even, py::arg("profile_start") = py::none(),
+      py::arg("profile_final") = py::none(), R"doc(
 Critical orientations (paper Fig. 13 and Table 2).
 
 Parameters
@@ -165,11 +176,33 @@ window_begin, window_end : float
     Insertion-point search window (fractions of the sections).
 trajectory : (r, 3) array or Reproduction, optional
     Waypoints covering the last r sections (default: the axis Γ). Indices refer to it.
+spread : Spread
+    NearPlane with k > 0: Even, or Adaptive (see place_keys).
+profile_start, profile_final : (4,) quaternions, optional
+    Adaptive only: the profile's first and last keys (default identity).
 
 Returns
 -------
 CriticalOrientations
     ``indices`` (k,), ``orientations`` (k, 4), ``insertion``.
+)doc");
+
+  m.def(
+      "place_keys",
+      [](const py::handle& reference, const std::vector<Eigen::Index>& candidates, Eigen::Index k,
+         const py::handle& start, const py::handle& final, const std::vector<Eigen::Index>& forced) {
+        const Quaternions ref = matrix_arg(reference, "reference", 4, true, true);
+        const Eigen::Quaterniond a = quat_arg(start, "start"), b = quat_arg(final, "final");
+        py::gil_scoped_release release;
+        return place_keys(ref, candidates, k, a, b, forced);
+      },
+      py::arg("reference"), py::arg("candidates"), py::arg("k"), py::arg("start"),
+      py::arg("final"), py::arg("forced") = std::vector<Eigen::Index>{}, R"doc(
+Adaptive key placement for a slerp profile over len(reference) waypoints.
+
+Keys start as ``start`` at 0, ``final`` at the last waypoint and the reference at ``forced``;
+then, k times, the candidate where the slerp between its neighbouring keys departs most from
+its reference orientation (N, 4) becomes a key. Returns the chosen and forced indices, sorted.
 )doc");
 
   m.def(

@@ -47,7 +47,8 @@ void bind_planner(py::module_& m) {
 Options of Planner.plan. Every field is a keyword of the constructor.
 
 method : Method or "GC" | "GCO" | "GCT" | "GCOT"
-policy, k : critical-orientation policy (CriticalPolicy) and, for NearPlane, k spread evenly (0 = all)
+policy, k : critical-orientation policy (CriticalPolicy) and, for NearPlane, k of them (0 = all)
+spread : how NearPlane chooses its k (Spread.Even or Spread.Adaptive)
 plane_point, plane_normal : the installation plane (world frame)
 component_half_diagonal : half the carried component's largest bounding-box diagonal (m)
 insertion_window : (begin, end) fractions of the sections searched for the insertion point
@@ -78,6 +79,9 @@ ik_position_tolerance, ik_orientation_tolerance, ik_max_iterations, ik_restarts,
       .def_property(
           "policy", [](const PlannerOptions& o) { return o.critical.policy; },
           [](PlannerOptions& o, CriticalPolicy v) { o.critical.policy = v; })
+      .def_property(
+          "spread", [](const PlannerOptions& o) { return o.critical.spread; },
+          [](PlannerOptions& o, Spread v) { o.critical.spread = v; })
       .def_property(
           "k", [](const PlannerOptions& o) { return o.critical.k; },
           [](PlannerOptions& o, Eigen::Index v) {
@@ -167,9 +171,12 @@ ik_position_tolerance, ik_orientation_tolerance, ik_max_iterations, ik_restarts,
       .def_readonly("reproduce_ms", &StageTimes::reproduce_ms)
       .def_readonly("orientation_ms", &StageTimes::orientation_ms)
       .def_readonly("ik_ms", &StageTimes::ik_ms)
-      .def_readonly("validation_ms", &StageTimes::validation_ms)
+      .def_readonly("validation_ms", &StageTimes::validation_ms,
+                    "the whole validation: tube check plus sweep")
+      .def_readonly("tube_ms", &StageTimes::tube_ms, "the tube check (inside validation_ms)")
       .def_property_readonly("plan_ms", &StageTimes::plan_ms,
                              "encoding to IK, the paper's computation time")
+      .def_property_readonly("total_ms", &StageTimes::total_ms, "plan_ms + validation_ms")
       .def("as_dict", [](const StageTimes& t) {
         py::dict d;
         d["encode_ms"] = t.encode_ms;
@@ -177,6 +184,7 @@ ik_position_tolerance, ik_orientation_tolerance, ik_max_iterations, ik_restarts,
         d["orientation_ms"] = t.orientation_ms;
         d["ik_ms"] = t.ik_ms;
         d["validation_ms"] = t.validation_ms;
+        d["tube_ms"] = t.tube_ms;
         d["plan_ms"] = t.plan_ms();
         return d;
       });
@@ -206,6 +214,8 @@ ik_position_tolerance, ik_orientation_tolerance, ik_max_iterations, ik_restarts,
       .def_readonly("connection", &Plan::connection,
                     "waypoints of the connecting line before the cylinder part")
       .def_readonly("collision", &Plan::collision, "SweepReport of the validation")
+      .def_readonly("tube", &Plan::tube,
+                    "TubeReport: the cylinder against the obstacles, checked before IK")
       .def_readonly("times", &Plan::times)
       .def_readonly("cylinder", &Plan::cylinder, "the (adapted) GeneralizedCylinder used")
       .def("__repr__", [](const Plan& p) {

@@ -30,14 +30,19 @@ fraction : float
 body : str
     The carried component's name ("tile" when unnamed) or a robot link name.
 obstacle : str
-    The obstacle's name.
+    The obstacle's name, or the robot link that ``body`` is inside (kind "robot" or "self").
+kind : str
+    "obstacle" (a world box), "robot" (the carried component inside a robot link) or "self"
+    (a robot link inside another, non-adjacent one).
 )doc")
+      .def_property_readonly("kind", [](const Collision& c) { return std::string(to_string(c.kind)); })
       .def_readonly("waypoint", &Collision::waypoint)
       .def_readonly("fraction", &Collision::fraction)
       .def_readonly("body", &Collision::body)
       .def_readonly("obstacle", &Collision::obstacle)
       .def("__repr__", [](const Collision& c) {
-        return "<gco.Collision " + c.body + " hit " + c.obstacle + " at waypoint " +
+        return "<gco.Collision " + c.body + " hit " + c.obstacle + " (" + to_string(c.kind) +
+               ") at waypoint " +
                std::to_string(c.waypoint) +
                (c.fraction > 0 ? " + " + std::to_string(c.fraction) : std::string()) + ">";
       });
@@ -82,6 +87,32 @@ min_distance : float
                " at waypoint " + std::to_string(r.first.waypoint) + ">";
       });
 
+  py::class_<TubeCollision>(m, "TubeCollision", "A slab of the cylinder that meets an obstacle.")
+      .def_readonly("section", &TubeCollision::section, "the slab from this section to the next")
+      .def_readonly("obstacle", &TubeCollision::obstacle)
+      .def("__repr__", [](const TubeCollision& c) {
+        return "<gco.TubeCollision section " + std::to_string(c.section) + " meets " + c.obstacle + ">";
+      });
+
+  py::class_<TubeReport>(m, "TubeReport", R"doc(
+The tube check: the generalized cylinder's slabs against the obstacles.
+
+Attributes
+----------
+collision_free : bool
+collisions : list of TubeCollision
+    Every (slab, obstacle) that meets, by section.
+)doc")
+      .def_readonly("collision_free", &TubeReport::collision_free)
+      .def_readonly("collisions", &TubeReport::collisions)
+      .def("__bool__", [](const TubeReport& r) { return r.collision_free; })
+      .def("__repr__", [](const TubeReport& r) {
+        if (r.collision_free) return std::string("<gco.TubeReport collision free>");
+        return "<gco.TubeReport " + std::to_string(r.collisions.size()) +
+               " slab contacts, first: section " + std::to_string(r.collisions.front().section) +
+               " meets " + r.collisions.front().obstacle + ">";
+      });
+
   py::class_<Scene> scene(m, "Scene", R"doc(
 The FCL collision scene: static obstacle boxes (grid tees, slab, ducts, pipes), the carried
 component held at the tool, and optionally the robot's link shapes.
@@ -114,6 +145,24 @@ Sets the carried component (the tile); its pose is relative to the tool frame (t
       .def_property("resolution", &Scene::resolution, &Scene::set_resolution,
                     "Motion resolution of continuous sweeps (m).")
       .def_property_readonly("has_robot", &Scene::has_robot)
+      .def_property("holding_links", &Scene::holding_links, &Scene::set_holding_links,
+                    "Links the carried component may touch (the tool that holds it).")
+      .def_property("robot_checks", &Scene::robot_checks, &Scene::set_robot_checks,
+                    "Check the carried component against the robot and robot self-collision.")
+      .def(
+          "check_cylinder",
+          [](const Scene& s, const GeneralizedCylinder& gc, int boundary_samples) {
+            py::gil_scoped_release release;
+            return s.check_cylinder(gc, boundary_samples);
+          },
+          py::arg("gc"), py::arg("boundary_samples") = 12, R"doc(
+The tube check: every slab between consecutive sections of ``gc`` (the convex hull of
+``boundary_samples`` boundary points of its two sections) against the obstacles.
+
+Returns
+-------
+TubeReport
+)doc")
       .def("clear_robot", &Scene::clear_robot)
       .def(
           "check_pose",

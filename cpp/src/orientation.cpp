@@ -140,6 +140,23 @@ CriticalOrientations critical_orientations(const GeneralizedCylinder& gc,
         }
       }
       const Eigen::Index count = static_cast<Eigen::Index>(near.size());
+      if (options.k > 0 && options.k < count && options.spread == Spread::Adaptive) {
+        // The demos' mean at every near-plane waypoint is the reference the keys must follow.
+        Quaternions reference = Quaternions::Zero(r, 4);
+        for (const Eigen::Index i : near) set_quaternion(reference, i, section_average(aligned, offset + i));
+        std::vector<Eigen::Index> forced;
+        if (out.insertion >= 0) {
+          forced.push_back(out.insertion);
+          set_quaternion(reference, out.insertion, section_average(aligned, offset + out.insertion));
+        }
+        idx = place_keys(reference, near, options.k, options.profile_start, options.profile_final,
+                         forced);
+        out.orientations.resize(static_cast<Eigen::Index>(idx.size()), 4);
+        for (std::size_t j = 0; j < idx.size(); ++j) {
+          out.orientations.row(static_cast<Eigen::Index>(j)) = reference.row(idx[j]);
+        }
+        return out;
+      }
       if (options.k > 0 && options.k < count) {
         for (Eigen::Index j = 0; j < options.k; ++j) {
           const Eigen::Index at =
@@ -165,6 +182,84 @@ CriticalOrientations critical_orientations(const GeneralizedCylinder& gc,
   for (std::size_t j = 0; j < idx.size(); ++j) {
     set_quaternion(out.orientations, static_cast<Eigen::Index>(j),
                    section_average(aligned, offset + idx[j]));
+  }
+  return out;
+}
+
+/// Departures below this (rad) are rounding, not a turn the keys miss.
+constexpr double kKeyTolerance = 1e-7;
+
+std::vector<Eigen::Index> place_keys(const Quaternions& reference,
+                                     const std::vector<Eigen::Index>& candidates, Eigen::Index k,
+                                     const Eigen::Quaterniond& start, const Eigen::Quaterniond& final,
+                                     const std::vector<Eigen::Index>& forced) {
+  const Eigen::Index n = reference.rows();
+  if (n < 1) throw std::invalid_argument("place_keys: reference has no rows");
+  if (k < 0) throw std::invalid_argument("place_keys: k must be >= 0");
+  auto check = [&](Eigen::Index i, const char* what) {
+    if (i < 0 || i >= n) {
+      throw std::invalid_argument(std::string("place_keys: ") + what + " index " +
+                                  std::to_string(i) + " out of [0, " + std::to_string(n - 1) + "]");
+    }
+  };
+  for (const Eigen::Index i : candidates) check(i, "candidate");
+  for (const Eigen::Index i : forced) check(i, "forced");
+  // key orientation per waypoint (only where is_key), the ends from start / final.
+  std::vector<char> is_key(static_cast<std::size_t>(n), 0);
+  std::vector<Eigen::Quaterniond> key(static_cast<std::size_t>(n), Eigen::Quaterniond::Identity());
+  auto ref = [&](Eigen::Index i) {
+    return unit_arg(quaternion_at(reference, i), "place_keys: reference");
+  };
+  is_key.front() = 1;
+  key.front() = unit_arg(start, "place_keys: start");
+  is_key.back() = 1;
+  key.back() = unit_arg(final, "place_keys: final");
+  std::vector<char> chosen(static_cast<std::size_t>(n), 0);
+  for (const Eigen::Index i : forced) {
+    is_key[static_cast<std::size_t>(i)] = 1;
+    chosen[static_cast<std::size_t>(i)] = 1;
+    key[static_cast<std::size_t>(i)] = ref(i);
+  }
+  std::vector<Eigen::Index> pool(candidates);
+  std::sort(pool.begin(), pool.end());
+  pool.erase(std::unique(pool.begin(), pool.end()), pool.end());
+  std::vector<Eigen::Quaterniond> pool_ref;
+  pool_ref.reserve(pool.size());
+  for (const Eigen::Index i : pool) pool_ref.push_back(ref(i));
+  // Neighbouring keys of a waypoint and the slerp between them there.
+  auto profile_at = [&](Eigen::Index i) {
+    Eigen::Index a = i, b = i;
+    while (!is_key[static_cast<std::size_t>(a)]) --a;
+    while (!is_key[static_cast<std::size_t>(b)]) ++b;
+    if (a == b) return key[static_cast<std::size_t>(a)];
+    const double t = static_cast<double>(i - a) / static_cast<double>(b - a);
+    return key[static_cast<std::size_t>(a)].slerp(t, key[static_cast<std::size_t>(b)]);
+  };
+  std::vector<double> departure(pool.size(), 0.0);
+  auto measure = [&](std::size_t j) {
+    const Eigen::Index i = pool[j];
+    departure[j] = is_key[static_cast<std::size_t>(i)] ? -1.0 : profile_at(i).angularDistance(pool_ref[j]);
+  };
+  for (std::size_t j = 0; j < pool.size(); ++j) measure(j);
+  for (Eigen::Index added = 0; added < k; ++added) {
+    const auto best = std::max_element(departure.begin(), departure.end());
+    if (best == departure.end() || *best <= kKeyTolerance) break;
+    const std::size_t j = static_cast<std::size_t>(best - departure.begin());
+    const Eigen::Index i = pool[j];
+    is_key[static_cast<std::size_t>(i)] = 1;
+    chosen[static_cast<std::size_t>(i)] = 1;
+    key[static_cast<std::size_t>(i)] = pool_ref[j];
+    // Only the interval between i's neighbouring keys changed.
+    Eigen::Index a = i - 1, b = i + 1;
+    while (a > 0 && !is_key[static_cast<std::size_t>(a)]) --a;
+    while (b < n - 1 && !is_key[static_cast<std::size_t>(b)]) ++b;
+    const auto lo = std::lower_bound(pool.begin(), pool.end(), a) - pool.begin();
+    const auto hi = std::upper_bound(pool.begin(), pool.end(), b) - pool.begin();
+    for (auto m = lo; m < hi; ++m) measure(static_cast<std::size_t>(m));
+  }
+  std::vector<Eigen::Index> out;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (chosen[static_cast<std::size_t>(i)]) out.push_back(i);
   }
   return out;
 }

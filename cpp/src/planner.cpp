@@ -356,6 +356,8 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
   const Eigen::Index n = positions.rows();
   Quaternions orientations(n, 4);
   CriticalOptions critical_options = options.critical;
+  critical_options.profile_start = start.orientation;
+  critical_options.profile_final = target.orientation;
   if (options.insertion_before_plane) {
     const Eigen::Vector3d normal = options.critical.plane_normal.normalized();
     const Eigen::Index last = gc.sections() - 1;
@@ -404,6 +406,14 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
   }
   plan.times.orientation_ms = elapsed_ms(t);
 
+  // The paper's validation of the cylinder itself (Fig. 14, step 3), before IK.
+  if (options.validate) {
+    t = Clock::now();
+    plan.tube = scene_.check_cylinder(gc);
+    plan.times.tube_ms = elapsed_ms(t);
+    plan.times.validation_ms = plan.times.tube_ms;
+  }
+
   // Inverse kinematics along the path.
   t = Clock::now();
   plan.poses.resize(static_cast<std::size_t>(n));
@@ -439,7 +449,7 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
     plan.collision = scene_.has_robot()
                          ? scene_.sweep_joints(plan.joints, options.continuous, false)
                          : scene_.sweep_poses(plan.poses, options.continuous, false);
-    plan.times.validation_ms = elapsed_ms(t);
+    plan.times.validation_ms += elapsed_ms(t);
     plan.status = plan.collision.collision_free ? PlanStatus::Ok : PlanStatus::Collision;
   }
   plan.cylinder = std::move(gc);

@@ -757,6 +757,22 @@ PathIkResult Robot::inverse_kinematics_path(const std::vector<Pose>& waypoints,
 std::vector<LinkShape> Robot::collision_shapes() const { return model_->shapes; }
 std::vector<std::string> Robot::collision_links() const { return model_->collision_links; }
 
+std::vector<int> Robot::collision_link_joints() const {
+  const Model& m = *model_;
+  std::vector<int> out;
+  out.reserve(m.collision_links.size());
+  for (const int segment : m.collision_segment) {
+    int joints = 0;
+    for (int s = 0; s <= segment; ++s) {
+      if (m.chain.getSegment(static_cast<unsigned>(s)).getJoint().getType() != KDL::Joint::None) {
+        ++joints;
+      }
+    }
+    out.push_back(joints);
+  }
+  return out;
+}
+
 std::vector<Pose> Robot::link_poses(const Eigen::VectorXd& q) const {
   check_q(q, dof(), "joint vector q");
   const Model& m = *model_;

@@ -5,6 +5,7 @@
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/convex.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
@@ -23,9 +24,19 @@
 
 namespace gco {
 
+const char* to_string(CollisionKind kind) {
+  switch (kind) {
+    case CollisionKind::Obstacle: return "obstacle";
+    case CollisionKind::Robot: return "robot";
+    case CollisionKind::Self: return "self";
+  }
+  return "?";
+}
+
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kTwoPi = 6.283185307179586;
 constexpr double kJointTrust = 0.05;   // rad: joint sub-segments shorter than this use the chord bound
 constexpr double kJointMargin = 1.1;   // chord-to-arc safety factor on joint sub-segments
 constexpr int kMaxDepth = 64;          // bisection depth cap (2⁻⁶⁴ of a segment)
@@ -36,6 +47,7 @@ using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
 struct Body {
   std::string name;
   int frame = -1;                    ///< −1: tool frame; k ≥ 0: k-th entry of Robot::link_poses
+  double real_radius = 0.0;          ///< farthest point of the real primitive from its centre
   Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();  ///< primitive in its frame
   LinkShape::Kind kind = LinkShape::Kind::Box;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();    ///< real: box sides / (r, l, 0) / (r, 0, 0)
@@ -102,9 +114,18 @@ void finish_body(Body& b, double tol) {
       b.reach = std::max(b.reach, (b.offset * corner).norm());
     }
   }
+  b.real_radius = bounding_radius(b.kind, b.size);
   b.real_geometry = make_geometry(b.kind, b.size, 0.0);
   b.eroded_geometry = make_geometry(b.kind, b.eroded, 0.0);
 }
+
+/// Two moving bodies checked against each other: `first` eroded (and grown in sweeps), `second`
+/// real.
+struct Pair {
+  int first = -1;
+  int second = -1;
+  CollisionKind kind = CollisionKind::Robot;
+};
 
 void validate_pose(const Pose& pose, const std::string& what) {
   if (!pose.position.allFinite()) throw std::invalid_argument(what + ": position is not finite");
@@ -185,8 +206,19 @@ bool distance_callback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void*
 
 struct Hit {
   int body = -1;
-  int obstacle = -1;
+  int obstacle = -1;  ///< obstacle index, or the other body's index when kind != Obstacle
+  CollisionKind kind = CollisionKind::Obstacle;
 };
+
+struct CandidateData {
+  std::vector<int> obstacles;
+};
+
+bool candidate_callback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* raw) {
+  const int o = obstacle_of(a, b);
+  if (o >= 0) static_cast<CandidateData*>(raw)->obstacles.push_back(o);
+  return false;  // the broadphase pairs are all we want: keep going
+}
 
 }  // namespace
 
@@ -198,12 +230,16 @@ struct Scene::Impl {
   std::optional<OrientedBox> carried;
   std::vector<LinkShape> link_shapes;
   std::vector<std::string> link_names;
+  std::vector<int> link_joints;  ///< movable joints from the base, per link_names entry
+  std::vector<std::string> holding;
+  bool robot_checks = true;
   std::optional<Robot> robot;
   double tolerance = 5e-4;
   double resolution = 1e-4;
   // Derived from the above by rebuild_bodies(): carried first (if any), then link shapes.
   std::vector<Body> bodies;
   int carried_body = -1;
+  std::vector<Pair> pairs;  ///< body-body checks: carried vs robot, then self-collision
 
   void add(const OrientedBox& box) {
     if (box.name.empty()) throw std::invalid_argument("Scene.add_obstacle: the box needs a name");
@@ -245,6 +281,24 @@ struct Scene::Impl {
       b.size = s.size;
       finish_body(b, tolerance);
       bodies.push_back(std::move(b));
+    }
+    pairs.clear();
+    if (!robot_checks) return;
+    for (std::size_t j = 0; j < bodies.size(); ++j) {
+      const Body& link = bodies[j];
+      if (link.frame < 0 || carried_body < 0) continue;
+      if (std::find(holding.begin(), holding.end(), link.name) != holding.end()) continue;
+      pairs.push_back({carried_body, static_cast<int>(j), CollisionKind::Robot});
+    }
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      for (std::size_t j = i + 1; j < bodies.size(); ++j) {
+        const Body& a = bodies[i];
+        const Body& b = bodies[j];
+        if (a.frame < 0 || b.frame < 0) continue;
+        const int apart = std::abs(link_joints[static_cast<std::size_t>(a.frame)] -
+                                   link_joints[static_cast<std::size_t>(b.frame)]);
+        if (apart >= 2) pairs.push_back({static_cast<int>(i), static_cast<int>(j), CollisionKind::Self});
+      }
     }
   }
 
@@ -294,16 +348,31 @@ struct Scene::Impl {
     }
   }
 
-  /// Checks the eroded bodies, each grown by grow[i] (empty: not grown). First hit or none.
+  /// Checks the eroded bodies, each grown by grow[i] (empty: not grown), against the obstacles
+  /// and (unless carried_only) the body pairs. First hit or none.
   std::optional<Hit> check(const std::vector<Eigen::Isometry3d>& world, bool carried_only,
                            const std::vector<double>& grow = {}) const {
+    auto grown = [&](std::size_t i, double g) {
+      return g > 0.0 ? make_geometry(bodies[i].kind, bodies[i].eroded, g) : bodies[i].eroded_geometry;
+    };
     for (std::size_t i = 0; i < bodies.size(); ++i) {
       if (carried_only && bodies[i].frame >= 0) continue;
-      const double g = grow.empty() ? 0.0 : grow[i];
-      const Geometry geometry =
-          g > 0.0 ? make_geometry(bodies[i].kind, bodies[i].eroded, g) : bodies[i].eroded_geometry;
-      const int o = collide(geometry, world[i]);
-      if (o >= 0) return Hit{static_cast<int>(i), o};
+      const int o = collide(grown(i, grow.empty() ? 0.0 : grow[i]), world[i]);
+      if (o >= 0) return Hit{static_cast<int>(i), o, CollisionKind::Obstacle};
+    }
+    if (carried_only) return std::nullopt;
+    for (const Pair& p : pairs) {
+      const auto a = static_cast<std::size_t>(p.first);
+      const auto b = static_cast<std::size_t>(p.second);
+      const double g = grow.empty() ? 0.0 : grow[a] + grow[b];
+      // Bounding spheres first: most pairs are far apart at most configurations.
+      const double gap = (world[a].translation() - world[b].translation()).norm();
+      if (gap > bodies[a].radius + g + bodies[b].real_radius) continue;
+      fcl::CollisionRequestd request;
+      fcl::CollisionResultd result;
+      const Geometry first = grown(a, g);
+      fcl::collide(first.get(), world[a], bodies[b].real_geometry.get(), world[b], request, result);
+      if (result.isCollision()) return Hit{p.first, p.second, p.kind};
     }
     return std::nullopt;
   }
@@ -324,7 +393,10 @@ struct Scene::Impl {
     c.waypoint = waypoint;
     c.fraction = fraction;
     c.body = bodies[static_cast<std::size_t>(hit.body)].name;
-    c.obstacle = boxes[static_cast<std::size_t>(hit.obstacle)].name;
+    c.obstacle = hit.kind == CollisionKind::Obstacle
+                     ? boxes[static_cast<std::size_t>(hit.obstacle)].name
+                     : bodies[static_cast<std::size_t>(hit.obstacle)].name;
+    c.kind = hit.kind;
     return c;
   }
 
@@ -412,6 +484,9 @@ Scene::Scene(const Scene& other) : impl_(std::make_unique<Impl>()) {
   impl_->carried = other.impl_->carried;
   impl_->link_shapes = other.impl_->link_shapes;
   impl_->link_names = other.impl_->link_names;
+  impl_->link_joints = other.impl_->link_joints;
+  impl_->holding = other.impl_->holding;
+  impl_->robot_checks = other.impl_->robot_checks;
   impl_->robot = other.impl_->robot;
   impl_->tolerance = other.impl_->tolerance;
   impl_->resolution = other.impl_->resolution;
@@ -536,6 +611,9 @@ void Scene::set_robot(const Robot& robot) {
   impl_->robot = robot;
   impl_->link_shapes = robot.collision_shapes();
   impl_->link_names = robot.collision_links();
+  impl_->link_joints = robot.collision_link_joints();
+  impl_->holding.clear();
+  if (!impl_->link_names.empty()) impl_->holding.push_back(impl_->link_names.back());
   for (const LinkShape& s : impl_->link_shapes) {
     if (std::find(impl_->link_names.begin(), impl_->link_names.end(), s.link) ==
         impl_->link_names.end()) {
@@ -552,7 +630,96 @@ void Scene::clear_robot() {
   impl_->robot.reset();
   impl_->link_shapes.clear();
   impl_->link_names.clear();
+  impl_->link_joints.clear();
+  impl_->holding.clear();
   impl_->rebuild_bodies();
+}
+
+void Scene::set_holding_links(const std::vector<std::string>& links) {
+  if (!impl_->robot) throw std::runtime_error("Scene.set_holding_links: no robot (call set_robot)");
+  for (const std::string& link : links) {
+    if (std::find(impl_->link_names.begin(), impl_->link_names.end(), link) ==
+        impl_->link_names.end()) {
+      throw std::invalid_argument("Scene.set_holding_links: '" + link +
+                                  "' is not among the robot's collision links");
+    }
+  }
+  impl_->holding = links;
+  impl_->rebuild_bodies();
+}
+
+const std::vector<std::string>& Scene::holding_links() const { return impl_->holding; }
+
+void Scene::set_robot_checks(bool enabled) {
+  impl_->robot_checks = enabled;
+  impl_->rebuild_bodies();
+}
+
+bool Scene::robot_checks() const { return impl_->robot_checks; }
+
+TubeReport Scene::check_cylinder(const GeneralizedCylinder& gc, int boundary_samples) const {
+  if (boundary_samples < 3 || boundary_samples > 16) {
+    throw std::invalid_argument("Scene.check_cylinder: boundary_samples must be in [3, 16], got " +
+                                std::to_string(boundary_samples));
+  }
+  TubeReport report;
+  const Impl& impl = *impl_;
+  const Eigen::Index n = gc.sections();
+  if (impl.objects.empty() || n < 2) return report;
+  const int k = boundary_samples;
+  // Boundary rings, one per section.
+  std::vector<std::vector<Eigen::Vector3d>> rings(static_cast<std::size_t>(n));
+  for (Eigen::Index s = 0; s < n; ++s) {
+    auto& ring = rings[static_cast<std::size_t>(s)];
+    ring.reserve(static_cast<std::size_t>(k));
+    for (int j = 0; j < k; ++j) ring.push_back(gc.boundary_point(s, kTwoPi * j / k));
+  }
+  // Faces of a slab (two rings of k, the second offset by k): side quads as triangles and the
+  // two caps as fans. GJK reads only the vertices (≤ 32: FCL searches them all).
+  auto faces = std::make_shared<std::vector<int>>();
+  for (int j = 0; j < k; ++j) {
+    const int a = j, b = (j + 1) % k;
+    for (int t : {3, a, b, k + b, 3, a, k + b, k + a}) faces->push_back(t);
+  }
+  for (int j = 1; j + 1 < k; ++j) {
+    for (int t : {3, 0, j + 1, j, 3, k, k + j, k + j + 1}) faces->push_back(t);
+  }
+  const int face_count = 2 * k + 2 * (k - 2);
+  // Chunks of slabs share one broadphase query over their bounding box.
+  constexpr Eigen::Index kChunk = 16;
+  for (Eigen::Index c = 0; c + 1 < n; c += kChunk) {
+    const Eigen::Index last = std::min(c + kChunk, n - 1);  // slabs c .. last − 1
+    Eigen::AlignedBox3d box;
+    for (Eigen::Index s = c; s <= last; ++s) {
+      for (const auto& p : rings[static_cast<std::size_t>(s)]) box.extend(p);
+    }
+    const Eigen::Vector3d extent = box.sizes().cwiseMax(1e-9);
+    fcl::CollisionObjectd probe(std::make_shared<fcl::Boxd>(extent),
+                                Eigen::Isometry3d(Eigen::Translation3d(box.center())));
+    probe.computeAABB();
+    CandidateData candidates;
+    impl.manager.collide(&probe, &candidates, candidate_callback);
+    if (candidates.obstacles.empty()) continue;
+    std::sort(candidates.obstacles.begin(), candidates.obstacles.end());
+    for (Eigen::Index s = c; s < last; ++s) {
+      auto vertices = std::make_shared<std::vector<Eigen::Vector3d>>(rings[static_cast<std::size_t>(s)]);
+      const auto& next = rings[static_cast<std::size_t>(s + 1)];
+      vertices->insert(vertices->end(), next.begin(), next.end());
+      const fcl::Convexd slab(vertices, face_count, faces);
+      for (const int o : candidates.obstacles) {
+        const fcl::CollisionObjectd& obstacle = *impl.objects[static_cast<std::size_t>(o)];
+        fcl::CollisionRequestd request;
+        fcl::CollisionResultd result;
+        fcl::collide(&slab, Eigen::Isometry3d::Identity(), obstacle.collisionGeometry().get(),
+                     obstacle.getTransform(), request, result);
+        if (result.isCollision()) {
+          report.collision_free = false;
+          report.collisions.push_back({s, impl.boxes[static_cast<std::size_t>(o)].name});
+        }
+      }
+    }
+  }
+  return report;
 }
 
 namespace {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
@@ -243,3 +244,89 @@ TEST(OrientationProfile, PassesThroughTheCriticalOrientations) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------- adaptive key placement
+
+namespace {
+
+gco::Quaternions about_z(const std::vector<double>& angles) {
+  gco::Quaternions q(static_cast<Eigen::Index>(angles.size()), 4);
+  for (std::size_t i = 0; i < angles.size(); ++i) {
+    gco::set_quaternion(q, static_cast<Eigen::Index>(i),
+                        Eigen::Quaterniond(Eigen::AngleAxisd(angles[i], Eigen::Vector3d::UnitZ())));
+  }
+  return q;
+}
+
+}  // namespace
+
+TEST(PlaceKeys, FindsTheCornersOfARampAndStops) {
+  // Level until 50, a 90° turn by 60, level after: two keys reproduce it exactly.
+  std::vector<double> angle(100);
+  for (int i = 0; i < 100; ++i) {
+    angle[static_cast<std::size_t>(i)] = i <= 50 ? 0.0 : i >= 60 ? gco::tubes::kPi / 2
+                                                                : gco::tubes::kPi / 2 * (i - 50) / 10.0;
+  }
+  const gco::Quaternions ref = about_z(angle);
+  std::vector<Eigen::Index> all(100);
+  for (int i = 0; i < 100; ++i) all[static_cast<std::size_t>(i)] = i;
+  const Eigen::Quaterniond start = gco::quaternion_at(ref, 0), final = gco::quaternion_at(ref, 99);
+  const auto keys = gco::place_keys(ref, all, 10, start, final);
+  EXPECT_EQ(keys, (std::vector<Eigen::Index>{50, 60}));
+  // The profile through those keys is the reference everywhere.
+  gco::CriticalOrientations c;
+  c.indices = keys;
+  c.orientations.resize(2, 4);
+  c.orientations.row(0) = ref.row(50);
+  c.orientations.row(1) = ref.row(60);
+  const gco::Quaternions profile = gco::orientation_profile(100, start, c, final);
+  for (int i = 0; i < 100; ++i) {
+    EXPECT_LT(gco::quaternion_at(profile, i).angularDistance(gco::quaternion_at(ref, i)), 1e-9) << i;
+  }
+}
+
+TEST(PlaceKeys, PutsMoreKeysWhereTheOrientationTurnsFastest) {
+  // A smooth 90° turn concentrated around waypoint 300 of 1000 (logistic, width 15).
+  const int n = 1000;
+  std::vector<double> angle(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    angle[static_cast<std::size_t>(i)] = gco::tubes::kPi / 2 / (1.0 + std::exp(-(i - 300) / 15.0));
+  }
+  const gco::Quaternions ref = about_z(angle);
+  std::vector<Eigen::Index> all(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
+  const auto keys = gco::place_keys(ref, all, 10, gco::quaternion_at(ref, 0),
+                                    gco::quaternion_at(ref, n - 1), {700});
+  ASSERT_EQ(keys.size(), 11u);  // 10 placed + the forced one
+  EXPECT_NE(std::find(keys.begin(), keys.end(), 700), keys.end());
+  int in_turn = 0;
+  for (const auto k : keys) in_turn += (k >= 225 && k <= 375) ? 1 : 0;
+  // 15 % of the path holds nearly all the turn, and most of the keys.
+  EXPECT_GE(in_turn, 7);
+  // The worst departure left is far below an even spread's.
+  auto worst = [&](const std::vector<Eigen::Index>& idx) {
+    gco::CriticalOrientations c;
+    c.indices = idx;
+    c.orientations.resize(static_cast<Eigen::Index>(idx.size()), 4);
+    for (std::size_t j = 0; j < idx.size(); ++j) c.orientations.row(static_cast<Eigen::Index>(j)) = ref.row(idx[j]);
+    const auto p = gco::orientation_profile(n, gco::quaternion_at(ref, 0), c, gco::quaternion_at(ref, n - 1));
+    double w = 0;
+    for (int i = 0; i < n; ++i) w = std::max(w, gco::quaternion_at(p, i).angularDistance(gco::quaternion_at(ref, i)));
+    return w;
+  };
+  std::vector<Eigen::Index> even;
+  for (int j = 0; j < 10; ++j) even.push_back(std::lround(j * (n - 1) / 9.0));
+  even.push_back(700);
+  std::sort(even.begin(), even.end());
+  even.erase(std::unique(even.begin(), even.end()), even.end());
+  EXPECT_LT(worst(keys), 0.5 * worst(even));
+}
+
+TEST(PlaceKeys, RejectsBadInput) {
+  const gco::Quaternions ref = about_z({0.0, 0.1, 0.2});
+  const Eigen::Quaterniond id = Eigen::Quaterniond::Identity();
+  EXPECT_THROW(gco::place_keys(ref, {5}, 1, id, id), std::invalid_argument);
+  EXPECT_THROW(gco::place_keys(ref, {1}, -1, id, id), std::invalid_argument);
+  EXPECT_THROW(gco::place_keys(gco::Quaternions(0, 4), {}, 1, id, id), std::invalid_argument);
+  EXPECT_THROW(gco::place_keys(gco::Quaternions::Zero(3, 4), {1}, 1, id, id), std::invalid_argument);
+}

@@ -1,11 +1,13 @@
 // The FCL scene against geometry worked out by hand: a T-grid built here (tees as boxes:
 // flange 24 mm wide and 2 mm thick with its underside at z = 2.80, web 4 mm up to z = 2.838,
 // 600 mm module) and the 595 × 595 × 15 mm tile held at the centre of its underside.
+#include <gco/generalized_cylinder.hpp>
 #include <gco/scene.hpp>
 
 #include <gtest/gtest.h>
 
 #include "fixtures.hpp"
+#include "tube_fixtures.hpp"
 
 #include <array>
 #include <cmath>
@@ -362,3 +364,30 @@ TEST(Scene, RejectsBadInput) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------- the tube check
+
+TEST(TubeCheck, FlagsABoxAcrossTheCylinderAndNotOneBeside) {
+  // Four demos on a circle of radius 0.05 around a vertical axis at (0.1, -0.2), z 0 .. 1.5.
+  const auto set = gco::tubes::tube(gco::tubes::straight_line(), 4, 151, [](double) { return 0.05; });
+  const auto gc = gco::GeneralizedCylinder::encode(set);
+  gco::Scene across;
+  across.add_obstacle(make_box("beam", {0.5, 0.02, 0.02}, {0.1, -0.2, 0.75}));
+  const auto hit = across.check_cylinder(gc);
+  ASSERT_FALSE(hit.collision_free);
+  for (const auto& c : hit.collisions) {
+    EXPECT_EQ(c.obstacle, "beam");
+    // Section s lies at z = 0.01 s; the 2 cm beam spans z 0.74 .. 0.76.
+    EXPECT_GE(c.section, 73);
+    EXPECT_LE(c.section, 76);
+  }
+  // Beside: 3 cm from the tube's boundary.
+  gco::Scene beside;
+  beside.add_obstacle(make_box("beam", {0.5, 0.02, 0.02}, {0.1, -0.2 + 0.05 + 0.03 + 0.01, 0.75}));
+  EXPECT_TRUE(beside.check_cylinder(gc).collision_free);
+  // A box swallowing part of the tube meets it too (solid, not surface, test).
+  gco::Scene inside;
+  inside.add_obstacle(make_box("room", {1, 1, 0.2}, {0.1, -0.2, 0.3}));
+  EXPECT_FALSE(inside.check_cylinder(gc).collision_free);
+  EXPECT_THROW(across.check_cylinder(gc, 2), std::invalid_argument);
+}

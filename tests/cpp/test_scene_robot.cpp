@@ -95,7 +95,7 @@ TEST(SceneRobot, CarriedTileFollowsTheToolAndAgreesWithPoseChecks) {
       EXPECT_TRUE(full.has_value());
       ++tile_hits;
     }
-    if (full && full->body == "tile") {
+    if (full && full->body == "tile" && full->kind == gco::CollisionKind::Obstacle) {
       EXPECT_TRUE(tile_hit);
     }
   }
@@ -162,3 +162,149 @@ TEST(SceneRobot, RejectsWrongJointVectors) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------- the robot against itself
+
+namespace {
+
+/// Independent truth: is world point x inside a link shape by more than `margin`?
+bool inside_shape(const Robot& robot, const Eigen::VectorXd& q, const gco::LinkShape& s,
+                  const Eigen::Vector3d& x, double margin) {
+  const auto links = robot.collision_links();
+  const auto poses = robot.link_poses(q);
+  const auto k = static_cast<std::size_t>(std::find(links.begin(), links.end(), s.link) - links.begin());
+  const Eigen::Vector3d local = (poses[k].isometry() * s.origin.isometry()).inverse() * x;
+  switch (s.kind) {
+    case gco::LinkShape::Kind::Box:
+      return (s.size / 2 - local.cwiseAbs()).minCoeff() > margin;
+    case gco::LinkShape::Kind::Cylinder:
+      return s.size.x() - local.head<2>().norm() > margin && s.size.y() / 2 - std::abs(local.z()) > margin;
+    case gco::LinkShape::Kind::Sphere:
+      return s.size.x() - local.norm() > margin;
+  }
+  return false;
+}
+
+/// Points on the tile's two large faces (11 × 11 each), world frame, at tool pose `tool`.
+std::vector<Eigen::Vector3d> tile_points(const Pose& tool) {
+  std::vector<Eigen::Vector3d> out;
+  for (int i = 0; i <= 10; ++i) {
+    for (int j = 0; j <= 10; ++j) {
+      for (double z : {0.0, 0.015}) {
+        out.push_back(tool.isometry() * Eigen::Vector3d(-0.2975 + 0.0595 * i, -0.2975 + 0.0595 * j, z));
+      }
+    }
+  }
+  return out;
+}
+
+bool tile_inside(const Robot& robot, const Eigen::VectorXd& q, const std::string& link, double margin) {
+  const auto points = tile_points(robot.forward_kinematics(q));
+  for (const auto& s : robot.collision_shapes()) {
+    if (s.link != link) continue;
+    for (const auto& x : points) {
+      if (inside_shape(robot, q, s, x, margin)) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST(SceneRobot, TileInsideTheForearmIsCaught) {
+  const Robot robot = kr120();
+  Scene scene;
+  scene.set_robot(robot);
+  scene.set_carried(tile_in_tool());
+  EXPECT_EQ(scene.holding_links(), (std::vector<std::string>{"tool_body"}));
+  // Fold the wrist back over the forearm until the tile's points are 5 mm inside link_3.
+  const Eigen::VectorXd q0 = robot.nominal_configuration();
+  Eigen::VectorXd q = q0;
+  bool found = false;
+  for (double a5 = 1.2; a5 <= 2.26 && !found; a5 += 0.02) {
+    for (double a6 = 0.0; a6 <= 1.6 && !found; a6 += 0.1) {
+      q = q0;
+      q[4] = a5;
+      q[5] = a6;
+      found = tile_inside(robot, q, "link_3", 5e-3);
+    }
+  }
+  ASSERT_TRUE(found) << "no configuration folds the tile into link_3";
+  const auto hit = scene.check_configuration(q);
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_EQ(hit->body, "tile");
+  EXPECT_EQ(hit->kind, gco::CollisionKind::Robot);
+  // Sweeps see it: at the waypoint, and on the way from the unfolded wrist (where folding the
+  // wrist may first meet the arm itself).
+  const auto at_q = scene.sweep_joints(q.transpose(), false, false);
+  ASSERT_FALSE(at_q.collision_free);
+  EXPECT_EQ(at_q.first.kind, gco::CollisionKind::Robot);
+  Eigen::MatrixXd path(2, robot.dof());
+  path.row(0) = q0.transpose();
+  path.row(1) = q.transpose();
+  const auto report = scene.sweep_joints(path, true, false);
+  ASSERT_FALSE(report.collision_free);
+  EXPECT_NE(report.first.kind, gco::CollisionKind::Obstacle);
+  EXPECT_TRUE(scene.check_configuration(q0) == std::nullopt);
+  // The old pair set (obstacles only) does not see it.
+  scene.set_robot_checks(false);
+  EXPECT_FALSE(scene.check_configuration(q).has_value());
+}
+
+TEST(SceneRobot, EveryTileInRobotVerdictAgreesWithPointSampling) {
+  // Random configurations: where the sampled tile points are 5 mm inside a non-holding link,
+  // the scene must say so; where the scene says "robot", the tile must really be within a few
+  // mm of that link (sampled points within 2 cm, the sampling pitch).
+  const Robot robot = kr120();
+  Scene scene;
+  scene.set_robot(robot);
+  scene.set_carried(tile_in_tool());
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Eigen::VectorXd lo = robot.lower_limits(), hi = robot.upper_limits();
+  int inside = 0, reported = 0;
+  for (int i = 0; i < 400; ++i) {
+    Eigen::VectorXd q(robot.dof());
+    for (int j = 0; j < robot.dof(); ++j) q[j] = lo[j] + u(rng) * (hi[j] - lo[j]);
+    const auto hit = scene.check_configuration(q);
+    bool truth = false;
+    for (const auto& link : robot.collision_links()) {
+      if (link != "tool_body" && tile_inside(robot, q, link, 5e-3)) truth = true;
+    }
+    if (truth) {
+      ++inside;
+      ASSERT_TRUE(hit.has_value()) << "sample " << i;
+    }
+    if (hit && hit->kind == gco::CollisionKind::Robot) {
+      ++reported;
+      EXPECT_TRUE(tile_inside(robot, q, hit->obstacle, -0.02)) << "sample " << i << " " << hit->obstacle;
+    }
+  }
+  EXPECT_GT(inside, 5);  // the property was exercised
+  EXPECT_GE(reported, inside);
+}
+
+TEST(SceneRobot, AdjacentLinksTouchingAtTheirJointAreNotSelfCollisions) {
+  const Robot robot = kr120();
+  const auto joints = robot.collision_link_joints();
+  const auto links = robot.collision_links();
+  ASSERT_EQ(joints.size(), links.size());
+  // link_3's forearm cylinder reaches 5 mm into link_4's at the a4 joint (by the URDF), in
+  // every configuration: adjacent, so never reported.
+  const auto at = [&](const std::string& l) {
+    return joints[static_cast<std::size_t>(std::find(links.begin(), links.end(), l) - links.begin())];
+  };
+  EXPECT_EQ(at("link_4") - at("link_3"), 1);
+  EXPECT_EQ(at("tool_body"), at("link_6"));  // rigidly joined through the flange
+  Scene scene;
+  scene.set_robot(robot);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  const Eigen::VectorXd q0 = robot.nominal_configuration();
+  for (int i = 0; i < 50; ++i) {
+    Eigen::VectorXd q = q0;
+    q[3] = u(rng);  // a4 spins the overlap about the shared axis
+    const auto hit = scene.check_configuration(q);
+    EXPECT_FALSE(hit.has_value()) << (hit ? hit->body + " in " + hit->obstacle : "");
+  }
+}

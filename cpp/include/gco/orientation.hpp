@@ -36,10 +36,21 @@ enum class CriticalPolicy {
   EverySection  ///< one per section (our extension; cheap here)
 };
 
+/// How NearPlane with k > 0 chooses its k waypoints among the near-plane ones.
+enum class Spread {
+  Even,      ///< evenly by index (Table 2 as the paper describes it)
+  Adaptive,  ///< greedily where the slerp between the keys departs most from the demos' mean
+};
+
 struct CriticalOptions {
   CriticalPolicy policy = CriticalPolicy::Single;
-  /// NearPlane: 0 = all near-plane waypoints, else k spread evenly among them (10, 100, 204).
+  /// NearPlane: 0 = all near-plane waypoints, else k spread among them (10, 100, 204).
   Eigen::Index k = 0;
+  Spread spread = Spread::Even;
+  /// Adaptive spread: the orientation profile's first and last keys (the start orientation and
+  /// the final one, which orientation_profile is given); the planner fills them in.
+  Eigen::Quaterniond profile_start = Eigen::Quaterniond::Identity();
+  Eigen::Quaterniond profile_final = Eigen::Quaterniond::Identity();
   Eigen::Vector3d plane_point = Eigen::Vector3d::Zero();     ///< a point of the installation plane
   Eigen::Vector3d plane_normal = Eigen::Vector3d::UnitZ();  ///< its normal (any length > 0)
   double component_half_diagonal = 0.0;  ///< half the largest bounding-box diagonal, metres
@@ -56,13 +67,25 @@ struct CriticalOrientations {
 
 /// Single: the average at the insertion point. NearPlane: every waypoint of `trajectory` (or Γ)
 /// within component_half_diagonal of the plane gets the average of the aligned orientations at
-/// its section (k > 0: k of them spread evenly); the insertion point is always included.
+/// its section (k > 0: k of them, spread evenly or by place_keys); the insertion point is always
+/// included.
 /// EverySection: every waypoint. Cost is one 4×4 eigenproblem per chosen index plus one O(n)
 /// scan. Throws std::invalid_argument when the GC has no orientations, on a zero plane normal,
 /// a negative k or half diagonal, or a trajectory longer than the GC.
 CriticalOrientations critical_orientations(const GeneralizedCylinder& gc,
                                            const CriticalOptions& options,
                                            const Positions* trajectory = nullptr);
+
+/// Adaptive key placement for a slerp profile over reference.rows() waypoints. The profile's
+/// keys start as `start` at 0, `final` at the last waypoint and reference's rows at `forced`;
+/// then, k times, the candidate where the slerp between its neighbouring keys departs most (by
+/// angle) from its reference orientation becomes a key. Stops early when no candidate departs by more than 1e-7 rad.
+/// Returns the chosen candidates plus `forced`, sorted and unique. Throws std::invalid_argument
+/// on an index outside the waypoints, a negative k or a zero quaternion.
+std::vector<Eigen::Index> place_keys(const Quaternions& reference,
+                                     const std::vector<Eigen::Index>& candidates, Eigen::Index k,
+                                     const Eigen::Quaterniond& start, const Eigen::Quaterniond& final,
+                                     const std::vector<Eigen::Index>& forced = {});
 
 /// n orientations: slerp (shortest arc) between the start orientation at 0, the critical
 /// orientations at their indices in order, and the final orientation at n − 1. A critical index

@@ -85,15 +85,19 @@ struct PlannerOptions {
   double anchor_length = 0.10;  ///< metres of axis over which η fades to 0 (> 0)
   double anchor_hold = 0.05;    ///< metres at the end already on the anchored path (>= 0)
   int seat_symmetry = 1;        ///< equivalent yaws of the seated component (>= 1)
-  bool validate = true;     ///< sweep the joint path through the scene
+  bool validate = true;     ///< tube check before IK, and the joint path swept through the scene
   bool continuous = true;   ///< also check between waypoints
   std::uint64_t seed = 0;   ///< first waypoint on section 1 in the Outside case; IK restarts
 };
 
 /// Milliseconds spent per stage; plan_ms() is the paper's computation time (encoding to IK).
+/// validation_ms is the whole validation: the tube check (tube_ms, before IK) plus the sweep.
 struct StageTimes {
   double encode_ms = 0, reproduce_ms = 0, orientation_ms = 0, ik_ms = 0, validation_ms = 0;
+  double tube_ms = 0;
   double plan_ms() const { return encode_ms + reproduce_ms + orientation_ms + ik_ms; }
+  /// The time to a validated plan.
+  double total_ms() const { return plan_ms() + validation_ms; }
 };
 
 struct Plan {
@@ -110,6 +114,9 @@ struct Plan {
   Eigen::Index first_section = 0;         ///< GC section of the first reproduced waypoint
   Eigen::Index connection = 0;            ///< waypoints of the connecting line before the GC part
   SweepReport collision;                  ///< validation result (collision_free when not run)
+  /// The tube check of `cylinder` against the obstacles, run before IK when validating: an early
+  /// word that the demonstrated corridor is blocked. Reported only; `collision` decides status.
+  TubeReport tube;
   StageTimes times;
   std::optional<GeneralizedCylinder> cylinder;  ///< the (adapted) GC the plan was sampled from
 };

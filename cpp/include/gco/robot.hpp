@@ -119,6 +119,10 @@ class Robot {
   std::vector<std::string> collision_links() const;
   /// World pose of each collision_links() entry at q.
   std::vector<Pose> link_poses(const Eigen::VectorXd& q) const;
+  /// For each collision_links() entry, how many movable joints lie between base_link and it.
+  /// Links whose counts differ by at most one are joined by one joint (or rigidly) and touch
+  /// there by design: self-collision checks skip such pairs.
+  std::vector<int> collision_link_joints() const;
 
   struct Model;  ///< KDL chain + urdfdom facts, private to robot.cpp
 

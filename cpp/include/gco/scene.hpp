@@ -22,8 +22,23 @@
 ///   from forward kinematics at the sub-segment ends (× 1.1) and trusted only once no joint moves
 ///   more than 0.05 rad in the sub-segment (the chord-to-arc error is then < 0.02 %). This is
 ///   conservative sub-sampling, not a formal bound on the arm's motion.
-/// Not checked: the robot against itself, the robot against the carried tile (it holds it).
+///
+/// The robot itself (when set_robot was called, and robot_checks() is on, the default):
+/// - the carried component against every link's shapes except those of the holding links (the
+///   tool that holds it; by default the last collision link of the chain, which is the tool
+///   when the URDF has one);
+/// - self-collision between links that are not adjacent: links joined by one movable joint
+///   (or rigidly) touch there by design and are skipped (Robot::collision_link_joints).
+/// The same erosion applies: the first body eroded, the second real, so a contact is a
+/// penetration deeper than the tolerance. Continuous sweeps grow the first body by both
+/// bodies' motion bounds, which keeps the relative sweep conservative.
+///
+/// The tube check (check_cylinder) is the paper's validation of the generalized cylinder
+/// itself: each slab between two consecutive sections, as the convex hull of their boundary
+/// points, against the obstacles. It is a fast early warning that the demonstrated corridor is
+/// blocked; the swept check of the tile and the robot stays the final word.
 
+#include "gco/generalized_cylinder.hpp"
 #include "gco/shapes.hpp"
 #include "gco/types.hpp"
 
@@ -38,12 +53,35 @@ namespace gco {
 
 class Robot;
 
+/// What a moving body met.
+enum class CollisionKind {
+  Obstacle,  ///< a static world box
+  Robot,     ///< the carried component inside a robot link
+  Self,      ///< a robot link inside another, non-adjacent link
+};
+/// "obstacle", "robot" or "self".
+const char* to_string(CollisionKind kind);
+
 /// What collided, and where along a path.
 struct Collision {
   Eigen::Index waypoint = -1;  ///< the waypoint, or the start of the segment that collides
   double fraction = 0.0;       ///< 0 at the waypoint itself; in (0, 1) between waypoint and the next
   std::string body;            ///< the carried component's name ("tile" when unnamed) or a robot link
-  std::string obstacle;        ///< OrientedBox::name of the obstacle
+  /// OrientedBox::name of the obstacle, or the robot link that `body` is inside (kind != Obstacle)
+  std::string obstacle;
+  CollisionKind kind = CollisionKind::Obstacle;
+};
+
+/// A slab of the generalized cylinder that meets an obstacle.
+struct TubeCollision {
+  Eigen::Index section = -1;  ///< the slab from section `section` to section + 1
+  std::string obstacle;       ///< OrientedBox::name
+};
+
+/// The tube check of a generalized cylinder against the obstacles.
+struct TubeReport {
+  bool collision_free = true;
+  std::vector<TubeCollision> collisions;  ///< every (slab, obstacle) that meets, by section
 };
 
 /// The result of checking a whole path.
@@ -82,9 +120,21 @@ class Scene {
 
   /// Takes the robot's collision shapes (box, cylinder, sphere from the URDF) and keeps a copy of
   /// the robot for forward kinematics (copies share the model; the base pose is taken as is).
+  /// The holding links become the default (the last collision link).
   void set_robot(const Robot& robot);
   bool has_robot() const;
   void clear_robot();
+
+  /// Links whose shapes the carried component may touch (it is held by them). Throws
+  /// std::invalid_argument for a name that is not among the robot's collision links, and
+  /// std::runtime_error without a robot.
+  void set_holding_links(const std::vector<std::string>& links);
+  const std::vector<std::string>& holding_links() const;
+  /// On (the default): the carried component against the robot and robot self-collision are
+  /// checked in check_configuration and sweep_joints. Off: obstacles only (the old pair set,
+  /// kept for comparison in bench/worksite.py).
+  void set_robot_checks(bool enabled);
+  bool robot_checks() const;
 
   /// Contacts shallower than this are not collisions (m, default 5e-4). Throws for a negative or
   /// non-finite value.
@@ -110,6 +160,11 @@ class Scene {
   /// Robot links and carried component along a joint path (N × dof).
   SweepReport sweep_joints(const Eigen::MatrixXd& q_path, bool continuous = true,
                            bool measure_distance = true) const;
+
+  /// The tube check: every slab between consecutive sections of `gc` (the convex hull of
+  /// `boundary_samples` boundary points of each of its two sections) against the obstacles.
+  /// Throws std::invalid_argument for boundary_samples outside [3, 16].
+  TubeReport check_cylinder(const GeneralizedCylinder& gc, int boundary_samples = 12) const;
 
   /// Minimum distance between the carried component and the obstacles at this tool pose (m):
   /// > 0 clearance; 0 when just touching; < 0 when they overlap, minus the deepest penetration
