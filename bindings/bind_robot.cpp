@@ -261,6 +261,9 @@ list of dict with keys link (str), kind ("box", "cylinder", "sphere"), size ((3,
 lengths; cylinder (radius, length, 0) along local z; sphere (radius, 0, 0)) and origin ((7,) pose
 of the primitive in the link frame).
 )doc")
+      .def("collision_link_joints", &Robot::collision_link_joints,
+           "Movable joints between base_link and each collision link; links whose counts differ "
+           "by at most one are not checked against each other for self-collision.")
       .def("collision_links", &Robot::collision_links,
            "Distinct link names of collision_shapes(), base to tip.")
       .def(

@@ -100,13 +100,31 @@
       <inertia ixx="0.363" ixy="0" ixz="0" iyy="0.519" iyz="0" izz="0.519"/>
     </inertial>
     <visual>
-      <origin xyz="-0.18 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.11" length="0.3"/></geometry>
+      <origin xyz="-0.285 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.11" length="0.09"/></geometry>
       <material name="kuka_orange"/>
     </visual>
     <collision>
-      <origin xyz="-0.18 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.11" length="0.3"/></geometry>
+      <origin xyz="-0.285 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.11" length="0.09"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="-0.075 0.14 0" rpy="0 0 0"/>
+      <geometry><box size="0.35 0.03 0.2"/></geometry>
+      <material name="kuka_orange"/>
+    </visual>
+    <collision>
+      <origin xyz="-0.075 0.14 0" rpy="0 0 0"/>
+      <geometry><box size="0.35 0.03 0.2"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="-0.075 -0.14 0" rpy="0 0 0"/>
+      <geometry><box size="0.35 0.03 0.2"/></geometry>
+      <material name="kuka_orange"/>
+    </visual>
+    <collision>
+      <origin xyz="-0.075 -0.14 0" rpy="0 0 0"/>
+      <geometry><box size="0.35 0.03 0.2"/></geometry>
     </collision>
   </link>
   <link name="link_5">

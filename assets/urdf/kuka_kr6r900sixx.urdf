@@ -82,13 +82,31 @@
       <inertia ixx="0.005" ixy="0" ixz="0" iyy="0.0386" iyz="0" izz="0.0386"/>
     </inertial>
     <visual>
-      <origin xyz="0.21 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.05" length="0.36"/></geometry>
+      <origin xyz="0.18 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.05" length="0.3"/></geometry>
       <material name="kuka_orange"/>
     </visual>
     <collision>
-      <origin xyz="0.21 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.05" length="0.36"/></geometry>
+      <origin xyz="0.18 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.05" length="0.3"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.4 0.057 0" rpy="0 0 0"/>
+      <geometry><box size="0.14 0.012 0.09"/></geometry>
+      <material name="kuka_orange"/>
+    </visual>
+    <collision>
+      <origin xyz="0.4 0.057 0" rpy="0 0 0"/>
+      <geometry><box size="0.14 0.012 0.09"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.4 -0.057 0" rpy="0 0 0"/>
+      <geometry><box size="0.14 0.012 0.09"/></geometry>
+      <material name="kuka_orange"/>
+    </visual>
+    <collision>
+      <origin xyz="0.4 -0.057 0" rpy="0 0 0"/>
+      <geometry><box size="0.14 0.012 0.09"/></geometry>
     </collision>
   </link>
   <link name="link_5">

@@ -308,3 +308,53 @@ TEST(SceneRobot, AdjacentLinksTouchingAtTheirJointAreNotSelfCollisions) {
     EXPECT_FALSE(hit.has_value()) << (hit ? hit->body + " in " + hit->obstacle : "");
   }
 }
+
+TEST(SceneRobot, TheWristFoldedIntoTheUpperArmIsASelfCollision) {
+  const Robot robot = kr120();
+  Scene scene;
+  scene.set_robot(robot);
+  // Independent truth: sample points of link_4's shapes (a 5 × 5 × 5 grid in each box, the
+  // axis of each cylinder) inside link_2 by 5 mm.
+  const auto shapes = robot.collision_shapes();
+  const auto links = robot.collision_links();
+  auto folded_in = [&](const Eigen::VectorXd& q) {
+    const auto poses = robot.link_poses(q);
+    const auto k = static_cast<std::size_t>(std::find(links.begin(), links.end(), "link_4") - links.begin());
+    for (const auto& s : shapes) {
+      if (s.link != "link_4") continue;
+      std::vector<Eigen::Vector3d> local;
+      for (int i = 0; i <= 4; ++i) {
+        for (int j = 0; j <= 4; ++j) {
+          for (int l = 0; l <= 4; ++l) {
+            const Eigen::Vector3d f(i / 4.0 - 0.5, j / 4.0 - 0.5, l / 4.0 - 0.5);
+            if (s.kind == gco::LinkShape::Kind::Box) local.push_back(f.cwiseProduct(s.size));
+            if (s.kind == gco::LinkShape::Kind::Cylinder && i == 2 && j == 2) {
+              local.push_back(Eigen::Vector3d(0, 0, f.z() * s.size.y()));
+            }
+          }
+        }
+      }
+      for (const auto& p : local) {
+        const Eigen::Vector3d x = poses[k].isometry() * s.origin.isometry() * p;
+        for (const auto& other : shapes) {
+          if (other.link == "link_2" && inside_shape(robot, q, other, x, 5e-3)) return true;
+        }
+      }
+    }
+    return false;
+  };
+  int folded = 0;
+  Eigen::VectorXd q = robot.nominal_configuration();
+  for (double a3 = 2.5; a3 <= robot.upper_limits()[2]; a3 += 0.01) {
+    for (double a4 = -3.0; a4 <= 3.0; a4 += 0.25) {
+      q[2] = a3;
+      q[3] = a4;
+      if (!folded_in(q)) continue;
+      ++folded;
+      const auto hit = scene.check_configuration(q);
+      ASSERT_TRUE(hit.has_value()) << a3 << " " << a4;
+      EXPECT_EQ(hit->kind, gco::CollisionKind::Self);
+    }
+  }
+  EXPECT_GT(folded, 0);
+}

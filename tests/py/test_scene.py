@@ -267,3 +267,65 @@ def test_sweeps_run_in_threads_without_the_gil():
         assert a.collision_free == b.collision_free
         np.testing.assert_array_equal(a.colliding_waypoints, b.colliding_waypoints)
         assert a.min_distance == b.min_distance
+
+
+def test_tile_in_robot_and_self_collision_agree_with_pybullet(kr120):
+    """PyBullet's own closest points, on the same URDF, are the independent truth for the robot
+    against itself and for the carried tile against the robot: every verdict of the scene is a
+    real penetration there, and every penetration there deeper than 2 mm is a verdict here."""
+    pb = pytest.importorskip("pybullet")
+    import pathlib
+
+    from scipy.spatial.transform import Rotation as R
+
+    urdf = pathlib.Path(__file__).resolve().parents[2] / "assets" / "urdf" / "kuka_kr120r2500pro.urdf"
+    cid = pb.connect(pb.DIRECT)
+    try:
+        rid = pb.loadURDF(str(urdf), useFixedBase=True, physicsClientId=cid)
+        index = {"base_link": -1}
+        movable = []
+        for j in range(pb.getNumJoints(rid, physicsClientId=cid)):
+            info = pb.getJointInfo(rid, j, physicsClientId=cid)
+            index[info[12].decode()] = j
+            if info[2] == pb.JOINT_REVOLUTE:
+                movable.append(j)
+        half = np.asarray(TILE) / 2
+        tile = pb.createMultiBody(0, pb.createCollisionShape(pb.GEOM_BOX, halfExtents=list(half),
+                                                              physicsClientId=cid),
+                                  physicsClientId=cid)
+        scene = gco.Scene()
+        scene.set_robot(kr120)
+        scene.set_carried(tile_in_tool())
+        links = list(kr120.collision_links())
+        depth = dict(zip(links, kr120.collision_link_joints()))
+        pairs = [(a, b) for i, a in enumerate(links) for b in links[i + 1:] if abs(depth[a] - depth[b]) >= 2]
+        held = set(scene.holding_links)
+        lo, hi = np.asarray(kr120.lower_limits), np.asarray(kr120.upper_limits)
+        rng = np.random.default_rng(7)
+        verdicts = {"robot": 0, "self": 0}
+        for _ in range(600):
+            q = lo + rng.random(6) * (hi - lo)
+            for j, v in zip(movable, q):
+                pb.resetJointState(rid, j, v, physicsClientId=cid)
+            tool = np.asarray(kr120.forward_kinematics(q))
+            centre = tool[:3] + R.from_quat(tool[3:]).apply([0, 0, TILE[2] / 2])
+            pb.resetBasePositionAndOrientation(tile, list(centre), list(tool[3:]), physicsClientId=cid)
+
+            def gap(a, b):
+                if a == "tile":
+                    pts = pb.getClosestPoints(tile, rid, 0.01, -1, index[b], physicsClientId=cid)
+                else:
+                    pts = pb.getClosestPoints(rid, rid, 0.01, index[a], index[b], physicsClientId=cid)
+                return min((pt[8] for pt in pts), default=1.0)
+
+            hit = scene.check_configuration(q)
+            if hit is not None and hit.kind in verdicts:
+                verdicts[hit.kind] += 1
+                assert gap(hit.body, hit.obstacle) < 0, (q, hit)
+            deep = [("tile", b) for b in links if b not in held and gap("tile", b) < -0.002]
+            deep += [(a, b) for a, b in pairs if gap(a, b) < -0.002]
+            if deep:
+                assert hit is not None, (q, deep)
+        assert verdicts["robot"] > 0 and verdicts["self"] > 0
+    finally:
+        pb.disconnect(cid)
