@@ -210,6 +210,62 @@ struct Hit {
   CollisionKind kind = CollisionKind::Obstacle;
 };
 
+/// An obstacle box for the cheap distance bounds: centre, axes, half sides.
+struct Slab {
+  Eigen::Vector3d centre;
+  Eigen::Matrix3d axes;  ///< columns: the box axes in the world
+  Eigen::Vector3d half;
+};
+
+/// Distance from a point to a box (0 inside).
+double point_distance(const Slab& box, const Eigen::Vector3d& x) {
+  const Eigen::Vector3d local = box.axes.transpose() * (x - box.centre);
+  return (local.cwiseAbs() - box.half).cwiseMax(0.0).norm();
+}
+
+/// Separating-axis test of two oriented boxes (15 axes): true when they are disjoint.
+bool separated(const Eigen::Isometry3d& a, const Eigen::Vector3d& ha, const Eigen::Isometry3d& b,
+               const Eigen::Vector3d& hb) {
+  const Eigen::Matrix3d Ra = a.linear(), Rb = b.linear();
+  const Eigen::Matrix3d C = Ra.transpose() * Rb;
+  const Eigen::Matrix3d A = C.cwiseAbs().array() + 1e-12;
+  const Eigen::Vector3d t = Ra.transpose() * (b.translation() - a.translation());
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(t(i)) > ha(i) + A.row(i).dot(hb)) return true;
+  }
+  for (int j = 0; j < 3; ++j) {
+    if (std::abs(t.dot(C.col(j))) > ha.dot(A.col(j)) + hb(j)) return true;
+  }
+  for (int i = 0; i < 3; ++i) {
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+    for (int j = 0; j < 3; ++j) {
+      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      const double ra = ha(i1) * A(i2, j) + ha(i2) * A(i1, j);
+      const double rb = hb(j1) * A(i, j2) + hb(j2) * A(i, j1);
+      if (std::abs(t(i2) * C(i1, j) - t(i1) * C(i2, j)) > ra + rb) return true;
+    }
+  }
+  return false;
+}
+
+/// Half sides of the box enclosing a primitive of these dimensions (box sides / (r, l) / (r)).
+Eigen::Vector3d enclosing_half(LinkShape::Kind kind, const Eigen::Vector3d& dims) {
+  switch (kind) {
+    case LinkShape::Kind::Box: return dims / 2;
+    case LinkShape::Kind::Cylinder: return Eigen::Vector3d(dims.x(), dims.x(), dims.y() / 2);
+    case LinkShape::Kind::Sphere: return Eigen::Vector3d::Constant(dims.x());
+  }
+  return Eigen::Vector3d::Zero();
+}
+
+/// Per-sweep memory of how far each body's centre may move before it can reach an obstacle:
+/// the obstacle-free ball around `anchor` has radius `free` (conservative advancement with
+/// bounding spheres). Local to one call, so no state outlives a query.
+struct Clearance {
+  std::vector<Eigen::Vector3d> anchor;
+  std::vector<double> free;  ///< < 0: not measured yet
+};
+
 struct CandidateData {
   std::vector<int> obstacles;
 };
@@ -240,6 +296,7 @@ struct Scene::Impl {
   std::vector<Body> bodies;
   int carried_body = -1;
   std::vector<Pair> pairs;  ///< body-body checks: carried vs robot, then self-collision
+  std::vector<Slab> slabs;  ///< the obstacles again, for the cheap bounds
 
   void add(const OrientedBox& box) {
     if (box.name.empty()) throw std::invalid_argument("Scene.add_obstacle: the box needs a name");
@@ -249,6 +306,8 @@ struct Scene::Impl {
     }
     names.insert(box.name);
     boxes.push_back(box);
+    slabs.push_back({box.pose.position, box.pose.orientation.normalized().toRotationMatrix(),
+                     box.size / 2});
     auto geometry = std::make_shared<fcl::Boxd>(box.size.x(), box.size.y(), box.size.z());
     auto object = std::make_unique<fcl::CollisionObjectd>(geometry, to_isometry(box.pose));
     object->setUserData(reinterpret_cast<void*>(static_cast<std::intptr_t>(boxes.size())));
@@ -348,16 +407,45 @@ struct Scene::Impl {
     }
   }
 
+  /// Radius of the obstacle-free ball around x.
+  double free_radius(const Eigen::Vector3d& x) const {
+    double d = kInf;
+    for (const Slab& b : slabs) d = std::min(d, point_distance(b, x));
+    return d;
+  }
+
+  /// True when body i (grown by g) at `pose` certainly misses every obstacle, by the ball the
+  /// clearance memory holds for it (re-measured where its centre has left that ball).
+  bool surely_clear(std::size_t i, const Eigen::Isometry3d& pose, double g, Clearance* memory) const {
+    if (memory == nullptr || slabs.empty()) return slabs.empty();
+    const Eigen::Vector3d c = pose.translation();
+    const double need = bodies[i].radius + g;
+    if (memory->free[i] >= 0.0 && (c - memory->anchor[i]).norm() + need < memory->free[i]) return true;
+    memory->anchor[i] = c;
+    memory->free[i] = free_radius(c);
+    return need < memory->free[i];
+  }
+
+  Clearance clearance() const {
+    Clearance m;
+    m.anchor.assign(bodies.size(), Eigen::Vector3d::Zero());
+    m.free.assign(bodies.size(), -1.0);
+    return m;
+  }
+
   /// Checks the eroded bodies, each grown by grow[i] (empty: not grown), against the obstacles
-  /// and (unless carried_only) the body pairs. First hit or none.
+  /// and (unless carried_only) the body pairs. First hit or none. `memory` (optional) lets a
+  /// path skip bodies far from every obstacle.
   std::optional<Hit> check(const std::vector<Eigen::Isometry3d>& world, bool carried_only,
-                           const std::vector<double>& grow = {}) const {
+                           const std::vector<double>& grow = {}, Clearance* memory = nullptr) const {
     auto grown = [&](std::size_t i, double g) {
       return g > 0.0 ? make_geometry(bodies[i].kind, bodies[i].eroded, g) : bodies[i].eroded_geometry;
     };
     for (std::size_t i = 0; i < bodies.size(); ++i) {
       if (carried_only && bodies[i].frame >= 0) continue;
-      const int o = collide(grown(i, grow.empty() ? 0.0 : grow[i]), world[i]);
+      const double g = grow.empty() ? 0.0 : grow[i];
+      if (surely_clear(i, world[i], g, memory)) continue;
+      const int o = collide(grown(i, g), world[i]);
       if (o >= 0) return Hit{static_cast<int>(i), o, CollisionKind::Obstacle};
     }
     if (carried_only) return std::nullopt;
@@ -365,9 +453,13 @@ struct Scene::Impl {
       const auto a = static_cast<std::size_t>(p.first);
       const auto b = static_cast<std::size_t>(p.second);
       const double g = grow.empty() ? 0.0 : grow[a] + grow[b];
-      // Bounding spheres first: most pairs are far apart at most configurations.
+      // Bounding spheres, then enclosing boxes: most pairs are far apart most of the time.
       const double gap = (world[a].translation() - world[b].translation()).norm();
       if (gap > bodies[a].radius + g + bodies[b].real_radius) continue;
+      if (separated(world[a], enclosing_half(bodies[a].kind, bodies[a].eroded).array() + g,
+                    world[b], enclosing_half(bodies[b].kind, bodies[b].size))) {
+        continue;
+      }
       fcl::CollisionRequestd request;
       fcl::CollisionResultd result;
       const Geometry first = grown(a, g);
@@ -413,18 +505,19 @@ struct Scene::Impl {
   std::optional<std::pair<double, Hit>> bisect(
       const State& a, const State& b, int depth, bool carried_only,
       const std::function<State(double)>& eval,
-      const std::function<std::vector<double>(const State&, const State&)>& bound) const {
+      const std::function<std::vector<double>(const State&, const State&)>& bound,
+      Clearance& memory) const {
     const std::vector<double> grow = bound(a, b);
     if (!grow.empty()) {
       const double largest = *std::max_element(grow.begin(), grow.end());
       if (largest <= resolution) return std::nullopt;
-      if (!check(a.world, carried_only, grow)) return std::nullopt;
+      if (!check(a.world, carried_only, grow, &memory)) return std::nullopt;
     }
     if (depth >= kMaxDepth) return std::nullopt;
     const State m = eval((a.t + b.t) / 2);
-    if (auto left = bisect(a, m, depth + 1, carried_only, eval, bound)) return left;
-    if (auto hit = check(m.world, carried_only)) return std::make_pair(m.t, *hit);
-    return bisect(m, b, depth + 1, carried_only, eval, bound);
+    if (auto left = bisect(a, m, depth + 1, carried_only, eval, bound, memory)) return left;
+    if (auto hit = check(m.world, carried_only, {}, &memory)) return std::make_pair(m.t, *hit);
+    return bisect(m, b, depth + 1, carried_only, eval, bound, memory);
   }
 
   /// Runs a sweep over n waypoints. `at(i, t)` gives the state between waypoint i and i + 1.
@@ -443,13 +536,14 @@ struct Scene::Impl {
     };
     State previous;
     bool previous_free = false;
+    Clearance memory = clearance();
     for (Eigen::Index i = 0; i < n; ++i) {
       State s = at(i, 0.0);
       // Only a distance below the path's minimum so far matters: the rest is pruned.
       if (measure_distance) {
         report.min_distance = min_distance(s.world, carried_only, report.min_distance);
       }
-      const auto hit = check(s.world, carried_only);
+      const auto hit = check(s.world, carried_only, {}, &memory);
       // The segment (i − 1, i), now that both of its ends are known.
       // Checked even when waypoint i collides: the first contact may lie before it.
       if (continuous && i > 0 && previous_free) {
@@ -459,7 +553,7 @@ struct Scene::Impl {
         State end = s;
         end.t = 1.0;
         auto eval = [&](double t) { return at(seg, t); };
-        if (auto inner = bisect(start, end, 0, carried_only, eval, bound)) {
+        if (auto inner = bisect(start, end, 0, carried_only, eval, bound, memory)) {
           note(seg, inner->first, inner->second);
         }
       }
