@@ -224,6 +224,22 @@ ik_position_tolerance, ik_orientation_tolerance, ik_max_iterations, ik_restarts,
                to_string(p.start_case) + ">";
       });
 
+  py::class_<StartCheck>(m, "StartCheck", "A start pose's configuration and its robot contacts.")
+      .def_readonly("ik", &StartCheck::ik)
+      .def_property_readonly(
+          "robot_contact",
+          [](const StartCheck& c) { return c.robot_contact ? py::cast(*c.robot_contact) : py::none(); },
+          "Collision of kind 'robot' or 'self' at the start, or None")
+      .def_property_readonly("possible", &StartCheck::possible)
+      .def("__bool__", &StartCheck::possible)
+      .def("__repr__", [](const StartCheck& c) {
+        return std::string("<gco.StartCheck ") +
+               (c.possible() ? "possible"
+                : !c.ik.ok() ? std::string("IK ") + to_string(c.ik.status)
+                             : c.robot_contact->body + " inside " + c.robot_contact->obstacle) +
+               ">";
+      });
+
   py::class_<Planner>(m, "Planner", R"doc(
 The GCO planner for one robot in one scene (paper Figs. 9, 13, 14, 16).
 
@@ -257,6 +273,26 @@ Plan from a start tool pose (7,) to a target tool pose (7,).
 GC/GCO reproduce inside the demonstrations' own cylinder; GCT/GCOT translate the demonstrations
 to the target and adapt to the start (inside / coplanar / outside). Returns a Plan; raises
 ValueError on bad input. Releases the GIL.
+)doc")
+      .def(
+          "check_start",
+          [](const Planner& self, const py::handle& start, const PlannerOptions& options,
+             const py::handle& seed_q) {
+            const Pose s = pose_arg(start, "start");
+            Eigen::VectorXd seed;
+            if (!seed_q.is_none()) seed = vector_arg(seed_q, "seed_q", self.robot().dof());
+            py::gil_scoped_release release;
+            return self.check_start(s, options, seed);
+          },
+          py::arg("start"), py::arg("options") = PlannerOptions(), py::arg("seed_q") = py::none(),
+          R"doc(
+Where the robot stands at a start tool pose (7,), as plan() starts from it, and whether that is
+physically possible: the full-pose IK (``ik``) and any contact of the carried component with the
+robot or of the robot with itself there (``robot_contact``, a Collision or None).
+
+Returns
+-------
+StartCheck (``possible`` is True when IK converged and nothing is inside the robot)
 )doc")
       .def(
           "plan_from_joints",

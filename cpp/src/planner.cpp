@@ -233,6 +233,27 @@ Planner::Planner(Robot robot, Scene scene) : robot_(std::move(robot)), scene_(st
   if (scene_.has_robot()) scene_.set_robot(robot_);
 }
 
+StartCheck Planner::check_start(const Pose& start, const PlannerOptions& options,
+                                const Eigen::VectorXd& seed_q) const {
+  check_pose(start, "start");
+  if (seed_q.size() != 0 && seed_q.size() != robot_.dof()) {
+    throw std::invalid_argument("IK seed has " + std::to_string(seed_q.size()) +
+                                " joints, the robot has " + std::to_string(robot_.dof()));
+  }
+  // The robot stands at the start pose holding the component: that pose in full, for every
+  // method, so position-only methods start from the real orientation too.
+  IkOptions full = options.ik;
+  full.seed = options.seed;
+  full.orientation_weight = 1.0;
+  StartCheck out;
+  out.ik = robot_.inverse_kinematics(start, seed_q.size() ? seed_q : robot_.nominal_configuration(), full);
+  if (out.ik.ok() && scene_.has_robot()) {
+    const auto contact = scene_.check_configuration(out.ik.q);
+    if (contact && contact->kind != CollisionKind::Obstacle) out.robot_contact = contact;
+  }
+  return out;
+}
+
 Plan Planner::plan_from_joints(const AlignedSet& demonstrations, const Eigen::VectorXd& start_q,
                                const Pose& target, const PlannerOptions& options) const {
   return plan(demonstrations, robot_.forward_kinematics(start_q), target, options, start_q);
@@ -427,11 +448,7 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
   if (!oriented) ik.orientation_weight = 0.0;
   Eigen::VectorXd seed = seed_q;
   if (seed.size() == 0) {
-    // The robot stands at the start pose holding the component: solve that pose in full, also
-    // for position-only methods, so their free orientation starts from the real one.
-    IkOptions full = ik;
-    full.orientation_weight = 1.0;
-    const IkResult at_start = robot_.inverse_kinematics(start, robot_.nominal_configuration(), full);
+    const IkResult at_start = check_start(start, options).ik;
     seed = at_start.ok() ? at_start.q : robot_.nominal_configuration();
   }
   PathIkResult path = robot_.inverse_kinematics_path(plan.poses, seed, ik);

@@ -1,5 +1,6 @@
 // The scene with the robot's link shapes: FK places them, the scene reports which link hit
 // what, and joint sweeps check between waypoints.
+#include <gco/planner.hpp>
 #include <gco/robot.hpp>
 #include <gco/scene.hpp>
 
@@ -246,6 +247,14 @@ TEST(SceneRobot, TileInsideTheForearmIsCaught) {
   ASSERT_FALSE(report.collision_free);
   EXPECT_NE(report.first.kind, gco::CollisionKind::Obstacle);
   EXPECT_TRUE(scene.check_configuration(q0) == std::nullopt);
+  // A planner asked to start there says the start is impossible, and why.
+  const gco::Planner planner(robot, scene);
+  const gco::StartCheck start = planner.check_start(robot.forward_kinematics(q), {}, q);
+  ASSERT_TRUE(start.ik.ok());
+  EXPECT_FALSE(start.possible());
+  ASSERT_TRUE(start.robot_contact.has_value());
+  EXPECT_EQ(start.robot_contact->kind, gco::CollisionKind::Robot);
+  EXPECT_TRUE(planner.check_start(robot.forward_kinematics(q0), {}, q0).possible());
   // The old pair set (obstacles only) does not see it.
   scene.set_robot_checks(false);
   EXPECT_FALSE(scene.check_configuration(q).has_value());

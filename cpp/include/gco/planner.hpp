@@ -121,6 +121,15 @@ struct Plan {
   std::optional<GeneralizedCylinder> cylinder;  ///< the (adapted) GC the plan was sampled from
 };
 
+/// Where the robot stands at a start pose, and whether that is physically possible.
+struct StartCheck {
+  IkResult ik;  ///< the full-pose IK at the start, from the seed (as plan() seeds its path)
+  /// The carried component inside the robot or the robot inside itself at ik.q (kind Robot or
+  /// Self); an obstacle contact at the start is left to the plan's validation.
+  std::optional<Collision> robot_contact;
+  bool possible() const { return ik.ok() && !robot_contact; }
+};
+
 /// Plans for one robot in one scene. Stateless between calls; const calls may run concurrently.
 class Planner {
  public:
@@ -137,6 +146,12 @@ class Planner {
   Plan plan(const AlignedSet& demonstrations, const Pose& start, const Pose& target,
             const PlannerOptions& options = {},
             const Eigen::VectorXd& seed_q = Eigen::VectorXd()) const;
+
+  /// The configuration plan() starts from at `start` with these options (full-pose IK from the
+  /// nominal configuration, or from `seed_q`), and its contacts with the robot itself. Start
+  /// samplers use it to draw only physically possible starts.
+  StartCheck check_start(const Pose& start, const PlannerOptions& options = {},
+                         const Eigen::VectorXd& seed_q = Eigen::VectorXd()) const;
 
   /// As above from a joint configuration: the start pose is its forward kinematics and the
   /// first waypoint's IK is seeded from it.
