@@ -130,7 +130,7 @@ def _plan(args) -> int:
     from .planfile import plan_record, save_plan
     from .refine import describe_collision, refine
     from .skill import planner_options
-    from .starts import clear_starts
+    from .starts import clear_starts, robot_contact
     from .worksite import load_worksite
 
     ws = load_worksite(args.scene)
@@ -145,9 +145,16 @@ def _plan(args) -> int:
     if skill_cell not in raw:
         raise ValueError(f"no demonstrations for cell {skill_cell} in the bundle "
                          f"(cells: {sorted(raw)})")
-    start = args.start if args.start is not None else clear_starts(ws, cell, 1, args.seed)[0]
     robot = ws.robot()
     planner = _core.Planner(robot, ws.fcl_scene(robot, clearance=args.clearance))
+    if args.start is None:
+        start = clear_starts(ws, cell, 1, args.seed, planner=planner)[0]
+    else:
+        start = args.start
+        contact = robot_contact(planner, ws, start, args.seed)
+        if contact is not None:
+            raise ValueError(f"--start is physically impossible: holding the tile there puts "
+                             f"{contact.body} inside {contact.obstacle}")
     options = planner_options(args.method, ws, args.seed)
     demonstrator = _demonstrator(args) if args.refine else None
     if demonstrator is not None and hasattr(demonstrator, "clearance"):

@@ -37,10 +37,10 @@ def run_demo(out: str | Path = "out", scene_path=None, bundle_dir=None, seed: in
     if cell in skills:
         raise ValueError(f"cell {cell} was demonstrated; pick a new target cell")
     skill = nearest_skill(skills, ws, cell)
-    start = phase2_starts(ws, cell, 1, seed)[0]
     _, target_tool = ws.cell_target(*cell)
     robot = ws.robot()
     planner = _core.Planner(robot, ws.fcl_scene(robot))
+    start = phase2_starts(ws, cell, 1, seed, planner=planner)[0]
     plan = planner.plan(skill.aligned, start, target_tool, planner_options("GCOT", ws, seed))
     t = plan.times
     say(f"target cell {cell}, skill of cell {skill.cell}, start {np.round(start[:3], 3).tolist()}"
@@ -54,7 +54,7 @@ def run_demo(out: str | Path = "out", scene_path=None, bundle_dir=None, seed: in
     # Figures: Fig. 5 (demos), Fig. 23 (the skill's own cylinder), Fig. 25 (adapted).
     aligned = np.asarray(skill.aligned.positions)
     demonstrations_figure(raw[skill.cell], aligned, out / "demonstrations.png")
-    own_start = phase1_starts(skill, 1, seed)[0]
+    own_start = phase1_starts(skill, 1, seed, planner, ws)[0]
     _, own_target = ws.cell_target(*skill.cell)
     own = planner.plan(skill.aligned, own_start, own_target, planner_options("GCO-near", ws, seed))
     own_xyz = np.asarray(own.poses)[:, :3]

@@ -10,6 +10,9 @@ plays the path in PyBullet and hands its record here, and tests can call it with
   the opening (the shallowest tilt that passes this grid, with the best twist, is 22-25
   degrees), pressed against the tees (the paper's GC failures: position-only IK leaves the
   tile at 16-26 degrees on the bundled demonstrations, all 12 fail this way).
+- ``hit_robot``: the tile inside the robot that carries it (any link but the tool that holds
+  it) or the robot inside itself (non-adjacent links), deeper than the contact tolerance, at
+  any moment: such a motion is physically impossible, so it outranks every other class.
 - ``collided``: any other contact of the tile or a robot link with a tee, the slab or an
   obstacle (the first one is reported with its waypoint).
 - ``exceeded_threshold``: no collision, but the settled tile's volumetric difference to the
@@ -33,7 +36,8 @@ COLLIDED = "collided"
 UNABLE_TO_PASS = "unable_to_pass"
 EXCEEDED_THRESHOLD = "exceeded_threshold"
 IK_FAILED = "ik_failed"
-OUTCOMES = (SUCCESS, COLLIDED, UNABLE_TO_PASS, EXCEEDED_THRESHOLD, IK_FAILED)
+HIT_ROBOT = "hit_robot"
+OUTCOMES = (SUCCESS, COLLIDED, UNABLE_TO_PASS, EXCEEDED_THRESHOLD, IK_FAILED, HIT_ROBOT)
 
 #: The tilt (rad) under which a first grid contact from below is ``unable_to_pass``.
 LEVEL_TILT = math.radians(30.0)
@@ -43,10 +47,11 @@ LEVEL_TILT = math.radians(30.0)
 class Contact:
     time: float
     waypoint: int
-    body: str            # static body hit (tee flange/web, slab, obstacle)
+    body: str            # what was hit: a static body (tee, slab, obstacle) or a robot link
     part: str            # "tile" or the robot link name
     depth: float         # penetration depth, m (positive)
     tile_pose: np.ndarray | None = None  # the tile's pose (7,) when the contact was seen
+    kind: str = "obstacle"  # "obstacle", "robot" (the tile in a link) or "self" (link in link)
 
     def __str__(self) -> str:  # pragma: no cover - cosmetic
         return f"{self.part} hit {self.body} at waypoint {self.waypoint} (t={self.time:.2f} s)"
@@ -83,7 +88,7 @@ class Outcome:
             "target_tile_pose": None if self.target_tile_pose is None else list(map(float, self.target_tile_pose)),
             "first_contact": None if fc is None else {"time": fc.time, "waypoint": fc.waypoint,
                                                       "body": fc.body, "part": fc.part,
-                                                      "depth": fc.depth},
+                                                      "depth": fc.depth, "kind": fc.kind},
             "contacts": len(self.contacts),
             "max_tile_height": self.max_tile_height,
             "duration_s": self.duration,
@@ -109,7 +114,12 @@ def classify_outcome(contacts: Sequence[Contact], final_tile_pose: np.ndarray,
     out = Outcome(status=SUCCESS, volumetric_difference=vd, threshold=threshold,
                   final_tile_pose=final_tile_pose, target_tile_pose=target_tile_pose,
                   contacts=list(contacts))
-    if contacts:
+    robot = [c for c in contacts if c.kind != "obstacle"]
+    if robot:
+        out.first_contact = robot[0]
+        out.status = HIT_ROBOT
+        out.message = str(robot[0])
+    elif contacts:
         first = contacts[0]
         out.first_contact = first
         tp = np.asarray(first.tile_pose, float)

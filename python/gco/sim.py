@@ -26,7 +26,7 @@ from typing import Sequence
 import numpy as np
 
 from ._pose import compose, quat_angle, quat_rotate
-from .outcome import (COLLIDED, EXCEEDED_THRESHOLD, IK_FAILED, LEVEL_TILT, OUTCOMES,  # noqa: F401
+from .outcome import (COLLIDED, EXCEEDED_THRESHOLD, HIT_ROBOT, IK_FAILED, LEVEL_TILT, OUTCOMES,  # noqa: F401
                       SUCCESS, UNABLE_TO_PASS, Contact, Outcome, classify_outcome)
 from .worksite import SLAB, Worksite, is_grid
 
@@ -90,7 +90,7 @@ class World:
                        basePosition=[bp[0], bp[1], bp[2] - ps[2] / 2])
         bp = worksite.base_pose
         self.robot = self._call(p.loadURDF, str(worksite.urdf), list(bp[:3]), list(bp[3:]),
-                                useFixedBase=True)
+                                useFixedBase=True, flags=p.URDF_USE_SELF_COLLISION)
         self.joints: list[int] = []
         self.link_names: dict[int, str] = {-1: worksite.base_link}
         self.tool_link = -1
@@ -108,6 +108,7 @@ class World:
                 self.tool_link = j
         if self.tool_link < 0:
             raise ValueError(f"tip link {worksite.tip_link!r} not in {worksite.urdf}")
+        self._robot_pairs(worksite)
         self.velocity_limits = np.array(self.velocity_limits)
         from .timing import limits_of
 
@@ -117,6 +118,22 @@ class World:
         self._call(p.changeDynamics, self.tile, -1, lateralFriction=0.6)
         self.constraint: int | None = None
         self.grasp()
+
+    def _robot_pairs(self, worksite: Worksite) -> None:
+        """The FCL scene's rules in PyBullet: links joined by at most one movable joint touch
+        by design (no self-collision between them), and the tile may touch the holding links."""
+        p = self.p
+        joints_from_base = {-1: 0}
+        for j in range(self._call(p.getNumJoints, self.robot)):
+            info = self._call(p.getJointInfo, self.robot, j)
+            movable = info[2] in (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC)
+            joints_from_base[j] = joints_from_base[info[16]] + int(movable)
+        for a in joints_from_base:
+            for b in joints_from_base:
+                if a < b and abs(joints_from_base[a] - joints_from_base[b]) <= 1:
+                    self._call(p.setCollisionFilterPair, self.robot, self.robot, a, b, 0)
+        names = set(worksite.fcl_scene(worksite.robot()).holding_links)
+        self.holding = {j for j, name in self.link_names.items() if name in names}
 
     # --- plumbing ---------------------------------------------------------------------------
     def _call(self, fn, *args, **kwargs):
@@ -229,14 +246,23 @@ class World:
                       tile_pose: np.ndarray | None = None) -> list[Contact]:
         p = self.p
         out = []
+        link = self.link_names
         for body_a, part_of in ((self.tile, None), (self.robot, "robot")):
             for pt in self._call(p.getContactPoints, bodyA=body_a) or []:
-                other = pt[2]
-                name = self.static.get(other)
-                if name is None or pt[8] > -tolerance:
+                if pt[8] > -tolerance:
                     continue
-                part = "tile" if part_of is None else self.link_names.get(pt[3], str(pt[3]))
-                out.append(Contact(t, waypoint, name, part, -pt[8], tile_pose))
+                other = pt[2]
+                part = "tile" if part_of is None else link.get(pt[3], str(pt[3]))
+                name = self.static.get(other)
+                if name is not None:
+                    out.append(Contact(t, waypoint, name, part, -pt[8], tile_pose))
+                elif other == self.robot and part_of is None and pt[4] not in self.holding:
+                    out.append(Contact(t, waypoint, link.get(pt[4], str(pt[4])), part, -pt[8],
+                                       tile_pose, "robot"))
+                elif other == self.robot and part_of is not None and pt[3] < pt[4]:
+                    # each self contact is listed from both links: keep one
+                    out.append(Contact(t, waypoint, link.get(pt[4], str(pt[4])), part, -pt[8],
+                                       tile_pose, "self"))
         return out
 
     # --- execution --------------------------------------------------------------------------

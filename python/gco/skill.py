@@ -3,7 +3,7 @@
 :func:`learn` preprocesses (RDP, resampling, DTW) and encodes the generalized cylinder of one
 cell's demonstrations; :func:`nearest_skill` picks the skill to adapt for a new target cell;
 :func:`planner_options` builds the :class:`gco.PlannerOptions` of a method name of the paper's
-tables (GC, GCT, GCOT, GCO-<k>) for a worksite.
+tables (GC, GCT, GCOT, GCO-<k>, GCO-<k>-adaptive) for a worksite.
 """
 
 from __future__ import annotations
@@ -57,8 +57,10 @@ def nearest_skill(skills: dict[tuple[int, int], Skill], worksite, cell) -> Skill
 
 def planner_options(method: str, worksite, seed: int = 0) -> "_core.PlannerOptions":
     """PlannerOptions for a table's method name: GC, GCT, GCOT, and GCO-<k> with k = 1 (the
-    paper's single critical orientation), a number of near-plane waypoints, "near" (all of
-    them) or "every" (every section). GCOT uses every near-plane waypoint."""
+    paper's single critical orientation), a number of near-plane waypoints spread evenly,
+    "near" (all of them) or "every" (every section), and GCO-<k>-adaptive: k near-plane
+    waypoints placed where the slerp between them departs most from the demonstrations
+    (gco.place_keys). GCOT uses every near-plane waypoint."""
     base, _, variant = method.partition("-")
     if base not in ("GC", "GCO", "GCT", "GCOT"):
         raise ValueError(f"unknown method '{method}'")
@@ -79,6 +81,10 @@ def planner_options(method: str, worksite, seed: int = 0) -> "_core.PlannerOptio
         elif variant.isdigit():
             o.policy = _core.CriticalPolicy.NearPlane
             o.k = int(variant)
+        elif variant.endswith("-adaptive") and variant[:-len("-adaptive")].isdigit():
+            o.policy = _core.CriticalPolicy.NearPlane
+            o.k = int(variant[:-len("-adaptive")])
+            o.spread = _core.Spread.Adaptive
         else:
             raise ValueError(f"unknown critical-orientation variant in '{method}'")
     elif variant:

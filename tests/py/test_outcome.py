@@ -72,3 +72,15 @@ def test_the_first_contact_decides_and_contacts_beat_a_seated_tile():
     assert out.status == "collided" and out.first_contact is first
     assert len(out.contacts) == 2
     assert classify([then, first]).status == "unable_to_pass"
+
+
+def test_any_contact_with_the_robot_itself_is_hit_robot_and_outranks_the_grid():
+    grid = Contact(0.5, 100, "main_tee_2_web", "tile", 0.004, tilted(10, PLANE - 0.01))
+    arm = Contact(0.9, 180, "link_3", "tile", 0.002, tilted(40, PLANE - 0.2), "robot")
+    out = classify([grid, arm])
+    assert out.status == "hit_robot"
+    assert out.first_contact is arm and "link_3" in out.message
+    wrist = Contact(0.1, 3, "link_2", "link_5", 0.003, TARGET, "self")
+    assert classify([wrist]).status == "hit_robot"
+    # without it the grid contact decides, as before
+    assert classify([grid]).status == "unable_to_pass"

@@ -49,7 +49,8 @@ def test_phase2_methods_end_to_end(site, skills):
             assert r.status == "success", r.message
             assert r.volumetric_difference <= site.volumetric_threshold()
         else:
-            assert r.status in ("unable_to_pass", "collided"), r.status
+            # position-only IK leaves the orientation free: the tile may also swing into the arm
+            assert r.status in ("unable_to_pass", "collided", "hit_robot"), r.status
 
 
 def test_phase2_rejects_a_demonstrated_target(site, skills):
@@ -110,3 +111,29 @@ def test_bad_input_raises_value_error(site, skills, planner):
                              np.asarray(skill.aligned.orientations)[:2])
     with pytest.raises(ValueError, match="at least 3"):
         planner.plan(aligned, target, target, o)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_start_samplers_never_return_a_physically_impossible_start(worksite, planner, skills, seed):
+    """Property over seeds and every target cell: each drawn start, stood at as plan() does,
+    has neither the tile in the robot nor the robot in itself; the rejections say why."""
+    from gco.starts import case_seed, phase1_starts, phase2_starts, robot_contact
+
+    rejected = 0
+    for cell in worksite.target_cells:
+        drawn = phase2_starts(worksite, tuple(cell), 10, seed, planner=planner)
+        assert len(drawn) == 10
+        for k, s in enumerate(drawn):
+            assert robot_contact(planner, worksite, s, case_seed(seed, k)) is None
+        rejected += drawn.rejected
+        assert all(" inside " in r for r in drawn.rejections)
+    for skill in skills.values():
+        drawn = phase1_starts(skill, 10, seed, planner, worksite)
+        for k, s in enumerate(drawn):
+            assert robot_contact(planner, worksite, s, case_seed(seed, k)) is None
+    # Without the planner the same sampler does draw impossible ones (the check is not vacuous).
+    if seed == 0:
+        bad = [s for cell in worksite.target_cells
+               for s in phase2_starts(worksite, tuple(cell), 10, seed)
+               if robot_contact(planner, worksite, s) is not None]
+        assert bad or rejected == 0

@@ -216,3 +216,34 @@ def test_the_demonstrations_of_a_cell_agree_on_the_strategy(ws, robot, world, bu
         assert ws.fcl_scene().sweep_poses(mean, True, False).collision_free, cell
         out = execute_tool_path(world, robot, mean, cell, seed_q=seed_configuration(robot, ws, mean[0]))
         assert out.status == SUCCESS, (cell, out.message)
+
+
+def test_tile_swung_into_the_forearm_is_hit_robot(ws, robot, world):
+    """The wrist folds the tile back into link_3 under the grid: PyBullet's contacts between the
+    tile and the arm make it ``hit_robot``, and the FCL scene predicts it."""
+    scene = ws.fcl_scene(robot)
+    cell = ws.demonstration_cells[0]
+    q0 = _seed(ws, robot, np.concatenate([ws.cell_center(*cell)[:2], [ws.plane_height - 0.5],
+                                          [0, 0, 0, 1]]))
+    folded = None
+    for a5 in np.linspace(0.05, 2.2, 44):
+        for sign in (1.0, -1.0):
+            for a6 in np.linspace(0.0, 1.5, 6):
+                q = q0.copy()
+                q[4], q[5] = q0[4] + sign * a5, q0[5] + a6
+                hit = scene.check_configuration(q)
+                if hit is not None and hit.kind == "robot":
+                    rep = scene.sweep_joints(np.linspace(q0, q, 200), True, False)
+                    if rep.first.kind == "robot":
+                        folded = q
+                        break
+            if folded is not None:
+                break
+        if folded is not None:
+            break
+    path = np.linspace(q0, folded, 200)
+    rep = scene.sweep_joints(path, True, False)
+    assert not rep.collision_free and rep.first.kind == "robot"
+    out = world.execute(path, cell, robot=robot)
+    assert out.status == "hit_robot", out.message
+    assert out.first_contact.kind == "robot" and out.first_contact.part == "tile"

@@ -102,7 +102,7 @@ def hitl_cases(scenes: Sequence[str | Path], starts: int, seed: int, bundle_dir,
             cell = tuple(cell)
             skill = nearest_skill(skills, ws, cell)
             _, target = ws.cell_target(*cell)
-            ss = clear_starts(ws, cell, starts, seed)
+            ss = clear_starts(ws, cell, starts, seed, planner=planner)
             hit = False
             for k, st in enumerate(ss):
                 # Screened with the very plans the cases will run (same seed per start).

@@ -6,8 +6,9 @@ seeded samplers of :mod:`gco.starts`, separate from the expert's stream (see :mo
 
 - ``phase1``: the 3 bundled cylinders x 50 starts sampled on each first cross-section,
   methods GC and GCO (one critical orientation, and every near-plane waypoint).
-- ``table2``: GCO with 1, 10, 100, 204 critical orientations, every near-plane waypoint and
-  every section, on the phase-1 cases.
+- ``table2``: GCO with 1, 10, 100, 204 critical orientations spread evenly (``GCO-<k>``) and
+  placed adaptively (``GCO-<k>-adaptive``), every near-plane waypoint and every section, on the
+  phase-1 cases; each k also as a fraction of the near-plane set.
 - ``phase2``: 10 starts outside the cylinder x 10 target cells no demonstration used,
   methods GCT and GCOT.
 - ``hitl``: obstacle scenes, collisions predicted before execution, refinement
@@ -28,7 +29,7 @@ import numpy as np
 from .. import _core
 from ..atomic import write_json
 from ..skill import learn_bundle, nearest_skill, planner_options
-from ..starts import phase1_starts, phase2_starts
+from ..starts import case_seed, phase1_starts, phase2_starts
 from .records import Case, Result
 from .runner import Progress, Settings, context, run_cases
 
@@ -58,28 +59,50 @@ PAPER = {
     },
 }
 
-FAILURE_CLASSES = ("collided", "unable_to_pass", "exceeded_threshold", "ik_failed")
+FAILURE_CLASSES = ("collided", "unable_to_pass", "exceeded_threshold", "ik_failed", "hit_robot")
 
 # Method names of the tables: GC, GCT, GCOT, and GCO-<k> with k = 1 (the paper's single
 # critical orientation), a number of near-plane waypoints, "near" (all of them) or "every"
 # (every section). GCOT uses every near-plane waypoint.
 PHASE1_METHODS = ("GC", "GCO-1", "GCO-near")
-TABLE2_METHODS = ("GCO-1", "GCO-10", "GCO-100", "GCO-204", "GCO-near", "GCO-every")
+TABLE2_METHODS = ("GCO-1", "GCO-10", "GCO-100", "GCO-204",
+                  "GCO-1-adaptive", "GCO-10-adaptive", "GCO-100-adaptive", "GCO-204-adaptive",
+                  "GCO-near", "GCO-every")
 PHASE2_METHODS = ("GCT", "GCOT")
 
 
 # ------------------------------------------------------------------------------- cases
-def phase1_cases(skills: dict, methods: Iterable[str], starts: int = 50, seed: int = 0) -> list[Case]:
+def _start_checker(worksite):
+    """The worksite (default: the default one) and a planner on it that checks starts."""
+    from ..worksite import load_worksite
+
+    worksite = worksite or load_worksite()
+    robot = worksite.robot()
+    return worksite, _core.Planner(robot, worksite.fcl_scene(robot))
+
+
+def phase1_cases(skills: dict, methods: Iterable[str], starts: int = 50, seed: int = 0,
+                 planner=None, worksite=None, rejected: list | None = None) -> list[Case]:
+    """Only physically possible starts (checked by `planner`, default: one on `worksite`, default:
+    the default worksite); the rejected draws go to `rejected`."""
+    if planner is None:
+        worksite, planner = _start_checker(worksite)
     cases: list[Case] = []
     for cell, skill in sorted(skills.items()):
-        for k, start in enumerate(phase1_starts(skill, starts, seed)):
+        drawn = phase1_starts(skill, starts, seed, planner, worksite)
+        if rejected is not None:
+            rejected.extend(drawn.rejections)
+        for k, start in enumerate(drawn):
             for m in methods:
-                cases.append(Case(len(cases), m, cell, cell, start, seed * 100_003 + k))
+                cases.append(Case(len(cases), m, cell, cell, start, case_seed(seed, k)))
     return cases
 
 
 def phase2_cases(skills: dict, worksite, methods: Iterable[str], starts: int = 10,
-                 seed: int = 0, targets: Sequence[tuple[int, int]] | None = None) -> list[Case]:
+                 seed: int = 0, targets: Sequence[tuple[int, int]] | None = None,
+                 planner=None, rejected: list | None = None) -> list[Case]:
+    if planner is None:
+        worksite, planner = _start_checker(worksite)
     targets = list(targets or worksite.target_cells)
     used = set(skills)
     for t in targets:
@@ -88,9 +111,12 @@ def phase2_cases(skills: dict, worksite, methods: Iterable[str], starts: int = 1
     cases: list[Case] = []
     for cell in targets:
         skill = nearest_skill(skills, worksite, cell)
-        for k, start in enumerate(phase2_starts(worksite, tuple(cell), starts, seed)):
+        drawn = phase2_starts(worksite, tuple(cell), starts, seed, planner=planner)
+        if rejected is not None:
+            rejected.extend(drawn.rejections)
+        for k, start in enumerate(drawn):
             for m in methods:
-                cases.append(Case(len(cases), m, skill.cell, tuple(cell), start, seed * 100_003 + k))
+                cases.append(Case(len(cases), m, skill.cell, tuple(cell), start, case_seed(seed, k)))
     return cases
 
 
@@ -102,7 +128,16 @@ def predicted_collision(plan) -> str:
     if plan.status != _core.PlanStatus.Collision:
         return ""
     c = plan.collision.first
-    return f"{c.body} hit {c.obstacle} at waypoint {c.waypoint}"
+    return f"{c.body} hit {c.obstacle} ({c.kind}) at waypoint {c.waypoint}"
+
+
+def _near_plane_count(plan, options) -> int:
+    """Waypoints of the plan within the component's half diagonal of the installation plane."""
+    n = np.asarray(options.plane_normal, float)
+    n = n / np.linalg.norm(n)
+    z = np.asarray(plan.poses)[:, :3] @ n
+    h = float(np.dot(options.plane_point, n))
+    return int(np.count_nonzero(np.abs(z - h) <= options.component_half_diagonal))
 
 
 def plan_and_execute(case: Case, ctx, execute: bool = True) -> Result:
@@ -114,6 +149,11 @@ def plan_and_execute(case: Case, ctx, execute: bool = True) -> Result:
     options = planner_options(case.method, ws, case.seed)
     plan = ctx.planner.plan(skill.aligned, case.start, target_tool, options)
     times = plan.times.as_dict()
+    if options.policy == _core.CriticalPolicy.NearPlane and options.k > 0:
+        # k as a count and as a fraction of this plan's near-plane set (the bundles differ).
+        near = _near_plane_count(plan, options)
+        times["critical"] = len(plan.critical_indices)
+        times["critical_fraction"] = len(plan.critical_indices) / near if near else float("nan")
     result = Result(case, "ik_failed", str(plan.status.name), times["plan_ms"], times,
                     predicted_collision=predicted_collision(plan))
     if plan.status == _core.PlanStatus.IkFailed:
@@ -144,25 +184,33 @@ def run_case(case: Case, scene_path=None, bundle_dir=None, execute: bool = True)
 
 # ------------------------------------------------------------------------------- reporting
 def summarize(results: Sequence[Result]) -> dict:
-    """Per method: cases, success, failures by class, success_rate (%), median/mean plan ms."""
+    """Per method: cases, success, failures by class, success_rate (%), median/mean plan ms,
+    and median validation ms (tube check + sweep) beside it: the time to a validated plan."""
     out: dict[str, dict] = {}
     for method in dict.fromkeys(r.case.method for r in results):
         rs = [r for r in results if r.case.method == method]
         ms = np.array([r.plan_ms for r in rs], float)
+        vs = np.array([r.times.get("validation_ms", np.nan) for r in rs], float)
         failures = {k: sum(r.status == k for r in rs) for k in FAILURE_CLASSES}
         success = sum(r.status == "success" for r in rs)
         out[method] = dict(cases=len(rs), success=success, failures=failures,
                            success_rate=100.0 * success / len(rs) if rs else 0.0,
                            median_plan_ms=float(np.median(ms)) if len(ms) else float("nan"),
-                           mean_plan_ms=float(np.mean(ms)) if len(ms) else float("nan"))
+                           mean_plan_ms=float(np.mean(ms)) if len(ms) else float("nan"),
+                           median_validation_ms=float(np.median(vs)) if len(vs) else float("nan"))
+        critical = [r.times.get("critical_fraction") for r in rs if "critical_fraction" in r.times]
+        if critical:
+            out[method]["median_critical"] = float(np.median([r.times["critical"] for r in rs]))
+            out[method]["median_critical_fraction"] = float(np.median(critical))
     return out
 
 
 def format_table(name: str, summary: dict) -> str:
     """The paper's layout, ours beside the paper's figures (labelled as reported)."""
     paper = PAPER.get(name, {})
-    head = (f"{'method':<10} {'success':>7} {'collided':>8} {'no pass':>7} {'> thr':>5} "
-            f"{'IK fail':>7} {'rate %':>7} {'median ms':>10} {'mean ms':>9} | paper (reported)")
+    head = (f"{'method':<16} {'success':>7} {'collided':>8} {'no pass':>7} {'> thr':>5} "
+            f"{'IK fail':>7} {'robot':>5} {'rate %':>7} {'plan ms':>8} {'valid. ms':>9} "
+            f"{'k / near':>9} | paper (reported)")
     lines = [f"{name}", head, "-" * len(head)]
     for method, s in summary.items():
         f = s["failures"]
@@ -176,14 +224,17 @@ def format_table(name: str, summary: dict) -> str:
             if "mean_plan_ms" in p:
                 parts.append(f"{p['mean_plan_ms'] / 1000:.2f} s")
             ref = ", ".join(parts)
-        lines.append(f"{method:<10} {s['success']:>7} {f['collided']:>8} {f['unable_to_pass']:>7} "
-                     f"{f['exceeded_threshold']:>5} {f['ik_failed']:>7} {s['success_rate']:>7.1f} "
-                     f"{s['median_plan_ms']:>10.2f} {s['mean_plan_ms']:>9.2f} | {ref}")
+        frac = s.get("median_critical_fraction")
+        frac = f"{100 * frac:.1f} %" if frac is not None else ""
+        lines.append(f"{method:<16} {s['success']:>7} {f['collided']:>8} {f['unable_to_pass']:>7} "
+                     f"{f['exceeded_threshold']:>5} {f['ik_failed']:>7} {f['hit_robot']:>5} "
+                     f"{s['success_rate']:>7.1f} {s['median_plan_ms']:>8.2f} "
+                     f"{s['median_validation_ms']:>9.2f} {frac:>9} | {ref}")
     for method, p in paper.items():
         if method not in summary:
             rate = f"{p['success_rate']:.1f} %"
-            lines.append(f"{method:<10} {'':>7} {'':>8} {'':>7} {'':>5} {'':>7} {'':>7} "
-                         f"{'':>10} {'':>9} | {p.get('success', '')} ok, {rate} (reported only)")
+            lines.append(f"{method:<16} {'':>7} {'':>8} {'':>7} {'':>5} {'':>7} {'':>5} {'':>7} "
+                         f"{'':>8} {'':>9} {'':>9} | {p.get('success', '')} ok, {rate} (reported only)")
     return "\n".join(lines)
 
 
@@ -197,12 +248,18 @@ def run_experiment(name: str, starts: int | None = None, seed: int = 0, jobs: in
                         bundle_dir=None if bundle_dir is None else str(bundle_dir))
     worksite = load_worksite(scene_path)
     skills = learn_bundle(settings.bundle())
+    robot = worksite.robot()
+    planner = _core.Planner(robot, worksite.fcl_scene(robot))
+    rejected: list[str] = []
     if name == "phase1":
-        cases = phase1_cases(skills, methods or PHASE1_METHODS, starts or 50, seed)
+        cases = phase1_cases(skills, methods or PHASE1_METHODS, starts or 50, seed, planner,
+                             worksite, rejected)
     elif name == "table2":
-        cases = phase1_cases(skills, methods or TABLE2_METHODS, starts or 50, seed)
+        cases = phase1_cases(skills, methods or TABLE2_METHODS, starts or 50, seed, planner,
+                             worksite, rejected)
     elif name == "phase2":
-        cases = phase2_cases(skills, worksite, methods or PHASE2_METHODS, starts or 10, seed)
+        cases = phase2_cases(skills, worksite, methods or PHASE2_METHODS, starts or 10, seed,
+                             planner=planner, rejected=rejected)
     else:
         raise ValueError(f"unknown experiment '{name}' (phase1, table2, phase2)")
     progress = None if quiet else Progress(name)
@@ -210,7 +267,10 @@ def run_experiment(name: str, starts: int | None = None, seed: int = 0, jobs: in
     summary = summarize(results)
     if not quiet:
         print(format_table(name, summary))
+        print(f"starts: {len(rejected)} draws rejected as physically impossible (the tile in "
+              f"the robot or the robot in itself at the start), redrawn")
     data = {"experiment": name, "seed": seed, "methods": summary,
+            "rejected_starts": {"count": len(rejected), "reasons": rejected},
             "paper": PAPER.get(name, {}), "cases": [r.as_dict() for r in results]}
     if out:
         write_json(out, data)
