@@ -18,10 +18,10 @@ ws = load_worksite()                                   # assets/scenes/ceiling_t
 cell = (2, 5)                                          # a cell nobody demonstrated
 skill_cell = ws.demonstration_cell_for(*cell)          # (3, 5): same side of the robot
 skill = learn(load_demonstrations(default_bundle())[skill_cell], skill_cell)
-start = phase2_starts(ws, cell, 1, seed=0)[0]          # a start outside the cylinder
 _, target = ws.cell_target(*cell)
 robot = ws.robot()
 planner = gco.Planner(robot, ws.fcl_scene(robot))
+start = phase2_starts(ws, cell, 1, seed=0, planner=planner)[0]  # outside the cylinder, possible
 plan = planner.plan(skill.aligned, start, target, planner_options("GCOT", ws, seed=0))
 print(f"plan: {plan.status.name}, {len(plan.poses)} waypoints, start {plan.start_case.name}, "
       f"{plan.times.plan_ms:.1f} ms")
