@@ -15,10 +15,11 @@ file describes the whole robot and cannot drift from a sidecar)::
 Ours against the optimum. :func:`trajectory` is what plan files hold and PyBullet executes:
 constant joint velocity between waypoints, within the limits at every segment and waypoint.
 :func:`toppra_duration` times the same waypoints with TOPP-RA (a cubic spline through them,
-the same velocity and acceleration limits); ``bench/timing.py`` compares the two. They time
-two readings of the same waypoints: ours a polyline whose velocity change at each waypoint is
-bounded, TOPP-RA a cubic spline, whose bends between waypoints (where IK steps are large) cost
-it time; ours can therefore come out shorter than TOPP-RA's optimum.
+the same velocity and acceleration limits); ``bench/timing.py`` compares the two. Where both
+time the same path (smooth paths, densely sampled) ours is within 0.2 % of TOPP-RA's optimum.
+On planned paths they time two readings of the waypoints: ours the polyline, whose every
+corner (the IK's uneven steps) must turn within the acceleration limits, TOPP-RA a cubic
+spline that rounds those corners off; measured on GCOT plans ours takes 16-20 % longer.
 """
 
 from __future__ import annotations

@@ -11,7 +11,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 ENV = dict(os.environ, PYTHONPATH=str(ROOT / "python"))
-SUBCOMMANDS = ("generate-demos", "record", "plan", "preview", "execute", "experiment", "demo")
+SUBCOMMANDS = ("generate-demos", "record", "plan", "preview", "execute", "export", "experiment",
+               "demo")
 
 
 def gco(*args, stdin=None, timeout=120):
