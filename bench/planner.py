@@ -40,10 +40,12 @@ def main() -> int:
     robot = ws.robot()
     planner = gco.Planner(robot, ws.fcl_scene(robot))
     skills = learn_bundle(default_bundle())
-    methods = ["GC", "GCO-1", "GCO-10", "GCO-100", "GCO-204", "GCO-near", "GCO-every"]
+    methods = ["GC", "GCO-1", "GCO-10", "GCO-100", "GCO-204", "GCO-10-adaptive",
+               "GCO-100-adaptive", "GCO-near", "GCO-every"]
     cases = phase1_cases(skills, methods, args.starts, args.seed)
     cases += phase2_cases(skills, ws, ["GCT", "GCOT"], max(1, args.starts // 5), args.seed)
-    stages = ("encode_ms", "reproduce_ms", "orientation_ms", "ik_ms", "plan_ms", "validation_ms")
+    stages = ("encode_ms", "reproduce_ms", "orientation_ms", "ik_ms", "plan_ms", "validation_ms",
+              "tube_ms")
     rows: dict[str, dict[str, list[float]]] = {}
     waypoints: dict[str, list[int]] = {}
     for case in cases:
@@ -61,8 +63,8 @@ def main() -> int:
     print(f"cases: {args.starts} starts x {len(skills)} cylinders (phase 1), "
           f"{max(1, args.starts // 5)} x {len(ws.target_cells)} (phase 2); "
           f"waypoints per plan: {int(np.median(sum(waypoints.values(), [])))} (median)")
-    head = f"{'method':<10} {'plan ms':>8} {'p95':>7} " + " ".join(f"{s[:-3]:>9}" for s in stages[:4]) + \
-        f" {'valid.':>7}  paper (reported, mean)"
+    head = f"{'method':<16} {'plan ms':>8} {'p95':>7} " + " ".join(f"{s[:-3]:>9}" for s in stages[:4]) + \
+        f" {'valid.':>7} {'tube':>6} {'v/plan':>6}  paper (reported, mean)"
     print(head)
     print("-" * len(head))
     out = {"machine": machine(), "starts": args.starts, "methods": {}}
@@ -70,8 +72,10 @@ def main() -> int:
         med = {s: float(np.median(v)) for s, v in r.items()}
         p95 = float(np.percentile(r["plan_ms"], 95))
         paper = f"{PAPER_S[method]:.2f} s" if method in PAPER_S else ""
-        print(f"{method:<10} {med['plan_ms']:>8.2f} {p95:>7.2f} " +
-              " ".join(f"{med[s]:>9.3f}" for s in stages[:4]) + f" {med['validation_ms']:>7.2f}  {paper}")
+        ratio = med["validation_ms"] / med["plan_ms"]
+        print(f"{method:<16} {med['plan_ms']:>8.2f} {p95:>7.2f} " +
+              " ".join(f"{med[s]:>9.3f}" for s in stages[:4]) +
+              f" {med['validation_ms']:>7.2f} {med['tube_ms']:>6.2f} {ratio:>6.2f}  {paper}")
         out["methods"][method] = {"cases": len(r["plan_ms"]), "median": med, "p95_plan_ms": p95,
                                   "mean_plan_ms": float(np.mean(r["plan_ms"]))}
     if args.json:
