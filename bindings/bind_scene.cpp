@@ -133,7 +133,7 @@ paths, linear joints for joint paths) by conservative bisection down to ``resolu
            "Adds several boxes; a bad one leaves the scene unchanged.")
       .def_property_readonly("obstacles", &Scene::obstacles, "The obstacle boxes, in order added.")
       .def("set_carried", &Scene::set_carried, py::arg("component_in_tool_frame"), R"doc(
-Sets the carried component (the tile); its pose is relative to the tool frame (tool0).
+Sets the carried component (the tile); its pose is relative to the tool frame (the tip, tcp).
 )doc")
       .def_property_readonly(
           "carried",

@@ -113,7 +113,7 @@ class Scene {
   void add_obstacles(const std::vector<OrientedBox>& boxes);
   const std::vector<OrientedBox>& obstacles() const;
 
-  /// The carried component (the tile) with its pose relative to the tool frame (tool0).
+  /// The carried component (the tile) with its pose relative to the tool frame (the tip, tcp).
   void set_carried(const OrientedBox& component_in_tool_frame);
   const std::optional<OrientedBox>& carried() const;
   void clear_carried();
