@@ -23,13 +23,7 @@ std::vector<Eigen::Matrix<double, Eigen::Dynamic, K>> stack_arg(const py::handle
     }
     return out;
   }
-  if (obj.is_none()) throw py::value_error(name + " must be an array, not None");
-  py::array_t<double, py::array::c_style | py::array::forcecast> a;
-  try {
-    a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
-  } catch (const py::error_already_set&) {
-  }
-  if (!a) throw py::value_error(name + " must be an array of numbers");
+  const auto a = float_array_arg(obj, name);
   if (a.ndim() != 3 || a.shape(2) != K) {
     std::string shape = "(";
     for (py::ssize_t i = 0; i < a.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(a.shape(i));

@@ -17,6 +17,16 @@ py::array_t<std::int64_t> indices_to_array(const std::vector<Eigen::Index>& indi
   return out;
 }
 
+// Sets a field on a copy and keeps it only if PlannerOptions::check() accepts the result: the
+// ranges are defined once, in C++ (cpp/src/options.cpp).
+template <typename Set>
+void checked(PlannerOptions& o, Set&& set) {
+  PlannerOptions c = o;
+  set(c);
+  c.check();  // std::invalid_argument reaches Python as ValueError
+  o = c;
+}
+
 Method method_arg(const py::handle& value) {
   if (py::isinstance<Method>(value)) return value.cast<Method>();
   const std::string name = py::str(value);
@@ -84,10 +94,7 @@ ik_position_tolerance, ik_orientation_tolerance, ik_max_iterations, ik_restarts,
           [](PlannerOptions& o, Spread v) { o.critical.spread = v; })
       .def_property(
           "k", [](const PlannerOptions& o) { return o.critical.k; },
-          [](PlannerOptions& o, Eigen::Index v) {
-            if (v < 0) throw py::value_error("k must be >= 0");
-            o.critical.k = v;
-          })
+          [](PlannerOptions& o, Eigen::Index v) { checked(o, [&](auto& c) { c.critical.k = v; }); })
       .def_property(
           "plane_point", [](const PlannerOptions& o) { return o.critical.plane_point; },
           [](PlannerOptions& o, const py::handle& v) {
@@ -97,15 +104,13 @@ ik_position_tolerance, ik_orientation_tolerance, ik_max_iterations, ik_restarts,
           "plane_normal", [](const PlannerOptions& o) { return o.critical.plane_normal; },
           [](PlannerOptions& o, const py::handle& v) {
             const Eigen::Vector3d n = vector_arg(v, "plane_normal", 3);
-            if (n.norm() == 0) throw py::value_error("plane_normal must not be zero");
-            o.critical.plane_normal = n;
+            checked(o, [&](auto& c) { c.critical.plane_normal = n; });
           })
       .def_property(
           "component_half_diagonal",
           [](const PlannerOptions& o) { return o.critical.component_half_diagonal; },
           [](PlannerOptions& o, double v) {
-            if (!(v >= 0)) throw py::value_error("component_half_diagonal must be >= 0");
-            o.critical.component_half_diagonal = v;
+            checked(o, [&](auto& c) { c.critical.component_half_diagonal = v; });
           })
       .def_property(
           "insertion_window",
@@ -113,29 +118,26 @@ ik_position_tolerance, ik_orientation_tolerance, ik_max_iterations, ik_restarts,
             return py::make_tuple(o.critical.window.begin, o.critical.window.end);
           },
           [](PlannerOptions& o, const std::pair<double, double>& w) {
-            if (!(0 <= w.first && w.first < w.second && w.second <= 1)) {
-              throw py::value_error("insertion_window must satisfy 0 <= begin < end <= 1");
-            }
-            o.critical.window = {w.first, w.second};
+            checked(o, [&](auto& c) { c.critical.window = {w.first, w.second}; });
           })
       .def_property(
           "minimum_radius", [](const PlannerOptions& o) { return o.cylinder.minimum_radius; },
-          [](PlannerOptions& o, double v) {
-            if (!(v > 0)) throw py::value_error("minimum_radius must be > 0");
-            o.cylinder.minimum_radius = v;
-          })
+          [](PlannerOptions& o, double v) { checked(o, [&](auto& c) { c.cylinder.minimum_radius = v; }); })
       .def_readwrite("insertion_before_plane", &PlannerOptions::insertion_before_plane,
                      "search the insertion point only before the axis reaches the plane")
-      .def_readwrite("coplanar_tolerance", &PlannerOptions::coplanar_tolerance)
-      .def_readwrite("connection_spacing", &PlannerOptions::connection_spacing)
-      .def_readwrite("guide", &PlannerOptions::guide,
-                     "index of the corrective demonstration (-1: none)")
+      .def_property(
+          "coplanar_tolerance", [](const PlannerOptions& o) { return o.coplanar_tolerance; },
+          [](PlannerOptions& o, double v) { checked(o, [&](auto& c) { c.coplanar_tolerance = v; }); })
+      .def_property(
+          "connection_spacing", [](const PlannerOptions& o) { return o.connection_spacing; },
+          [](PlannerOptions& o, double v) { checked(o, [&](auto& c) { c.connection_spacing = v; }); })
+      .def_property(
+          "guide", [](const PlannerOptions& o) { return o.guide; },
+          [](PlannerOptions& o, int v) { checked(o, [&](auto& c) { c.guide = v; }); },
+          "index of the corrective demonstration (-1: none)")
       .def_property(
           "shift_ratio", [](const PlannerOptions& o) { return o.shift_ratio; },
-          [](PlannerOptions& o, double v) {
-            if (!(v >= 0 && v <= 1)) throw py::value_error("shift_ratio must be in [0, 1]");
-            o.shift_ratio = v;
-          })
+          [](PlannerOptions& o, double v) { checked(o, [&](auto& c) { c.shift_ratio = v; }); })
       .def_readwrite("follow_guide", &PlannerOptions::follow_guide,
                      "Eq. 10 at every section, for positions and critical orientations (our extension)")
       .def_readwrite("anchor_goal", &PlannerOptions::anchor_goal,
@@ -151,20 +153,22 @@ ik_position_tolerance, ik_orientation_tolerance, ik_max_iterations, ik_restarts,
       .def_readwrite("seed", &PlannerOptions::seed)
       .def_property(
           "ik_position_tolerance", [](const PlannerOptions& o) { return o.ik.position_tolerance; },
-          [](PlannerOptions& o, double v) { o.ik.position_tolerance = v; })
+          [](PlannerOptions& o, double v) { checked(o, [&](auto& c) { c.ik.position_tolerance = v; }); })
       .def_property(
           "ik_orientation_tolerance",
           [](const PlannerOptions& o) { return o.ik.orientation_tolerance; },
-          [](PlannerOptions& o, double v) { o.ik.orientation_tolerance = v; })
+          [](PlannerOptions& o, double v) {
+            checked(o, [&](auto& c) { c.ik.orientation_tolerance = v; });
+          })
       .def_property(
           "ik_max_iterations", [](const PlannerOptions& o) { return o.ik.max_iterations; },
-          [](PlannerOptions& o, int v) { o.ik.max_iterations = v; })
+          [](PlannerOptions& o, int v) { checked(o, [&](auto& c) { c.ik.max_iterations = v; }); })
       .def_property(
           "ik_restarts", [](const PlannerOptions& o) { return o.ik.restarts; },
-          [](PlannerOptions& o, int v) { o.ik.restarts = v; })
+          [](PlannerOptions& o, int v) { checked(o, [&](auto& c) { c.ik.restarts = v; }); })
       .def_property(
           "max_joint_step", [](const PlannerOptions& o) { return o.ik.max_joint_step; },
-          [](PlannerOptions& o, double v) { o.ik.max_joint_step = v; });
+          [](PlannerOptions& o, double v) { checked(o, [&](auto& c) { c.ik.max_joint_step = v; }); });
 
   py::class_<StageTimes>(m, "StageTimes", "Milliseconds per planning stage.")
       .def_readonly("encode_ms", &StageTimes::encode_ms)

@@ -15,12 +15,7 @@ namespace {
 using FloatArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 FloatArray float_array(const py::handle& obj, const std::string& name) {
-  if (obj.is_none()) throw py::value_error(name + " must be an array, not None");
-  try {
-    return FloatArray::ensure(obj);
-  } catch (const py::error_already_set&) {
-  }
-  throw py::value_error(name + " must be an array of numbers");
+  return float_array_arg(obj, name);
 }
 
 std::string shape_str(const py::array& a) {

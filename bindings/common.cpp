@@ -16,23 +16,37 @@ std::string shape_of(const py::array& a) {
   return s + ")";
 }
 
-py::array_t<double, py::array::c_style | py::array::forcecast> as_float_array(
+}  // namespace
+
+py::array_t<double, py::array::c_style | py::array::forcecast> float_array_arg(
     const py::handle& obj, const std::string& name) {
   if (obj.is_none()) throw py::value_error(name + " must be an array, not None");
+  // First without a cast, to see the dtype: a force-cast would drop an imaginary part, read
+  // True as 1 and call float() on arbitrary objects.
+  py::array raw;
   try {
-    // ensure() returns a null handle (not an exception) when the conversion fails, e.g. "abc".
-    auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+    raw = py::array::ensure(obj);  // a null handle (not an exception) when conversion fails
+  } catch (const py::error_already_set&) {
+  }
+  if (!raw) throw py::value_error(name + " must be an array of numbers");
+  const char kind = raw.dtype().kind();
+  if (kind == 'c') throw py::value_error(name + " must be real, got a complex array");
+  if (kind == 'b') throw py::value_error(name + " must be numbers, got a bool array");
+  if (kind != 'f' && kind != 'i' && kind != 'u') {
+    throw py::value_error(name + " must be an array of real numbers, got dtype " +
+                          std::string(py::str(raw.dtype())));
+  }
+  try {
+    auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(raw);
     if (a) return a;
   } catch (const py::error_already_set&) {
   }
   throw py::value_error(name + " must be an array of numbers");
 }
 
-}  // namespace
-
 Eigen::MatrixXd matrix_arg(const py::handle& obj, const std::string& name, Eigen::Index cols,
                            bool allow_single_row, bool allow_empty) {
-  auto a = as_float_array(obj, name);
+  auto a = float_array_arg(obj, name);
   if (!a) throw py::value_error(name + " must be an array of numbers");
   const std::string want = cols < 0 ? "(N, M)" : "(N, " + std::to_string(cols) + ")";
   Eigen::Index rows = 0, ncols = 0;
@@ -65,7 +79,7 @@ Eigen::MatrixXd matrix_arg(const py::handle& obj, const std::string& name, Eigen
 }
 
 Eigen::VectorXd vector_arg(const py::handle& obj, const std::string& name, Eigen::Index size) {
-  auto a = as_float_array(obj, name);
+  auto a = float_array_arg(obj, name);
   if (a.ndim() != 1) {
     throw py::value_error(name + " must be 1-D" +
                           (size >= 0 ? " of length " + std::to_string(size) : std::string()) +
@@ -119,7 +133,7 @@ std::vector<Pose> poses_arg(const py::handle& obj, const std::string& name, doub
 }
 
 Pose pose_arg(const py::handle& obj, const std::string& name, double tolerance) {
-  auto a = as_float_array(obj, name);
+  auto a = float_array_arg(obj, name);
   if (a.ndim() != 1 || a.shape(0) != 7) {
     throw py::value_error(name + " must be 7 numbers (x, y, z, qx, qy, qz, qw), got shape " +
                           shape_of(a));

@@ -17,6 +17,12 @@ namespace gco::bindings {
 namespace py = pybind11;
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+/// Any array-like → C-contiguous float64 array of any shape. The one gate every array argument
+/// passes: complex, bool, object and string dtypes are rejected (a force-cast would drop an
+/// imaginary part or read True as 1); the caller checks shape and finiteness.
+py::array_t<double, py::array::c_style | py::array::forcecast> float_array_arg(
+    const py::handle& obj, const std::string& name);
+
 /// Any array-like → float64 matrix with `cols` columns (cols < 0: any). A 1-D input of length
 /// `cols` is taken as one row when `allow_single_row`. Rejects wrong shapes and non-finite values.
 Eigen::MatrixXd matrix_arg(const py::handle& obj, const std::string& name, Eigen::Index cols,

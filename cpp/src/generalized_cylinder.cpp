@@ -138,13 +138,7 @@ GeneralizedCylinder GeneralizedCylinder::encode(const AlignedSet& aligned,
         "GeneralizedCylinder needs at least 3 demonstrations for a closed cross-section spline, "
         "got " + std::to_string(m));
   }
-  if (!(options.minimum_radius > 0.0) || !std::isfinite(options.minimum_radius)) {
-    throw std::invalid_argument("minimum_radius must be positive and finite");
-  }
-  if (options.boundary_samples < 3) throw std::invalid_argument("boundary_samples must be >= 3");
-  if (!(options.tangent_span >= 0.0) || !std::isfinite(options.tangent_span)) {
-    throw std::invalid_argument("tangent_span must be >= 0 and finite");
-  }
+  options.check();
   const Eigen::Index n = aligned.positions.front().rows();
   if (n < 2) throw std::invalid_argument("aligned demonstrations need at least 2 samples, got " +
                                          std::to_string(n));
@@ -521,7 +515,11 @@ Eigen::Vector3d GeneralizedCylinder::sample(Eigen::Index s, std::uint64_t seed) 
 }
 
 Positions GeneralizedCylinder::mesh(int boundary_samples) const {
-  if (boundary_samples < 3) throw std::invalid_argument("boundary_samples must be >= 3");
+  if (boundary_samples < 3 || boundary_samples > CylinderOptions::kMaxBoundarySamples) {
+    throw std::invalid_argument("boundary_samples must be in [3, " +
+                                std::to_string(CylinderOptions::kMaxBoundarySamples) + "], got " +
+                                std::to_string(boundary_samples));
+  }
   Positions out(sections() * boundary_samples, 3);
   for (Eigen::Index s = 0; s < sections(); ++s) {
     for (int j = 0; j < boundary_samples; ++j) {

@@ -56,23 +56,21 @@ Eigen::Quaterniond average_quaternion(const Quaternions& q, const Eigen::VectorX
                                 " weights for " + std::to_string(q.rows()) + " quaternions");
   }
   Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
+  // The average does not depend on the weights' scale: dividing by the largest keeps M finite.
+  const double scale = weighted ? weights.cwiseAbs().maxCoeff() : 1.0;
   for (Eigen::Index i = 0; i < q.rows(); ++i) {
     const double w = weighted ? weights(i) : 1.0;
     if (!std::isfinite(w) || !(w > 0.0)) {
       throw std::invalid_argument("average_quaternion: weight " + std::to_string(i) +
                                   " must be positive and finite, got " + std::to_string(w));
     }
-    accumulate(M, q.row(i).transpose(), w, i);
+    accumulate(M, q.row(i).transpose(), w / scale, i);
   }
   return largest_eigenvector(M);
 }
 
 Eigen::Index insertion_point(const GeneralizedCylinder& gc, const InsertionWindow& window) {
-  if (!(window.begin >= 0.0 && window.end <= 1.0 && window.begin < window.end)) {
-    throw std::invalid_argument("insertion window must satisfy 0 <= begin < end <= 1, got [" +
-                                std::to_string(window.begin) + ", " + std::to_string(window.end) +
-                                "]");
-  }
+  window.check();
   const Eigen::Index n = gc.sections();
   const double last = static_cast<double>(n - 1);
   Eigen::Index lo = static_cast<Eigen::Index>(std::floor(window.begin * last));
@@ -90,6 +88,7 @@ Eigen::Index insertion_point(const GeneralizedCylinder& gc, const InsertionWindo
 CriticalOrientations critical_orientations(const GeneralizedCylinder& gc,
                                            const CriticalOptions& options,
                                            const Positions* trajectory) {
+  options.check();
   const AlignedSet& aligned = gc.demonstrations();
   if (aligned.orientations.empty()) {
     throw std::invalid_argument(

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -93,8 +94,15 @@ Positions line(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Index 
   return out;
 }
 
-Eigen::Index line_samples(double length, double spacing) {
-  return std::max<Eigen::Index>(2, static_cast<Eigen::Index>(std::ceil(length / spacing)));
+Eigen::Index line_samples(double length, double spacing, Eigen::Index minimum = 2) {
+  const double count = std::ceil(length / spacing);
+  if (!(count <= static_cast<double>(kMaxConnectionSamples))) {
+    std::ostringstream s;
+    s << "connection spacing " << spacing << " m is below the line length / "
+      << kMaxConnectionSamples << " (" << length << " m / " << kMaxConnectionSamples << ")";
+    throw std::invalid_argument(s.str());
+  }
+  return std::max<Eigen::Index>(minimum, static_cast<Eigen::Index>(count));
 }
 
 // ------------------------------------------------------------------------ goal anchoring
@@ -170,16 +178,6 @@ void anchor_orientations(const Eigen::VectorXd& w, Eigen::Index offset, const Ei
   }
 }
 
-void check_anchoring(const PlannerOptions& options) {
-  if (!(options.anchor_length > 0) || !std::isfinite(options.anchor_length)) {
-    throw std::invalid_argument("anchor_length must be finite and > 0");
-  }
-  if (!(options.anchor_hold >= 0) || !std::isfinite(options.anchor_hold)) {
-    throw std::invalid_argument("anchor_hold must be finite and >= 0");
-  }
-  if (options.seat_symmetry < 1) throw std::invalid_argument("seat_symmetry must be >= 1");
-}
-
 }  // namespace
 
 AlignedSet translate_to_target(const AlignedSet& demonstrations, const Eigen::Vector3d& target) {
@@ -197,7 +195,9 @@ AlignedSet translate_to_target(const AlignedSet& demonstrations, const Eigen::Ve
 AlignedSet connect_start(const AlignedSet& demonstrations, const Pose& start, double spacing) {
   check_set(demonstrations);
   check_pose(start, "start");
-  if (!(spacing > 0)) throw std::invalid_argument("connection spacing must be positive");
+  if (!(spacing > 0 && std::isfinite(spacing))) {
+    throw std::invalid_argument("connection spacing must be finite and positive");
+  }
   // One line length for all, set by the farthest demo start, keeps the set aligned by index.
   double longest = 0;
   for (const auto& p : demonstrations.positions) {
@@ -268,30 +268,33 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
     throw std::invalid_argument("IK seed has " + std::to_string(seed_q.size()) +
                                 " joints, the robot has " + std::to_string(robot_.dof()));
   }
-  if (!(options.coplanar_tolerance >= 0)) {
-    throw std::invalid_argument("coplanar_tolerance must be >= 0");
-  }
+  options.check();
   if (options.guide >= static_cast<int>(demonstrations.demonstrations())) {
     throw std::invalid_argument("guide demonstration " + std::to_string(options.guide) +
                                 " does not exist (the set has " +
                                 std::to_string(demonstrations.demonstrations()) + ")");
   }
-  if (!(options.shift_ratio >= 0 && options.shift_ratio <= 1)) {
-    throw std::invalid_argument("shift_ratio must be in [0, 1]");
-  }
-  if (options.guide < -1) {
-    throw std::invalid_argument("guide must be a demonstration index or -1 (none)");
-  }
-  if (!(options.connection_spacing >= 0)) {
-    throw std::invalid_argument("connection_spacing must be >= 0 (0: the demos' mean spacing)");
-  }
-  check_anchoring(options);
   if (options.validate && !scene_.has_robot() && !scene_.carried()) {
     throw std::invalid_argument(
         "validation needs a scene with the robot or a carried component (or validate = false)");
   }
   const bool adapt = options.method == Method::GCT || options.method == Method::GCOT;
   const bool oriented = options.method == Method::GCO || options.method == Method::GCOT;
+  // A start (or an adapted target) beyond the arm's reach is bad input, said up front rather
+  // than after solving every waypoint of a line towards it. One IK iteration tells.
+  IkOptions probe = options.ik;
+  probe.max_iterations = 1;
+  probe.restarts = 0;
+  const Eigen::VectorXd nominal = robot_.nominal_configuration();
+  for (const auto& [pose, what] : {std::pair{&start, "start"}, std::pair{&target, "target"}}) {
+    if (pose == &target && !adapt) continue;  // GC and GCO take only its orientation
+    if (robot_.inverse_kinematics(*pose, nominal, probe).status == IkStatus::Unreachable) {
+      std::ostringstream s;
+      s << what << " position is beyond the robot's reach (" << robot_.reach()
+        << " m from its first joint)";
+      throw std::invalid_argument(s.str());
+    }
+  }
 
   Plan plan;
   plan.method = options.method;
@@ -362,8 +365,8 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
   Positions positions = reproduction.positions;
   const Eigen::Vector3d joint = positions.row(0).transpose();
   if ((joint - p0).norm() > 1e-9) {
-    const Eigen::Index count = std::max<Eigen::Index>(
-        1, static_cast<Eigen::Index>(std::ceil((joint - p0).norm() / connection_spacing(options, set))));
+    const Eigen::Index count =
+        line_samples((joint - p0).norm(), connection_spacing(options, set), 1);
     Positions joined(count + positions.rows(), 3);
     joined.topRows(count) = line(p0, joint, count);
     joined.bottomRows(positions.rows()) = positions;

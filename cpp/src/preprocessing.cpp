@@ -17,9 +17,9 @@ Eigen::Quaterniond quat(const Quaternions& q, Eigen::Index i) {
 }
 
 void check_tolerance(double value, const char* function, const char* name) {
-  if (std::isnan(value) || value < 0.0) {
+  if (!std::isfinite(value) || value < 0.0) {
     throw std::invalid_argument(std::string(function) + ": " + name +
-                                " must be >= 0, got " + std::to_string(value));
+                                " must be finite and >= 0, got " + std::to_string(value));
   }
 }
 
@@ -304,7 +304,10 @@ Demonstration remove_idle(const Demonstration& demo, double idle_position, doubl
 Demonstration resample(const Demonstration& demo, Eigen::Index n,
                        const std::vector<Eigen::Index>& keypoints, double angle_scale) {
   check_demo(demo, "resample");
-  if (n < 2) throw std::invalid_argument("resample: n must be >= 2, got " + std::to_string(n));
+  if (n < 2 || n > kMaxResampleSamples) {
+    throw std::invalid_argument("resample: n must be in [2, " + std::to_string(kMaxResampleSamples) +
+                                "], got " + std::to_string(n));
+  }
   if (!std::isfinite(angle_scale) || angle_scale < 0.0) {
     throw std::invalid_argument("resample: angle_scale must be finite and >= 0, got " +
                                 std::to_string(angle_scale));
@@ -704,39 +707,7 @@ void check_agreement(const std::vector<Demonstration>& resampled,
 // ----------------------------------------------------------------------------- pipeline
 Preprocessed preprocess(const std::vector<Demonstration>& demos, const PreprocessOptions& options) {
   if (demos.empty()) throw std::invalid_argument("preprocess: no demonstrations");
-  if (options.samples < 2) {
-    throw std::invalid_argument("preprocess: samples must be >= 2, got " +
-                                std::to_string(options.samples));
-  }
-  check_tolerance(options.eps_position, "preprocess", "eps_position");
-  check_tolerance(options.eps_angle, "preprocess", "eps_angle");
-  check_tolerance(options.idle_position, "preprocess", "idle_position");
-  check_tolerance(options.idle_angle, "preprocess", "idle_angle");
-  if (!std::isfinite(options.angle_scale) || options.angle_scale < 0.0) {
-    throw std::invalid_argument("preprocess: angle_scale must be finite and >= 0");
-  }
-  if (!std::isfinite(options.smoothing_max_period)) {
-    throw std::invalid_argument("preprocess: smoothing_max_period must be finite");
-  }
-  for (const auto& [value, name] :
-       {std::pair{options.outlier_threshold, "outlier_threshold"},
-        std::pair{options.outlier_ratio, "outlier_ratio"},
-        std::pair{options.outlier_path_ratio, "outlier_path_ratio"},
-        std::pair{options.outlier_path_floor, "outlier_path_floor"},
-        std::pair{options.outlier_end_floor, "outlier_end_floor"},
-        std::pair{options.end_tolerance, "end_tolerance"},
-        std::pair{options.end_angle_tolerance, "end_angle_tolerance"}}) {
-    check_tolerance(value, "preprocess", name);
-    if (!std::isfinite(value)) {
-      throw std::invalid_argument(std::string("preprocess: ") + name + " must be finite");
-    }
-  }
-  if (std::isnan(options.max_disagreement)) {
-    throw std::invalid_argument("preprocess: max_disagreement must not be NaN");
-  }
-  if (options.min_demonstrations < 1) {
-    throw std::invalid_argument("preprocess: min_demonstrations must be >= 1");
-  }
+  options.check();
   for (std::size_t k = 0; k < demos.size(); ++k) {
     try {
       check_demo(demos[k], "");
@@ -768,10 +739,10 @@ Preprocessed preprocess(const std::vector<Demonstration>& demos, const Preproces
     double eps_p = options.eps_position, eps_a = options.eps_angle;
     std::vector<Eigen::Index> keys = rdp_keypoints(still_removed, eps_p, eps_a);
     // Noisier data than the tolerances would pin nearly every sample; coarsen until at most
-    // n / 2 key points remain (a zero tolerance first becomes 1e-6 so doubling can act).
+    // n / 2 key points remain (a tolerance below 1e-6 first becomes 1e-6 so doubling acts quickly).
     while (keys.size() > cap) {
-      if (eps_p == 0.0) eps_p = 1e-6;
-      if (eps_a == 0.0) eps_a = 1e-6;
+      eps_p = std::max(eps_p, 1e-6);  // from 5e-324, doubling alone would take ~1000 rounds
+      eps_a = std::max(eps_a, 1e-6);
       eps_p *= 2.0;
       eps_a *= 2.0;
       keys = rdp_keypoints(still_removed, eps_p, eps_a);

@@ -550,18 +550,7 @@ IkResult solve(Workspace& ws, const KDL::Frame& target, const Eigen::VectorXd& s
   return result;
 }
 
-void check_options(const IkOptions& o) {
-  if (!(o.position_tolerance > 0) || !std::isfinite(o.position_tolerance))
-    throw std::invalid_argument("IkOptions.position_tolerance must be positive and finite");
-  if (!(o.orientation_tolerance > 0) || !std::isfinite(o.orientation_tolerance))
-    throw std::invalid_argument("IkOptions.orientation_tolerance must be positive and finite");
-  if (o.max_iterations < 1) throw std::invalid_argument("IkOptions.max_iterations must be >= 1");
-  if (o.restarts < 0) throw std::invalid_argument("IkOptions.restarts must be >= 0");
-  if (!(o.orientation_weight >= 0) || !std::isfinite(o.orientation_weight))
-    throw std::invalid_argument("IkOptions.orientation_weight must be finite and >= 0");
-  if (!(o.max_joint_step > 0))
-    throw std::invalid_argument("IkOptions.max_joint_step must be positive");
-}
+void check_options(const IkOptions& o) { o.check(); }
 
 }  // namespace
 

@@ -13,6 +13,18 @@
 
 namespace gco {
 
+namespace {
+
+const Eigen::VectorXd& checked(const Eigen::VectorXd& t) {
+  if (!t.allFinite()) {
+    throw std::invalid_argument("time_parameterize: the times overflow (velocity_scale or the "
+                                "limits are too small for this path)");
+  }
+  return t;
+}
+
+}  // namespace
+
 Eigen::VectorXd time_parameterize(const Eigen::MatrixXd& q, const Eigen::VectorXd& velocity_limits,
                                   const Eigen::VectorXd& acceleration_limits,
                                   double velocity_scale) {
@@ -168,12 +180,12 @@ Eigen::VectorXd time_parameterize(const Eigen::MatrixXd& q, const Eigen::VectorX
           xvel(i) = std::min(xvel(i), sdot(i) * sdot(i) * f * f);
       }
     }
-    if (!violated) return t;
+    if (!violated) return checked(t);
   }
   double worst = 0.0;
   for (Eigen::Index k = 0; k < n; ++k) worst = std::max(worst, accel_ratio(t, k));
   if (worst > 1.0) t *= std::sqrt(worst) * (1.0 + 1e-9);
-  return t;
+  return checked(t);
 }
 
 Trajectory timed_trajectory(const Eigen::MatrixXd& q, const Eigen::VectorXd& velocity_limits,

@@ -135,15 +135,15 @@ double polyhedron_volume(const std::vector<Face>& faces) {
 
 void validate_box(const OrientedBox& box, const char* what) {
   for (int i = 0; i < 3; ++i) {
-    if (!std::isfinite(box.size[i]) || box.size[i] <= 0.0) {
-      throw std::invalid_argument(describe(what, box) + ": size must be positive and finite, got (" +
+    if (!std::isfinite(box.size[i]) || box.size[i] <= 0.0 || box.size[i] > kMaxBoxExtent) {
+      throw std::invalid_argument(describe(what, box) + ": size must be in (0, 1e6] m, got (" +
                                   std::to_string(box.size.x()) + ", " +
                                   std::to_string(box.size.y()) + ", " +
                                   std::to_string(box.size.z()) + ")");
     }
   }
-  if (!box.pose.position.allFinite()) {
-    throw std::invalid_argument(describe(what, box) + ": position is not finite");
+  if (!box.pose.position.allFinite() || box.pose.position.cwiseAbs().maxCoeff() > kMaxBoxExtent) {
+    throw std::invalid_argument(describe(what, box) + ": position must be finite, within 1e6 m");
   }
   const double norm = box.pose.orientation.coeffs().norm();
   if (!std::isfinite(norm) || std::abs(norm - 1.0) > 1e-5) {
@@ -183,8 +183,8 @@ double volumetric_difference(const OrientedBox& desired, const OrientedBox& plac
 
 double volumetric_threshold(const Eigen::Vector3d& tile_size) {
   for (int i = 0; i < 3; ++i) {
-    if (!std::isfinite(tile_size[i]) || tile_size[i] <= 0.0) {
-      throw std::invalid_argument("volumetric_threshold: tile_size must be positive and finite");
+    if (!std::isfinite(tile_size[i]) || tile_size[i] <= 0.0 || tile_size[i] > kMaxBoxExtent) {
+      throw std::invalid_argument("volumetric_threshold: tile_size must be in (0, 1e6] m");
     }
   }
   return tile_size.maxCoeff() * tile_size.minCoeff() * 0.005;

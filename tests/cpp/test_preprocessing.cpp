@@ -153,8 +153,9 @@ TEST(Rdp, InPlaceRotationSurvivesSimplification) {
   const std::set<Index> k(keys.begin(), keys.end());
   EXPECT_TRUE(k.count(99) || k.count(100)) << "start of the tilt lost";
   EXPECT_TRUE(k.count(199) || k.count(200)) << "end of the tilt lost";
-  // Position-only RDP sees one straight line and keeps only the ends: the failure we avoid.
-  EXPECT_EQ(gco::rdp_keypoints(d, 1e-3, kInf), (std::vector<Index>{0, 299}));
+  // Position-only RDP (an angle tolerance above pi, the largest rotation angle) sees one
+  // straight line and keeps only the ends: the failure we avoid.
+  EXPECT_EQ(gco::rdp_keypoints(d, 1e-3, 4.0), (std::vector<Index>{0, 299}));
 }
 
 // ------------------------------------------------------------------ DTW reference (textbook)

@@ -174,17 +174,17 @@ def test_value_errors_name_the_problem():
         gco.preprocess([])
     with pytest.raises(ValueError, match=r"demos\[1\] is not a gco.Demonstration"):
         gco.preprocess([demo, "x"])
-    with pytest.raises(ValueError, match="samples must be >= 2"):
+    with pytest.raises(ValueError, match=r"samples must be in \[2, 10000\], got 1"):
         gco.preprocess([demo], gco.PreprocessOptions(samples=1))
-    with pytest.raises(ValueError, match="eps_position must be >= 0"):
+    with pytest.raises(ValueError, match="eps_position must be finite and >= 0"):
         gco.rdp_keypoints(demo, -1.0, 0.01)
-    with pytest.raises(ValueError, match="eps_angle must be >= 0"):
+    with pytest.raises(ValueError, match="eps_angle must be finite and >= 0"):
         gco.rdp_keypoints(demo, 1e-3, float("nan"))
     with pytest.raises(ValueError, match="key point 100 is out of range"):
         gco.resample(demo, 50, [100])
     with pytest.raises(ValueError, match="must be integers"):
         gco.resample(demo, 50, [1.5])
-    with pytest.raises(ValueError, match="n must be >= 2"):
+    with pytest.raises(ValueError, match=r"n must be in \[2, 1000000\]"):
         gco.resample(demo, 1)
     with pytest.raises(ValueError, match=r"a must have shape \(N, 3\)"):
         gco.dtw(np.zeros((4, 2)), np.zeros((4, 3)))

@@ -22,6 +22,15 @@ struct CylinderOptions {
   /// Tangents are central chords reaching at least this far from Γ(s) on each side, metres:
   /// above the axis noise of a hover (tile tilting in place), well below the path's bends.
   double tangent_span = 5e-3;
+
+  static constexpr int kMaxBoundarySamples = 4096;  ///< upper bound of boundary_samples and mesh()
+  /// Upper bound of minimum_radius and tangent_span (m), the bound of every coordinate: areas
+  /// stay finite.
+  static constexpr double kMaxLength = 1e6;
+  /// Throws std::invalid_argument naming the field and its range: minimum_radius in
+  /// (0, kMaxLength], boundary_samples in [3, kMaxBoundarySamples], tangent_span in
+  /// [0, kMaxLength].
+  void check() const;
 };
 
 /// A generalized cylinder encoded from m >= 3 aligned demonstrations of n samples.

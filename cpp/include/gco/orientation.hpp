@@ -24,6 +24,7 @@ Eigen::Quaterniond average_quaternion(const Quaternions& q,
 struct InsertionWindow {
   double begin = 0.05;  ///< first fraction searched, in [0, 1)
   double end = 0.95;    ///< last fraction searched, in (begin, 1]
+  void check() const;  ///< throws std::invalid_argument unless 0 <= begin < end <= 1
 };
 
 /// ŝ: the section of minimum area (Eq. 6) with index in [⌊begin·(n−1)⌋, ⌈end·(n−1)⌉]; the first
@@ -55,6 +56,9 @@ struct CriticalOptions {
   Eigen::Vector3d plane_normal = Eigen::Vector3d::UnitZ();  ///< its normal (any length > 0)
   double component_half_diagonal = 0.0;  ///< half the largest bounding-box diagonal, metres
   InsertionWindow window;                ///< for the insertion point
+  /// Throws std::invalid_argument naming the field: k >= 0, a finite plane point, a finite
+  /// non-zero normal, a finite half diagonal >= 0, a valid window.
+  void check() const;
 };
 
 struct CriticalOrientations {

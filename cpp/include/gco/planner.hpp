@@ -88,7 +88,17 @@ struct PlannerOptions {
   bool validate = true;     ///< tube check before IK, and the joint path swept through the scene
   bool continuous = true;   ///< also check between waypoints
   std::uint64_t seed = 0;   ///< first waypoint on section 1 in the Outside case; IK restarts
+
+  /// Throws std::invalid_argument naming the field and its range: every nested option
+  /// (CriticalOptions, CylinderOptions, IkOptions) valid, coplanar_tolerance and
+  /// connection_spacing finite and >= 0, guide >= -1, shift_ratio in [0, 1], anchor_length
+  /// finite and > 0, anchor_hold finite and >= 0, seat_symmetry >= 1.
+  void check() const;
 };
+
+/// Upper bound of the samples of one connecting line (its length / spacing): a spacing too
+/// small for the distance to cover is rejected rather than planned for hours.
+constexpr Eigen::Index kMaxConnectionSamples = 10000;
 
 /// Milliseconds spent per stage; plan_ms() is the paper's computation time (encoding to IK).
 /// validation_ms is the whole validation: the tube check (tube_ms, before IK) plus the sweep.

@@ -141,7 +141,17 @@ struct PreprocessOptions {
   /// demonstrations of one target: std::invalid_argument naming the farthest (checked with 3
   /// or more kept; two are no consensus).
   double max_disagreement = 0.05;   ///< metres; <= 0: no check
+
+  /// Upper bound of samples: DTW is O(n²) per pair of demonstrations.
+  static constexpr Eigen::Index kMaxSamples = 10000;
+  /// Throws std::invalid_argument naming the field and its range: samples in [2, kMaxSamples],
+  /// every tolerance, floor, ratio and angle_scale finite and >= 0, smoothing_max_period and
+  /// max_disagreement finite, min_demonstrations >= 1.
+  void check() const;
 };
+
+/// Upper bound of resample()'s n (it is linear in n; this bounds its memory).
+constexpr Eigen::Index kMaxResampleSamples = 1000000;
 
 /// What preprocess() did, one entry per demonstration (input order).
 struct PreprocessReport {

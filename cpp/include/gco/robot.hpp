@@ -39,6 +39,13 @@ struct IkOptions {
   double orientation_weight = 1.0;
   double max_joint_step = 0.35;         ///< rad, path mode: larger joint steps between waypoints are flips
   std::uint64_t seed = 0;               ///< seeds the restarts (std::mt19937_64): results are reproducible
+
+  static constexpr int kMaxIterations = 100000;  ///< upper bound of max_iterations
+  static constexpr int kMaxRestarts = 10000;     ///< upper bound of restarts
+  /// Throws std::invalid_argument naming the field and its range: tolerances and
+  /// max_joint_step finite and > 0, orientation_weight finite and >= 0, max_iterations in
+  /// [1, kMaxIterations], restarts in [0, kMaxRestarts].
+  void check() const;
 };
 
 /// One solve: the best joint vector found (always within limits), its status and residuals.

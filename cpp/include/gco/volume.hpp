@@ -20,11 +20,16 @@ double volumetric_difference(const OrientedBox& desired, const OrientedBox& plac
 
 /// The success threshold for a tile of the given edge lengths, in m³: largest side × smallest
 /// side × 0.005 m, the paper's 60 cm × 1 cm × 0.5 cm = 30 cm³ rule (a lateral shift of 5 mm).
-/// Throws std::invalid_argument for a non-positive or non-finite size.
+/// Throws std::invalid_argument for a non-positive or non-finite size, or one beyond kMaxBoxExtent.
 double volumetric_threshold(const Eigen::Vector3d& tile_size);
 
+/// Largest accepted box edge and centre coordinate (m): far beyond any worksite, and small
+/// enough that volumes, intersection clipping and thresholds cannot overflow.
+constexpr double kMaxBoxExtent = 1e6;
+
 /// Throws std::invalid_argument naming `what` when `box` has a non-positive or non-finite size,
-/// a non-finite position or a quaternion far from unit norm.
+/// a non-finite position, an edge or a coordinate beyond kMaxBoxExtent, or a quaternion far
+/// from unit norm.
 void validate_box(const OrientedBox& box, const char* what);
 
 }  // namespace gco

@@ -1,0 +1,108 @@
+// Every options struct's check(): the defaults pass, each field outside its documented range
+// (non-finite, negative, above the upper bound) throws std::invalid_argument naming the field.
+#include <gco/gco.hpp>
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <limits>
+#include <string>
+
+namespace {
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+template <typename Options>
+void expect_rejected(const std::function<void(Options&)>& set, const std::string& field) {
+  Options o;
+  set(o);
+  try {
+    o.check();
+    ADD_FAILURE() << field << " accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+  }
+}
+
+TEST(Options, DefaultsAreValid) {
+  EXPECT_NO_THROW(gco::IkOptions{}.check());
+  EXPECT_NO_THROW(gco::PreprocessOptions{}.check());
+  EXPECT_NO_THROW(gco::CylinderOptions{}.check());
+  EXPECT_NO_THROW(gco::CriticalOptions{}.check());
+  EXPECT_NO_THROW(gco::PlannerOptions{}.check());
+}
+
+TEST(Options, IkRangesAreEnforced) {
+  using O = gco::IkOptions;
+  for (double bad : {kNan, kInf, 0.0, -1.0}) {
+    expect_rejected<O>([&](O& o) { o.position_tolerance = bad; }, "position_tolerance");
+    expect_rejected<O>([&](O& o) { o.orientation_tolerance = bad; }, "orientation_tolerance");
+    expect_rejected<O>([&](O& o) { o.max_joint_step = bad; }, "max_joint_step");
+  }
+  expect_rejected<O>([](O& o) { o.orientation_weight = kInf; }, "orientation_weight");
+  expect_rejected<O>([](O& o) { o.restarts = -1; }, "restarts");
+  expect_rejected<O>([](O& o) { o.restarts = O::kMaxRestarts + 1; }, "restarts");
+  expect_rejected<O>([](O& o) { o.max_iterations = 0; }, "max_iterations");
+  expect_rejected<O>([](O& o) { o.max_iterations = O::kMaxIterations + 1; }, "max_iterations");
+  O edge;
+  edge.restarts = O::kMaxRestarts;
+  edge.max_iterations = O::kMaxIterations;
+  edge.orientation_weight = 0;  // position-only is in range
+  EXPECT_NO_THROW(edge.check());
+}
+
+TEST(Options, PreprocessRangesAreEnforced) {
+  using O = gco::PreprocessOptions;
+  expect_rejected<O>([](O& o) { o.samples = 1; }, "samples");
+  expect_rejected<O>([](O& o) { o.samples = O::kMaxSamples + 1; }, "samples");
+  for (double bad : {kNan, kInf, -1e-9}) {
+    expect_rejected<O>([&](O& o) { o.eps_position = bad; }, "eps_position");
+    expect_rejected<O>([&](O& o) { o.eps_angle = bad; }, "eps_angle");
+    expect_rejected<O>([&](O& o) { o.idle_position = bad; }, "idle_position");
+    expect_rejected<O>([&](O& o) { o.idle_angle = bad; }, "idle_angle");
+    expect_rejected<O>([&](O& o) { o.angle_scale = bad; }, "angle_scale");
+  }
+}
+
+TEST(Options, CylinderCriticalAndPlannerRangesAreEnforced) {
+  using C = gco::CylinderOptions;
+  expect_rejected<C>([](C& o) { o.minimum_radius = 0; }, "minimum_radius");
+  expect_rejected<C>([](C& o) { o.minimum_radius = 1e308; }, "minimum_radius");
+  expect_rejected<C>([](C& o) { o.boundary_samples = C::kMaxBoundarySamples + 1; },
+                     "boundary_samples");
+  expect_rejected<C>([](C& o) { o.tangent_span = kNan; }, "tangent_span");
+  using K = gco::CriticalOptions;
+  expect_rejected<K>([](K& o) { o.k = -1; }, "k");
+  expect_rejected<K>([](K& o) { o.plane_normal.setZero(); }, "plane_normal");
+  expect_rejected<K>([](K& o) { o.plane_point.x() = kInf; }, "plane_point");
+  expect_rejected<K>([](K& o) { o.component_half_diagonal = kInf; }, "component_half_diagonal");
+  expect_rejected<K>([](K& o) { o.window = {0.5, 0.5}; }, "window");
+  using P = gco::PlannerOptions;
+  expect_rejected<P>([](P& o) { o.connection_spacing = kInf; }, "connection_spacing");
+  expect_rejected<P>([](P& o) { o.coplanar_tolerance = kNan; }, "coplanar_tolerance");
+  expect_rejected<P>([](P& o) { o.shift_ratio = 1.5; }, "shift_ratio");
+  expect_rejected<P>([](P& o) { o.guide = -2; }, "guide");
+  // Nested options are checked too.
+  expect_rejected<P>([](P& o) { o.ik.position_tolerance = kNan; }, "position_tolerance");
+  expect_rejected<P>([](P& o) { o.cylinder.minimum_radius = -1; }, "minimum_radius");
+}
+
+TEST(Overflow, RaisesInsteadOfInf) {
+  gco::OrientedBox huge{"b", Eigen::Vector3d::Constant(1e300), {}};
+  gco::OrientedBox unit{"u", Eigen::Vector3d::Ones(), {}};
+  EXPECT_THROW(gco::intersection_volume(huge, unit), std::invalid_argument);
+  EXPECT_THROW(gco::volumetric_threshold(Eigen::Vector3d::Constant(1e300)), std::invalid_argument);
+  // The average is scale-invariant, so huge weights give the unweighted answer, not NaN.
+  gco::Quaternions q(2, 4);
+  q << 0, 0, 0, 1, 0, 0, std::sin(0.1), std::cos(0.1);
+  const Eigen::Quaterniond a = gco::average_quaternion(q, Eigen::Vector2d::Constant(1e308));
+  const Eigen::Quaterniond b = gco::average_quaternion(q);
+  EXPECT_NEAR(std::abs(a.coeffs().dot(b.coeffs())), 1.0, 1e-12);
+  Eigen::MatrixXd path(3, 1);
+  path << 0, 1, 2;
+  EXPECT_THROW(gco::time_parameterize(path, Eigen::VectorXd::Ones(1), Eigen::VectorXd::Ones(1),
+                                      1e-308),
+               std::invalid_argument);
+}
+
+}  // namespace
