@@ -5,6 +5,9 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .cliargs import (MAX_JOBS, MAX_PER_CELL, MAX_ROUNDS, MAX_STARTS, Parser, bounded_float, bounded_int,
+                      output_dir, output_file, run, seed)
+
 
 def _cell(text: str) -> tuple[int, int]:
     try:
@@ -18,6 +21,8 @@ def _generate_demos(args) -> int:
     from .expert import DemonstrationFailed, generate_demos
     from .worksite import load_worksite
 
+    output_dir(args.out, "--out")
+    output_file(args.strip, "--strip")
     ws = load_worksite(args.scene)
     cells = args.cells if args.cells else None
     try:
@@ -49,6 +54,7 @@ def _record(args) -> int:
     from .teleop import run
     from .worksite import load_worksite
 
+    output_file(args.out, "--out")
     ws = load_worksite(args.scene)
     ws.cell_center(*args.cell)  # validates the cell
     return run(ws, args.cell, args.out, rate=args.rate)
@@ -57,10 +63,7 @@ def _record(args) -> int:
 def _experiment(args) -> int:
     from .experiments import run_experiment
 
-    if args.jobs < 1:
-        raise ValueError(f"--jobs must be >= 1, got {args.jobs}")
-    if args.starts is not None and args.starts < 1:
-        raise ValueError(f"--starts must be >= 1, got {args.starts}")
+    output_file(args.out, "--out")
     if args.name == "hitl":
         from .experiments import run_hitl
 
@@ -81,6 +84,7 @@ def _experiment(args) -> int:
 def _demo(args) -> int:
     from .demo import run_demo
 
+    output_dir(args.out, "--out")
     return run_demo(out=args.out, scene_path=args.scene, bundle_dir=args.demos, seed=args.seed,
                     cell=args.cell)
 
@@ -133,13 +137,14 @@ def _plan(args) -> int:
     from .starts import clear_starts, robot_contact
     from .worksite import load_worksite
 
+    output_file(args.out, "--out")
+    if args.approve == "ask":
+        output_dir(args.preview_dir, "--preview-dir")
+    if args.refine and args.demonstrator == "keyboard":
+        output_dir(args.corrections_dir, "--corrections-dir")
     ws = load_worksite(args.scene)
     cell = tuple(args.cell)
     ws.cell_center(*cell)
-    if args.max_rounds < 0:
-        raise ValueError(f"--max-rounds must be >= 0, got {args.max_rounds}")
-    if not 0.0 <= args.shift_ratio <= 1.0:
-        raise ValueError(f"--shift-ratio must be in [0, 1], got {args.shift_ratio}")
     raw = load_demonstrations(args.demos or default_bundle())
     skill_cell = tuple(args.skill_cell) if args.skill_cell else ws.demonstration_cell_for(*cell)
     if skill_cell not in raw:
@@ -213,6 +218,7 @@ def _preview(args) -> int:
     from .planfile import load_plan
     from .worksite import load_worksite
 
+    output_dir(args.out, "--out")
     rec = load_plan(args.plan)
     ws = load_worksite(args.scene or rec.scene)
     info = preview(rec, ws, args.out, gui=args.gui)
@@ -260,21 +266,21 @@ def _refinement_arguments(p: argparse.ArgumentParser, scope: str = "") -> None:
     from .refine import DEFAULT_SHIFT_RATIO
     from .worksite import DEFAULT_CLEARANCE
 
-    p.add_argument("--max-rounds", type=int, default=3, help=f"{scope}corrective "
+    p.add_argument("--max-rounds", type=bounded_int(0, MAX_ROUNDS), default=3, help=f"{scope}corrective "
                    "demonstrations at most (default 3)")
-    p.add_argument("--shift-ratio", type=float, default=DEFAULT_SHIFT_RATIO,
+    p.add_argument("--shift-ratio", type=bounded_float(0, 1), default=DEFAULT_SHIFT_RATIO,
                    help=f"{scope}rho of Eq. 10 in [0, 1] (default {DEFAULT_SHIFT_RATIO})")
     p.add_argument("--follow-guide", action=argparse.BooleanOptionalAction, default=True,
                    help=f"{scope}keep the whole plan rho of the way toward the corrective "
                    "demonstration, positions and critical orientations (our extension of Eq. 10, "
                    "the default); --no-follow-guide shifts the first waypoint only, as the paper")
-    p.add_argument("--clearance", type=float, default=DEFAULT_CLEARANCE,
+    p.add_argument("--clearance", type=bounded_float(0, 1), default=DEFAULT_CLEARANCE,
                    help=f"{scope}validation margin (m) kept from building-services obstacles "
                    f"(not the grid; default {DEFAULT_CLEARANCE})")
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="gco", description=__doc__)
+    parser = Parser(prog="gco", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     d = sub.add_parser("demo", help="the main job: learn from the bundled demos, plan for a new "
                        "start and cell (GCOT), validate, execute in PyBullet, write figures")
@@ -283,7 +289,7 @@ def main(argv: list[str] | None = None) -> int:
     d.add_argument("--demos", default=None, help="demonstration bundle (default data/demos)")
     d.add_argument("--cell", type=_cell, default=None, help="target cell ROW,COL (default: the "
                    "scene's first target cell)")
-    d.add_argument("--seed", type=int, default=0, help="seed of the start sampler (default 0)")
+    d.add_argument("--seed", type=seed, default=0, help="seed of the start sampler (default 0)")
     d.set_defaults(func=_demo)
 
     e = sub.add_parser("experiment", help="reproduce the paper's Tables 1-3 (phase1, table2, "
@@ -291,11 +297,13 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("name", choices=("phase1", "table2", "phase2", "hitl"),
                    help="phase1, table2, phase2 (the paper's tables) or hitl (obstacle scenes, "
                    "refinement)")
-    e.add_argument("--jobs", type=int, default=1, help="parallel processes (default 1)")
+    e.add_argument("--jobs", type=bounded_int(1, MAX_JOBS), default=1,
+                   help=f"parallel processes, at most {MAX_JOBS} (default 1)")
     e.add_argument("--out", default=None, help="write the results as JSON to this path")
-    e.add_argument("--seed", type=int, default=0, help="seed of the start samplers (default 0)")
-    e.add_argument("--starts", type=int, default=None, help="starts per cylinder (phase1/table2, "
-                   "default 50) or per target cell (phase2, default 10)")
+    e.add_argument("--seed", type=seed, default=0, help="seed of the start samplers (default 0)")
+    e.add_argument("--starts", type=bounded_int(1, MAX_STARTS), default=None,
+                   help="starts per cylinder (phase1/table2, default 50) or per target cell "
+                   f"(phase2, default 10), at most {MAX_STARTS}")
     e.add_argument("--methods", nargs="+", default=None, help="methods to run, e.g. GC GCO-1 "
                    "GCO-204 GCO-near GCO-every GCT GCOT")
     e.add_argument("--scene", default=None, help="worksite TOML (default ceiling_t24.toml)")
@@ -304,19 +312,20 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--scenes", nargs="+", default=None, help="hitl: obstacle scene files "
                    "(default: duct_over_cell, sprinkler_pipe and cable_tray in assets/scenes)")
     _refinement_arguments(e, "hitl: ")
-    e.add_argument("--expert-clearance", type=float, default=e.get_default("clearance"),
+    e.add_argument("--expert-clearance", type=bounded_float(0, 1), default=e.get_default("clearance"),
                    help="hitl: margin (m) the expert demonstrator keeps from them (default "
                    f"{e.get_default('clearance')})")
     e.set_defaults(func=_experiment)
 
     g = sub.add_parser("generate-demos", help="scripted expert demonstrations, verified in FCL "
                        "and PyBullet (the bundled set: 3 cells x 4)")
-    g.add_argument("--seed", type=int, required=True, help="seed of the expert's random stream")
+    g.add_argument("--seed", type=seed, required=True, help="seed of the expert's random stream")
     g.add_argument("--out", required=True, help="output directory (CSV per demo + demos.npz)")
     g.add_argument("--scene", default=None, help="worksite TOML (default ceiling_t24.toml)")
     g.add_argument("--cells", type=_cell, nargs="*", help="ROW,COL cells (default: the "
                    "scene's [cells] demonstration list)")
-    g.add_argument("--per-cell", type=int, default=4, help="demonstrations per cell (default 4)")
+    g.add_argument("--per-cell", type=bounded_int(1, MAX_PER_CELL), default=4,
+                   help=f"demonstrations per cell, at most {MAX_PER_CELL} (default 4)")
     g.add_argument("--strip", default=None, help="also render the first demonstration's "
                    "execution as a PNG strip (Fig. 24) to this path")
     g.set_defaults(func=_generate_demos)
@@ -325,7 +334,7 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--scene", default=None, help="worksite TOML (default ceiling_t24.toml)")
     r.add_argument("--cell", type=_cell, required=True, help="target cell ROW,COL")
     r.add_argument("--out", required=True, help="CSV file to write")
-    r.add_argument("--rate", type=float, default=50.0, help="recording rate, Hz (default 50)")
+    r.add_argument("--rate", type=bounded_float(1, 1000), default=50.0, help="recording rate, Hz (default 50)")
     r.set_defaults(func=_record)
 
     pl = sub.add_parser("plan", help="plan for a start and a target cell (demos + scene), "
@@ -340,7 +349,7 @@ def main(argv: list[str] | None = None) -> int:
                     "(default: the one on the same side of the robot)")
     pl.add_argument("--method", default="GCOT", choices=("GC", "GCO", "GCO-1", "GCO-near",
                     "GCO-every", "GCT", "GCOT"), help="method (default GCOT)")
-    pl.add_argument("--seed", type=int, default=0, help="seed of the start sampler, the planner "
+    pl.add_argument("--seed", type=seed, default=0, help="seed of the start sampler, the planner "
                     "and the expert demonstrator (default 0)")
     pl.add_argument("--approve", choices=("ask", "yes", "no"), default="ask", help="ask: preview "
                     "and prompt y/n (default no); yes: approve (scripts); no: reject")
@@ -386,17 +395,7 @@ def main(argv: list[str] | None = None) -> int:
     xp.set_defaults(func=_export)
 
     args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except KeyboardInterrupt:
-        print(f"gco {args.command}: interrupted", file=sys.stderr)
-        return 130
-    except ValueError as exc:
-        print(f"gco {args.command}: {exc}", file=sys.stderr)
-        return 2
-    except RuntimeError as exc:  # a step that could not be carried out (no IK, no display, ...)
-        print(f"gco {args.command}: {exc}", file=sys.stderr)
-        return 1
+    return run(args.command, lambda: args.func(args))
 
 
 if __name__ == "__main__":

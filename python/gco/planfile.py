@@ -25,6 +25,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import json
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -204,7 +205,8 @@ def load_plan(path: str | Path) -> PlanRecord:
                             rec["trajectory"][k] = z[f"trajectory_{k}"]
         else:
             raise ValueError(f"{path}: plan files end in .json or .npz")
-    except (OSError, KeyError, json.JSONDecodeError) as exc:
+    except (OSError, KeyError, EOFError, json.JSONDecodeError, zipfile.BadZipFile) as exc:
+        # A truncated NPZ is a BadZipFile or an EOFError.
         raise ValueError(f"{path}: not a readable plan file ({exc})") from None
     return from_dict(rec, str(path))
 

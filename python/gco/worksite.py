@@ -40,6 +40,11 @@ DEFAULT_SCENE = SCENES_DIR / "ceiling_t24.toml"
 
 Box = tuple[str, np.ndarray, np.ndarray]  # (name, size (3,), pose (7,))
 
+#: Bounds of the grid in cells (each tee is a collision box: the scene grows with rows + cols,
+#: the per-cell work with rows x cols). 2,500 cells of 0.6 m cover 900 m^2.
+MAX_GRID_SIDE = 200
+MAX_GRID_CELLS = 2500
+
 _SCHEMA: dict[str, dict[str, str]] = {
     "grid": {"module": "pos", "rows": "int", "cols": "int", "origin": "vec2",
              "plane_height": "num", "tee_width": "pos", "tee_depth": "pos",
@@ -317,7 +322,8 @@ def load_worksite(path: str | Path | None = None) -> Worksite:
 
     Raises ValueError naming the offending key for unknown keys, missing keys, wrong types,
     non-positive sizes, a tile that does not rest on the flanges between the webs, fewer than
-    5 x 5 cells, cells outside the grid, or a slab too low for a tile to tilt under it."""
+    5 x 5 cells or more than MAX_GRID_SIDE / MAX_GRID_CELLS, cells outside the grid, or a
+    slab too low for a tile to tilt under it."""
     path = Path(path) if path is not None else DEFAULT_SCENE
     if not path.is_file():
         raise ValueError(f"worksite file not found: {path}")
@@ -326,6 +332,8 @@ def load_worksite(path: str | Path | None = None) -> Worksite:
             raw = tomllib.load(f)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: not valid TOML: {exc}") from None
+    except OSError as exc:  # e.g. EIO from /proc/self/mem
+        raise ValueError(f"{path}: cannot read ({exc.strerror or exc})") from None
     return parse_worksite(raw, path)
 
 
@@ -358,8 +366,11 @@ def parse_worksite(raw: dict, path: Path) -> Worksite:
 
     g, t = v["grid"], v["tile"]
     for key in ("rows", "cols"):
-        if g[key] < 5:
-            raise ValueError(f"grid.{key}: at least 5 cells needed, got {g[key]}")
+        if not 5 <= g[key] <= MAX_GRID_SIDE:
+            raise ValueError(f"grid.{key}: must be in [5, {MAX_GRID_SIDE}] cells, got {g[key]}")
+    if g["rows"] * g["cols"] > MAX_GRID_CELLS:
+        raise ValueError(f"grid: rows x cols must be at most {MAX_GRID_CELLS} cells, got "
+                         f"{g['rows']} x {g['cols']}")
     if g["tee_width"] >= g["module"]:
         raise ValueError("grid.tee_width: must be smaller than grid.module")
     if g["flange_thickness"] >= g["tee_depth"]:
