@@ -143,7 +143,10 @@ Eigen::VectorXd time_parameterize(const Eigen::MatrixXd& q, const Eigen::VectorX
     for (Eigen::Index k = 0; k < segments; ++k) {
       const double sum = sdot(k) + sdot(k + 1);
       // Both ends at rest (a single segment): accelerate for half of it, brake for the rest.
-      const double dt = sum > 0 ? 2.0 / sum : 2.0 / std::sqrt(seg_accel(k));
+      // The velocity bound too: no cap acts on a segment between two rests (found by fuzzing).
+      const double dt = sum > 0 ? 2.0 / sum
+                                : std::max(2.0 / std::sqrt(seg_accel(k)),
+                                           (dq.row(k).transpose().array().abs() / vmax).maxCoeff());
       tt(k + 1) = tt(k) + dt;
     }
     return tt;

@@ -105,4 +105,14 @@ TEST(Overflow, RaisesInsteadOfInf) {
                std::invalid_argument);
 }
 
+TEST(TimeParameterize, ASingleSegmentRespectsTheVelocityLimit) {
+  // 10 rad at 1 rad/s takes at least 10 s, however high the acceleration limit (the fuzz
+  // campaign found a lone segment timed by acceleration alone: 0.63 s, 16 rad/s).
+  Eigen::MatrixXd path(2, 1);
+  path << 0, 10;
+  const Eigen::VectorXd t = gco::time_parameterize(path, Eigen::VectorXd::Ones(1),
+                                                   Eigen::VectorXd::Constant(1, 100.0));
+  EXPECT_GE(t(1), 10.0 * (1 - 1e-12));
+}
+
 }  // namespace
