@@ -227,6 +227,7 @@ reference : AlignmentReference, default Medoid
              o.angle_scale = angle_scale;
              o.band = band;
              o.reference = reference;
+             o.check();  // the ranges live in C++ (options.cpp)
              return o;
            }),
            py::kw_only(), py::arg("samples") = 1500, py::arg("eps_position") = 1e-3,
