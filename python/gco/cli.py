@@ -27,7 +27,7 @@ def _generate_demos(args) -> int:
     cells = args.cells if args.cells else None
     try:
         demos, cells, names = generate_demos(ws, args.seed, cells=cells, per_cell=args.per_cell,
-                                             out_dir=args.out)
+                                             out_dir=args.out, human=args.human)
     except DemonstrationFailed as exc:
         print(f"gco generate-demos: {exc}", file=sys.stderr)
         return 1
@@ -75,10 +75,20 @@ def _experiment(args) -> int:
                  clearance=args.clearance, expert_clearance=args.expert_clearance,
                  shift_ratio=args.shift_ratio, follow_guide=args.follow_guide)
         return 0
+    _print_preprocess(args.demos)
     run_experiment(args.name, starts=args.starts, seed=args.seed, jobs=args.jobs,
                    scene_path=args.scene, bundle_dir=args.demos, out=args.out,
                    methods=args.methods, quiet=args.quiet)
     return 0
+
+
+def _print_preprocess(bundle) -> None:
+    """What preprocessing dropped and warned about, for the demonstrations a command learns."""
+    from .demos import default_bundle
+    from .skill import learn_bundle, preprocess_notes
+
+    for line in preprocess_notes(learn_bundle(bundle or default_bundle())):
+        print(f"preprocess: {line}", file=sys.stderr)
 
 
 def _demo(args) -> int:
@@ -326,6 +336,8 @@ def main(argv: list[str] | None = None) -> int:
                    "scene's [cells] demonstration list)")
     g.add_argument("--per-cell", type=bounded_int(1, MAX_PER_CELL), default=4,
                    help=f"demonstrations per cell, at most {MAX_PER_CELL} (default 4)")
+    g.add_argument("--human", choices=("ideal", "typical", "poor"), default="typical",
+                   help="how imperfect the demonstrator is (gco.human; default typical)")
     g.add_argument("--strip", default=None, help="also render the first demonstration's "
                    "execution as a PNG strip (Fig. 24) to this path")
     g.set_defaults(func=_generate_demos)

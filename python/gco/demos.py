@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import csv
 import io
+import os
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -288,8 +290,84 @@ def default_bundle() -> Path:
     return installed if installed.is_dir() else here.parents[1] / "data" / "demos"
 
 
+CSV_NAME = re.compile(r"^cell_(\d+)_(\d+)_.*\.csv$")
+
+
+def csv_bundle(directory: str | Path) -> Bundle | None:
+    """The ``cell_R_C_*.csv`` files of a directory as a bundle (sorted by name; the cell from
+    the name), or None when there are none. ValueError names a CSV without a cell in its name."""
+    directory = Path(directory)
+    paths = sorted(directory.glob("*.csv"))
+    if not paths:
+        return None
+    demos, cells, names = [], [], []
+    for path in paths:
+        m = CSV_NAME.match(path.name)
+        if m is None:
+            raise ValueError(f"{path}: a bundle's CSV is named cell_<row>_<col>_<name>.csv "
+                             "(the cell it demonstrates)")
+        demos.append(load_csv(path))
+        cells.append((int(m.group(1)), int(m.group(2))))
+        names.append(path.stem)
+    return Bundle(demos, cells, names)
+
+
+def load_directory(directory: str | Path) -> Bundle:
+    """A bundle directory: its CSVs are the demonstrations, demos.npz their cache, rebuilt
+    (atomically) when missing or older than a CSV. A directory without CSVs is its demos.npz."""
+    directory = Path(directory)
+    cache = directory / "demos.npz"
+    csvs = sorted(directory.glob("*.csv"))
+    if not csvs:
+        return load_bundle(cache)
+    newest = max(p.stat().st_mtime_ns for p in csvs)
+    if cache.is_file() and cache.stat().st_mtime_ns >= newest:
+        b = load_bundle(cache)
+        if sorted(b.names) == sorted(p.stem for p in csvs):
+            return b
+    b = csv_bundle(directory)
+    try:
+        old = load_bundle(cache) if cache.is_file() else None
+    except ValueError:  # a broken cache is rebuilt like a stale one
+        old = None
+    if old is not None:
+        b.scene, b.seed = old.scene, old.seed
+    try:
+        save_bundle(cache, b.demonstrations, b.cells, b.names, scene=b.scene, seed=b.seed)
+    except OSError:  # a read-only bundle (an installed package) is read from its CSVs each time
+        pass
+    return b
+
+
 def load_demonstrations(bundle: str | Path) -> dict[tuple[int, int], list]:
-    """The demonstrations of an NPZ bundle (or of a directory's demos.npz), by target cell."""
+    """The demonstrations of an NPZ bundle or a bundle directory (load_directory), by cell."""
     path = Path(bundle)
-    b = load_bundle(path / "demos.npz" if path.is_dir() else path)
+    b = load_directory(path) if path.is_dir() else load_bundle(path)
     return {cell: b.for_cell(cell) for cell in b.target_cells}
+
+
+def replace_set(directory: str | Path, demos: Sequence, cells: Sequence[tuple[int, int]],
+                names: Sequence[str], scene: str = "", seed: int = -1) -> list[Path]:
+    """save_set into a new directory beside `directory`, then swapped in: a killed run leaves
+    the old bundle or the new one whole, never old CSVs beside a new NPZ. Files of the old
+    directory that are not part of a bundle (a README) are carried over."""
+    import shutil
+
+    directory = Path(directory)
+    directory.parent.mkdir(parents=True, exist_ok=True)
+    new = directory.with_name(f".{directory.name}.new")
+    old = directory.with_name(f".{directory.name}.old")
+    for stale in (new, old):
+        if stale.exists():
+            shutil.rmtree(stale)
+    new.mkdir()
+    save_set(new, demos, cells, names, scene, seed)
+    if directory.is_dir():
+        for f in directory.iterdir():
+            if f.is_file() and f.suffix not in (".csv", ".npz"):
+                shutil.copy2(f, new / f.name)
+        os.rename(directory, old)
+    os.rename(new, directory)
+    if old.exists():
+        shutil.rmtree(old)
+    return sorted(directory.iterdir())

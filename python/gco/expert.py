@@ -316,19 +316,39 @@ class VerifiedExpert(Expert):
             raise DemonstrationFailed(f"pybullet: {out.status}: {out.message}")
         return q, out
 
-    def demonstrate(self, cell: tuple[int, int], rng: np.random.Generator, max_attempts: int = 25):
+    def demonstrate(self, cell: tuple[int, int], rng: np.random.Generator, max_attempts: int = 25,
+                    human=None):
         """One verified demonstration for `cell`: (times, poses, outcome). Each rejected draw is
-        recorded in self.attempts and replaced by the next draw from `rng`."""
+        recorded in self.attempts and replaced by the next draw from `rng`. `human` (a
+        gco.human.HumanModel other than ideal) moves the hand as that person: the trembling path
+        is what is verified, and the tracker's noise is added to the recording only."""
+        from . import human as hm
+
+        people = {}
+
         def candidates():
             for _ in range(max_attempts):
                 prm = self.draw(rng, cell)
-                yield (prm, *self.nominal_path(cell, prm, rng=rng))
+                if human is None or human.ideal:
+                    yield (prm, *self.nominal_path(cell, prm, rng=rng))
+                    continue
+                hd = hm.draw(human, rng)
+                prm.speed = rng.uniform(*human.speed)
+                frames = hm.human_frames(self.keyframes(cell, prm), human, hd, rng)
+                prm.pauses = hm.pause_schedule(human, hd, len(frames), rng)
+                T, P = self.nominal_path(cell, prm, noise=False, frames=frames)
+                P = hm.tremble(T, P, hd, rng, self.ws, self.ws.cell_target(*cell)[1], RATE)
+                people[id(prm)] = hd
+                yield prm, T, P
 
         found = self.first_verified(cell, candidates(), rng)
         if found is None:
             raise DemonstrationFailed(f"no verified demonstration for cell {cell} in {max_attempts} draws")
         prm, T, P, out, _ = found
         self.attempts.append(Attempt(prm, "kept", f"vd {out.volumetric_difference * 1e6:.2f} cm^3"))
+        if id(prm) in people:  # what the tracker records of the verified motion
+            hd = people[id(prm)]
+            P = hm.tracker_noise(P, hd.tracker, hd.tracker_angle, rng)
         return T, P, out
 
     def first_verified(self, cell, candidates, rng: np.random.Generator):
@@ -346,12 +366,16 @@ class VerifiedExpert(Expert):
 
 
 def generate_demos(worksite: Worksite, seed: int, cells=None, per_cell: int = 4, out_dir=None,
-                   log=print):
-    """The bundled set: `per_cell` verified demonstrations for each demonstration cell.
+                   log=print, human: str = "ideal"):
+    """The bundled set: `per_cell` verified demonstrations for each demonstration cell, by the
+    human model `human` (gco.human: ideal, typical, poor).
 
     Returns (demos, cells, names). With out_dir, writes one CSV per demonstration and
     demos.npz (atomically). Reproducible byte for byte from `seed`."""
-    from .demos import _demonstration, save_set
+    from .human import human_model
+
+    model = human_model(human)
+    from .demos import _demonstration, replace_set
 
     cells = list(cells) if cells is not None else list(worksite.demonstration_cells)
     expert = VerifiedExpert(worksite)
@@ -361,7 +385,7 @@ def generate_demos(worksite: Worksite, seed: int, cells=None, per_cell: int = 4,
             rng = expert_rng(seed, cell)
             for i in range(per_cell):
                 before = len(expert.attempts)
-                T, P, out = expert.demonstrate(cell, rng)
+                T, P, out = expert.demonstrate(cell, rng, human=model)
                 rejected = [a for a in expert.attempts[before:] if a.stage != "kept"]
                 name = f"cell_{cell[0]}_{cell[1]}_demo_{i}"
                 log(f"{name}: {len(P)} samples, {T[-1]:.1f} s, volumetric difference "
@@ -374,7 +398,7 @@ def generate_demos(worksite: Worksite, seed: int, cells=None, per_cell: int = 4,
     finally:
         expert.world.close()
     if out_dir is not None:
-        save_set(out_dir, demos, cell_list, names, scene=worksite.path.name, seed=seed)
+        replace_set(out_dir, demos, cell_list, names, scene=worksite.path.name, seed=seed)
     return demos, cell_list, names
 
 

@@ -70,6 +70,9 @@ def planner_options(method: str, worksite, seed: int = 0) -> "_core.PlannerOptio
     # Half the largest diagonal of the tile's bounding box (the paper's near-plane rule).
     o.component_half_diagonal = float(np.linalg.norm(worksite.tile_size)) / 2.0
     o.insertion_window = INSERTION_WINDOW
+    # Goal anchoring's equivalent seated yaws: a square tile looks the same turned by 90°.
+    sx, sy = (float(v) for v in worksite.tile_size[:2])
+    o.seat_symmetry = 4 if abs(sx - sy) < 1e-6 else 2
     if base in ("GCO", "GCOT"):
         variant = variant or ("near" if base == "GCOT" else "1")
         if variant == "1":
@@ -90,3 +93,15 @@ def planner_options(method: str, worksite, seed: int = 0) -> "_core.PlannerOptio
     elif variant:
         raise ValueError(f"method '{method}' takes no variant")
     return o
+
+
+def preprocess_notes(skills: dict) -> list[str]:
+    """One line per dropped demonstration and per warning of each skill's preprocess report."""
+    lines = []
+    for cell, skill in sorted(skills.items()):
+        r = skill.report
+        if r is None:
+            continue
+        for text in list(r.drop_reasons) + list(r.warnings):
+            lines.append(f"cell {cell[0]},{cell[1]}: {text}")
+    return lines
