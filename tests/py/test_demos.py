@@ -138,12 +138,19 @@ def test_bundled_set_is_three_cells_by_four_and_ends_seated():
         assert len(ds) == 4
         _, tool = ws.cell_target(*cell)
         for d in ds:
-            assert np.allclose(d.positions[-1], tool[:3], atol=1e-9)
+            # Where the worker let go (the typical human): between the webs, so within their
+            # clearance horizontally, on or above the flanges, plus the tracker's noise (<= 1 mm
+            # sigma, 4 sigma allowed).
+            end = np.asarray(d.positions[-1]) - tool[:3]
+            clearance = (ws.module - ws.web_thickness - float(ws.tile_size[0])) / 2.0
+            assert np.all(np.abs(end[:2]) <= clearance + 4e-3), end
+            assert -4e-3 <= end[2] <= 10e-3, end
             # starts level, under the grid, tile top at least 0.25 m below the grid plane
             assert d.positions[0][2] < ws.plane_height - 0.25
             assert abs(d.orientations[0] @ [0, 0, 0, 1]) > np.cos(np.radians(10) / 2)
-        # four different demonstrations, not copies
+        # four different demonstrations, not copies, and they do not end on one pose
         assert len({round(float(d.time[-1]), 3) for d in ds}) == 4
+        assert len({tuple(np.round(np.asarray(d.positions[-1]), 6)) for d in ds}) == 4
     for name, d in zip(b.names, b.demonstrations):  # the CSVs hold the same data
         c = demos.load_csv(DATA / f"{name}.csv")
         assert np.array_equal(c.positions, d.positions) and np.array_equal(c.time, d.time)
@@ -157,10 +164,12 @@ def test_bundled_set_is_reproducible_from_its_seed(tmp_path):
     ws = load_worksite()
     b = demos.load_bundle(DATA / "demos.npz")
     cell = b.target_cells[0]
-    ds, cells, names = generate_demos(ws, b.seed, cells=[cell], per_cell=1, log=lambda *_: None)
-    d = ds[0]
-    assert demos.csv_text(d.time, d.positions, d.orientations).encode() == \
-        (DATA / f"{b.names[0]}.csv").read_bytes()
+    for human, data in (("typical", DATA), ("ideal", DATA.with_name("demos_ideal"))):
+        ds, cells, names = generate_demos(ws, b.seed, cells=[cell], per_cell=1,
+                                          log=lambda *_: None, human=human)
+        d = ds[0]
+        assert demos.csv_text(d.time, d.positions, d.orientations).encode() == \
+            (data / f"{b.names[0]}.csv").read_bytes(), human
 
 
 def test_corrupt_row_is_named_by_its_file_line_even_after_blank_lines(tmp_path):

@@ -281,7 +281,9 @@ def test_bundled_demonstrations_transfer_to_their_targets(ws):
     path and is collision free for tile and robot in FCL (what trajectory adaptation needs)."""
     from gco import demos
 
-    b = demos.load_bundle(Path(__file__).resolve().parents[2] / "data" / "demos" / "demos.npz")
+    # The ideal set: the typical one is recorded with tracker noise, which is no physical path
+    # (the cylinder, not a raw recording, is what the planner follows).
+    b = demos.load_bundle(Path(__file__).resolve().parents[2] / "data" / "demos_ideal" / "demos.npz")
     robot = ws.robot()
     scene = ws.fcl_scene(robot)
     for k, t in enumerate(ws.target_cells):
