@@ -75,6 +75,14 @@ def _experiment(args) -> int:
                  clearance=args.clearance, expert_clearance=args.expert_clearance,
                  shift_ratio=args.shift_ratio, follow_guide=args.follow_guide)
         return 0
+    if args.name == "robustness":
+        from .experiments.robustness import run_robustness
+
+        if args.methods:
+            raise ValueError("--methods does not apply to robustness (GCO-near and GCOT)")
+        run_robustness(starts=args.starts, seed=args.seed, jobs=args.jobs, scene_path=args.scene,
+                       bundle_dir=args.demos, out=args.out, quiet=args.quiet)
+        return 0
     _print_preprocess(args.demos)
     run_experiment(args.name, starts=args.starts, seed=args.seed, jobs=args.jobs,
                    scene_path=args.scene, bundle_dir=args.demos, out=args.out,
@@ -304,9 +312,10 @@ def main(argv: list[str] | None = None) -> int:
 
     e = sub.add_parser("experiment", help="reproduce the paper's Tables 1-3 (phase1, table2, "
                        "phase2)")
-    e.add_argument("name", choices=("phase1", "table2", "phase2", "hitl"),
-                   help="phase1, table2, phase2 (the paper's tables) or hitl (obstacle scenes, "
-                   "refinement)")
+    e.add_argument("name", choices=("phase1", "table2", "phase2", "hitl", "robustness"),
+                   help="phase1, table2, phase2 (the paper's tables), hitl (obstacle scenes, "
+                   "refinement) or robustness (spoilt demonstrations, robust steps on and off; "
+                   "--demos: the set to spoil, default data/demos_ideal)")
     e.add_argument("--jobs", type=bounded_int(1, MAX_JOBS), default=1,
                    help=f"parallel processes, at most {MAX_JOBS} (default 1)")
     e.add_argument("--out", default=None, help="write the results as JSON to this path")

@@ -128,3 +128,21 @@ def test_a_noisy_set_with_an_outlier_is_learnt_planned_and_executed(tmp_path):
                           quiet=True)
     summary = data["methods"]["GCO-near"]
     assert summary["success"] == summary["cases"] == 3, data["cases"]
+
+
+def test_robustness_sweep_writes_its_table_json_and_plot(tmp_path):
+    """One outlier among four (a demo of another cell): the robust steps drop it and succeed;
+    the paper's steps average it in and fail (the issue's measurement, here as a test)."""
+    import json
+
+    from gco.experiments.robustness import run_robustness
+
+    out = tmp_path / "robustness.json"
+    data = run_robustness(starts=1, sweep={"outlier4": ("wrong_cell",)}, methods=("GCO-near",),
+                          out=out, quiet=True, work_dir=tmp_path / "bundles")
+    robust = data["methods"]["outlier4 wrong_cell GCO-near"]
+    raw = data["methods"]["outlier4 wrong_cell GCO-near/raw"]
+    assert robust["cases"] == raw["cases"] == 3
+    assert robust["success"] == 3 and raw["success"] < 3
+    assert json.loads(out.read_text())["cases"][0]["kind"] == "outlier4"
+    assert out.with_suffix(".png").stat().st_size > 5_000

@@ -140,13 +140,18 @@ def _near_plane_count(plan, options) -> int:
     return int(np.count_nonzero(np.abs(z - h) <= options.component_half_diagonal))
 
 
-def plan_and_execute(case: Case, ctx, execute: bool = True) -> Result:
+def plan_and_execute(case: Case, ctx, execute: bool = True, skills: dict | None = None,
+                     adjust=None) -> Result:
     """Plans one case with the context's planner and executes it in its PyBullet world (a plan
-    predicted to collide too; one whose IK failed is not executed)."""
+    predicted to collide too; one whose IK failed is not executed). `skills` replaces the
+    context's, `adjust(options)` changes the method's planner options, and a method name may
+    end in ``/<setting>`` (the robustness experiment's variants of one method)."""
     ws = ctx.worksite
-    skill = ctx.skills[case.skill_cell]
+    skill = (skills if skills is not None else ctx.skills)[case.skill_cell]
     _, target_tool = ws.cell_target(*case.target_cell)
-    options = planner_options(case.method, ws, case.seed)
+    options = planner_options(case.method.partition("/")[0], ws, case.seed)
+    if adjust is not None:
+        adjust(options)
     plan = ctx.planner.plan(skill.aligned, case.start, target_tool, options)
     times = plan.times.as_dict()
     if options.policy == _core.CriticalPolicy.NearPlane and options.k > 0:
