@@ -19,20 +19,24 @@ def _ideal(cell=(3, 5)):
     return demos.load_bundle(IDEAL / "demos.npz").for_cell(cell)
 
 
-def _write(directory: Path, cell, ds, frame_line: bool = False) -> list[Path]:
+def _write(directory: Path, cell, ds, frame_line: bool = True) -> list[Path]:
+    """CSVs as a user leaves them: with the writer's ``# frame:`` line, or (frame_line False,
+    for all but the first) without one, which reads as the tcp."""
     directory.mkdir(parents=True, exist_ok=True)
     paths = []
     for k, d in enumerate(ds):
         p = directory / f"cell_{cell[0]}_{cell[1]}_demo_{k}.csv"
         text = demos.csv_text(d.time, d.positions, d.orientations)
-        p.write_text(("# frame: tool0\n" if frame_line and k == 0 else "") + text)
+        if not frame_line and k > 0:
+            text = text.split("\n", 1)[1]
+        p.write_text(text)
         paths.append(p)
     return paths
 
 
 def test_a_csv_directory_is_a_bundle_and_its_npz_a_cache(tmp_path):
     ds = _ideal()
-    paths = _write(tmp_path, (3, 5), ds, frame_line=True)
+    paths = _write(tmp_path, (3, 5), ds, frame_line=False)
     got = demos.load_demonstrations(tmp_path)
     assert list(got) == [(3, 5)] and len(got[(3, 5)]) == 4
     np.testing.assert_array_equal(got[(3, 5)][0].positions, ds[0].positions)
@@ -57,8 +61,8 @@ def test_csv_bundle_errors_name_the_file(tmp_path):
         demos.load_demonstrations(tmp_path)
     (tmp_path / "my_recording.csv").unlink()
     p = tmp_path / "cell_3_5_demo_0.csv"
-    p.write_text("# frame: base_link\n" + p.read_text())
-    with pytest.raises(ValueError, match="cell_3_5_demo_0.csv.*frame 'base_link'"):
+    p.write_text(p.read_text().replace("# frame: tcp", "# frame: base_link"))
+    with pytest.raises(ValueError, match="cell_3_5_demo_0.csv.*base_link"):
         demos.load_demonstrations(tmp_path)
 
 
