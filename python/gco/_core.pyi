@@ -51,6 +51,19 @@ class PreprocessOptions:
     angle_scale: float
     band: int
     reference: AlignmentReference
+    smooth: bool
+    smoothing_max_period: float
+    reject_outliers: bool
+    outlier_threshold: float
+    outlier_ratio: float
+    outlier_path_ratio: float
+    outlier_path_floor: float
+    outlier_end_floor: float
+    min_demonstrations: int
+    trusted: list[int]
+    end_tolerance: float
+    end_angle_tolerance: float
+    max_disagreement: float
     def __init__(
         self,
         *,
@@ -79,6 +92,22 @@ class PreprocessReport:
     def eps_angle_used(self) -> FloatArray: ...
     @property
     def reference(self) -> int: ...
+    @property
+    def noise_position(self) -> FloatArray: ...
+    @property
+    def noise_angle(self) -> FloatArray: ...
+    @property
+    def path_score(self) -> FloatArray: ...
+    @property
+    def end_score(self) -> FloatArray: ...
+    @property
+    def kept(self) -> IntArray: ...
+    @property
+    def dropped(self) -> IntArray: ...
+    @property
+    def drop_reasons(self) -> list[str]: ...
+    @property
+    def warnings(self) -> list[str]: ...
 
 class Preprocessed:
     @property
@@ -90,6 +119,19 @@ class Preprocessed:
     @property
     def orientations(self) -> FloatArray: ...
 
+class Smoothed:
+    @property
+    def demo(self) -> Demonstration: ...
+    @property
+    def strength_position(self) -> float: ...
+    @property
+    def strength_orientation(self) -> float: ...
+    @property
+    def rms_position(self) -> float: ...
+    @property
+    def rms_angle(self) -> float: ...
+
+def smooth(demo: Demonstration, max_period: float = 1.0) -> Smoothed: ...
 def rdp_keypoints(
     demo: Demonstration, eps_position: float = 1e-3, eps_angle: float = 0.01
 ) -> IntArray: ...
@@ -432,6 +474,10 @@ class PlannerOptions:
     guide: int
     shift_ratio: float
     follow_guide: bool
+    anchor_goal: bool
+    anchor_length: float
+    anchor_hold: float
+    seat_symmetry: int
     validate: bool
     continuous: bool
     seed: int
