@@ -135,12 +135,27 @@ Eigen::VectorXd anchor_weights(const GeneralizedCylinder& gc, Eigen::Index first
 
 /// Eq. 3-5 with η faded to 0 and the axis end moved onto the seat (rows of `reproduced` lie on
 /// sections first, first + 1, ...).
+/// The seat also ends the approach along the plane normal: an anchored waypoint (w < 1) never
+/// passes it (noisy demonstrations, each translated by its own noisy end, dip below it, and a
+/// tile below its seat is inside the flanges).
 void anchor_positions(const GeneralizedCylinder& gc, Eigen::Index first, const Eigen::VectorXd& w,
-                      const Eigen::Vector3d& seat, Positions& reproduced) {
-  const Eigen::RowVector3d shift = seat.transpose() - gc.axis().row(gc.sections() - 1);
+                      const Eigen::Vector3d& seat, const Eigen::Vector3d& plane_normal,
+                      Positions& reproduced) {
+  const Eigen::Index last = gc.sections() - 1;
+  const Eigen::RowVector3d shift = seat.transpose() - gc.axis().row(last);
+  // The side the approach arrives from: where the axis is where anchoring begins.
+  Eigen::Index begin = 0;
+  while (begin + 1 < w.size() && w(begin) >= 1.0) ++begin;
+  const Eigen::Vector3d n = plane_normal.normalized();
+  const double side = n.dot(gc.axis().row(first + begin).transpose() - gc.axis().row(last).transpose());
+  const Eigen::Vector3d toward = side >= 0 ? n : Eigen::Vector3d(-n);
   for (Eigen::Index i = 0; i < reproduced.rows(); ++i) {
     const Eigen::RowVector3d axis = gc.axis().row(first + i);
     reproduced.row(i) = axis + w(i) * (reproduced.row(i) - axis) + (1.0 - w(i)) * shift;
+    if (w(i) < 1.0) {
+      const double past = toward.dot(reproduced.row(i).transpose() - seat);
+      if (past < 0) reproduced.row(i) -= past * toward.transpose();
+    }
   }
 }
 
@@ -358,7 +373,8 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
   Eigen::VectorXd anchor;  // goal anchoring weights per reproduced row (empty: off)
   if (options.anchor_goal) {
     anchor = anchor_weights(gc, reproduction.start_section, options);
-    anchor_positions(gc, reproduction.start_section, anchor, target.position, reproduction.positions);
+    anchor_positions(gc, reproduction.start_section, anchor, target.position,
+                     options.critical.plane_normal, reproduction.positions);
   }
   plan.similarity_ratio = reproduction.similarity_ratio;
   plan.first_section = reproduction.start_section;

@@ -90,8 +90,11 @@ def test_the_corrective_demonstration_keeps_its_index_and_leads_the_plan(default
     so its index in the set is the guide (the shift itself is tested in tests/cpp)."""
     ws, robot, planner = default_site
     skill_cell = ws.demonstration_cell_for(*CELL)
-    demos = list(RAW[skill_cell])
-    extra = RAW[(1, 3)][0]  # any demonstration: its end tells it apart
+    # The ideal set: its demos end at rest, so DTW maps the last sample onto the last sample
+    # (a noisy end is matched to a run of samples, whose middle is taken).
+    ideal = load_demonstrations(default_bundle().with_name("demos_ideal"))
+    demos = list(ideal[skill_cell])
+    extra = ideal[(1, 3)][0]  # any demonstration: its end tells it apart
     opts = gco.PreprocessOptions()
     # The paper's steps alone: the marker demo is of another cell (an outlier on purpose), and
     # smoothing would move the ends this test reads.

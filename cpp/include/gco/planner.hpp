@@ -79,8 +79,11 @@ struct PlannerOptions {
   /// slerp the orientation toward the seated one by 1 − w; of the seat_symmetry yaws about the
   /// plane normal that look the same (a square tile 4, a rectangular one 2), the one nearest the
   /// demos' mean final orientation is taken, so anchoring never forces a twist. When the path is
-  /// shorter than anchor_length + anchor_hold both shrink in proportion. Applied to every
-  /// method's positions (GC, GCT too) and to GCO/GCOT orientations.
+  /// shorter than anchor_length + anchor_hold both shrink in proportion. No anchored waypoint
+  /// passes the seat along the plane normal (critical.plane_normal; the side the approach
+  /// arrives from): noisy demos, each translated by its own noisy end, dip below it, and a tile
+  /// below its seat is inside its supports. Applied to every method's positions (GC, GCT too)
+  /// and to GCO/GCOT orientations.
   bool anchor_goal = true;
   double anchor_length = 0.10;  ///< metres of axis over which η fades to 0 (> 0)
   double anchor_hold = 0.05;    ///< metres at the end already on the anchored path (>= 0)
