@@ -1,15 +1,14 @@
 // gco::Robot: urdfdom reads the URDF, we build the KDL chain ourselves (kdl_parser would pull
-// ROS in), KDL computes FK and Jacobians, and our own damped least squares solves IK.
+// ROS in) for the construction-time facts, and our own chain evaluates FK and Jacobians (each
+// joint's fixed transform and axis precomputed once, Eigen on the hot path): KDL's Joint::pose
+// caches its last result in mutable members, a data race on a chain shared between threads.
+// Our own damped least squares solves IK. tests/cpp/test_robot_kdl.cpp checks the chain
+// against KDL.
 #include "gco/robot.hpp"
 
 #include <kdl/chain.hpp>
-#include <kdl/chainfksolverpos_recursive.hpp>
-#include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/frames.hpp>
-#include <kdl/jacobian.hpp>
-#include <kdl/jntarray.hpp>
 #include <kdl/segment.hpp>
-#include <kdl/solveri.hpp>
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Cholesky>
@@ -35,12 +34,6 @@ KDL::Frame to_kdl(const urdf::Pose& p) {
   return KDL::Frame(
       KDL::Rotation::Quaternion(p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w),
       KDL::Vector(p.position.x, p.position.y, p.position.z));
-}
-
-KDL::Frame to_kdl(const Pose& p) {
-  const Eigen::Quaterniond& q = p.orientation;
-  return KDL::Frame(KDL::Rotation::Quaternion(q.x(), q.y(), q.z(), q.w()),
-                    KDL::Vector(p.position.x(), p.position.y(), p.position.z()));
 }
 
 Pose to_pose(const KDL::Frame& f) {
@@ -69,6 +62,35 @@ std::string status_list(const std::vector<std::string>& names) {
   return s;
 }
 
+/// A rigid transform as a rotation matrix and a translation: the chain's arithmetic.
+struct Rigid {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Rigid operator*(const Rigid& o) const { return {R * o.R, R * o.p + p}; }
+  Rigid inverse() const { return {R.transpose(), -(R.transpose() * p)}; }
+};
+
+Rigid to_rigid(const KDL::Frame& f) {
+  Rigid r;
+  for (int i = 0; i < 3; ++i) {
+    r.p(i) = f.p(i);
+    for (int j = 0; j < 3; ++j) r.R(i, j) = f.M(i, j);
+  }
+  return r;
+}
+
+Rigid to_rigid(const Pose& p) {
+  return {p.orientation.normalized().toRotationMatrix(), p.position};
+}
+
+Pose to_pose(const Rigid& r) {
+  Pose p;
+  p.position = r.p;
+  p.orientation = Eigen::Quaterniond(r.R).normalized();
+  if (p.orientation.w() < 0) p.orientation.coeffs() *= -1.0;  // KDL's sign: w >= 0
+  return p;
+}
+
 }  // namespace
 
 const char* to_string(IkStatus status) {
@@ -85,18 +107,31 @@ const char* to_string(IkStatus status) {
 
 struct Robot::Model {
   std::string name, base_link, tip_link;
-  KDL::Chain chain;        ///< one segment per URDF joint (link poses)
-  KDL::Chain solver_chain; ///< the same kinematics, fixed segments folded into their parent (FK/IK)
+  KDL::Chain chain;        ///< one segment per URDF joint (construction-time facts)
+  /// One movable joint of the fast chain: the fixed transform from the previous joint's moving
+  /// frame (or the base) to this joint's frame, then the motion about / along `axis` (unit, in
+  /// the joint frame). Fixed URDF joints are folded into the next `fixed` (or into `tip`).
+  struct Joint {
+    Rigid fixed;
+    bool fixed_rotates = true;     ///< false: fixed.R is exactly the identity (skip the product)
+    Eigen::Vector3d axis;
+    int axis_index = -1;           ///< 0/1/2 when axis is ±x/±y/±z exactly, else −1 (Rodrigues)
+    double axis_sign = 1.0;
+    bool prismatic = false;
+  };
+  std::vector<Joint> joints;
+  Rigid tip;                       ///< last joint's moving frame → tip link
   std::vector<std::string> joint_names;
   Eigen::VectorXd lower, upper, velocity;
   Eigen::VectorXd sample_lower, sample_upper;  ///< finite ranges for random restarts
   std::vector<bool> revolute;                  ///< per joint: q and q ± 2π are the same pose
   double reach = kInf;
   Eigen::Vector3d first_joint_origin = Eigen::Vector3d::Zero();  ///< in the base frame
-  // Collision links: the frame of chain link `segment` (−1 = the base) times `offset`.
+  // Collision links: the moving frame of movable joint `collision_joint` (−1 = the base)
+  // times `collision_offset`.
   std::vector<std::string> collision_links;
-  std::vector<int> collision_segment;
-  std::vector<KDL::Frame> collision_offset;
+  std::vector<int> collision_joint;
+  std::vector<Rigid> collision_offset;
   std::vector<LinkShape> shapes;
 };
 
@@ -175,8 +210,36 @@ ModelPtr build_model(const urdf::ModelInterfaceSharedPtr& urdf_model, const std:
 
   std::vector<double> lower, upper, velocity;
   std::vector<std::string> chain_links{base};
+  // Fast chain: `acc` is the fixed transform from the last movable joint's moving frame (or the
+  // base) to the current link; chain link k sits at link_joint[k] · link_offset[k].
+  Rigid acc;
+  int moving = -1;
+  std::vector<int> link_joint{-1};
+  std::vector<Rigid> link_offset{Rigid{}};
   for (const auto& j : joints) {
     const KDL::Frame parent_T_joint = to_kdl(j->parent_to_joint_origin_transform);
+    if (j->type == urdf::Joint::FIXED) {
+      acc = acc * to_rigid(parent_T_joint);
+    } else if (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS ||
+               j->type == urdf::Joint::PRISMATIC) {
+      Robot::Model::Joint fj;
+      fj.fixed = acc * to_rigid(parent_T_joint);
+      fj.fixed_rotates = !fj.fixed.R.isIdentity(0.0);
+      const Eigen::Vector3d a(j->axis.x, j->axis.y, j->axis.z);
+      fj.axis = a.norm() > 0 ? Eigen::Vector3d(a / a.norm()) : a;
+      for (int k = 0; k < 3; ++k) {
+        if (std::abs(fj.axis(k)) == 1.0) {
+          fj.axis_index = k;
+          fj.axis_sign = fj.axis(k);
+        }
+      }
+      fj.prismatic = j->type == urdf::Joint::PRISMATIC;
+      model->joints.push_back(fj);
+      acc = Rigid{};
+      ++moving;
+    }
+    link_joint.push_back(moving);
+    link_offset.push_back(acc);
     const KDL::Vector axis = parent_T_joint.M * KDL::Vector(j->axis.x, j->axis.y, j->axis.z);
     KDL::Joint joint(j->name, KDL::Joint::None);
     switch (j->type) {
@@ -218,22 +281,7 @@ ModelPtr build_model(const urdf::ModelInterfaceSharedPtr& urdf_model, const std:
     throw std::invalid_argument("the chain from '" + base + "' to '" + tip +
                                 "' has no movable joints");
   }
-  // Fold each fixed segment into the one before it: Segment::pose(q) = joint(q) · f_tip, so a
-  // fixed child only extends f_tip. Fewer frame products per FK/Jacobian, identical results.
-  {
-    std::vector<KDL::Segment> folded;
-    for (unsigned s = 0; s < model->chain.getNrOfSegments(); ++s) {
-      const KDL::Segment& seg = model->chain.getSegment(s);
-      if (seg.getJoint().getType() == KDL::Joint::None && !folded.empty()) {
-        const KDL::Segment& prev = folded.back();
-        folded.back() = KDL::Segment(seg.getName(), prev.getJoint(),
-                                     prev.getFrameToTip() * seg.getFrameToTip());
-      } else {
-        folded.push_back(seg);
-      }
-    }
-    for (const auto& seg : folded) model->solver_chain.addSegment(seg);
-  }
+  model->tip = acc;
   const auto n = static_cast<Eigen::Index>(lower.size());
   model->lower = Eigen::Map<Eigen::VectorXd>(lower.data(), n);
   model->upper = Eigen::Map<Eigen::VectorXd>(upper.data(), n);
@@ -276,7 +324,6 @@ ModelPtr build_model(const urdf::ModelInterfaceSharedPtr& urdf_model, const std:
   // Collision links: the chain's links, each followed by links fixed to it outside the chain.
   const std::set<std::string> in_chain(chain_links.begin(), chain_links.end());
   for (std::size_t k = 0; k < chain_links.size(); ++k) {
-    const int segment = static_cast<int>(k) - 1;
     struct Item { urdf::LinkConstSharedPtr link; KDL::Frame offset; };
     std::vector<Item> stack{{urdf_model->getLink(chain_links[k]), KDL::Frame::Identity()}};
     while (!stack.empty()) {
@@ -286,8 +333,8 @@ ModelPtr build_model(const urdf::ModelInterfaceSharedPtr& urdf_model, const std:
       add_shapes(*item.link, model->shapes);
       if (model->shapes.size() > before) {
         model->collision_links.push_back(item.link->name);
-        model->collision_segment.push_back(segment);
-        model->collision_offset.push_back(item.offset);
+        model->collision_joint.push_back(link_joint[k]);
+        model->collision_offset.push_back(link_offset[k] * to_rigid(item.offset));
       }
       // Push in reverse so children come out in URDF order.
       for (auto it = item.link->child_joints.rbegin(); it != item.link->child_joints.rend(); ++it) {
@@ -301,22 +348,74 @@ ModelPtr build_model(const urdf::ModelInterfaceSharedPtr& urdf_model, const std:
   return model;
 }
 
-/// Per-call solver state: KDL's solvers keep scratch memory, so they are not shared.
+/// R ← R · Rot(axis, angle), cheap for the coordinate axes every industrial URDF uses.
+inline void rotate(Eigen::Matrix3d& R, const Robot::Model::Joint& j, double angle) {
+  const double c = std::cos(angle), s = j.axis_sign * std::sin(angle);
+  if (j.axis_index >= 0) {
+    const int u = (j.axis_index + 1) % 3, v = (j.axis_index + 2) % 3;  // Rot(e_k): cols u, v mix
+    const Eigen::Vector3d cu = R.col(u), cv = R.col(v);
+    R.col(u) = c * cu + s * cv;
+    R.col(v) = c * cv - s * cu;
+    return;
+  }
+  R = R * Eigen::AngleAxisd(angle, j.axis).toRotationMatrix();
+}
+
+/// Base → tip at q, and with `J` (6 × dof) the geometric Jacobian in the base frame, reference
+/// point the tip (KDL's ChainJntToJacSolver convention). `frames` (optional, dof entries)
+/// receives each joint's moving frame. One pass, no allocation.
+template <class Jacobian>
+Rigid chain_at(const Robot::Model& m, const double* q, Jacobian* J, Rigid* frames = nullptr) {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  const auto n = m.joints.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const Robot::Model::Joint& j = m.joints[k];
+    p += R * j.fixed.p;
+    if (j.fixed_rotates) R = R * j.fixed.R;
+    if (j.prismatic) {
+      const Eigen::Vector3d z = R * j.axis;
+      if (J) {
+        J->col(static_cast<Eigen::Index>(k)) << z, Eigen::Vector3d::Zero();
+      }
+      p += q[k] * z;
+    } else {
+      if (J) {
+        // Axis and origin now; the lever arm is completed once the tip is known.
+        J->col(static_cast<Eigen::Index>(k)) << -p, R * j.axis;
+      }
+      rotate(R, j, q[k]);
+    }
+    if (frames) frames[k] = {R, p};
+  }
+  Rigid tip{R * m.tip.R, R * m.tip.p + p};
+  if (J) {
+    for (std::size_t k = 0; k < n; ++k) {
+      if (m.joints[k].prismatic) continue;
+      auto col = J->col(static_cast<Eigen::Index>(k));
+      const Eigen::Vector3d z = col.template tail<3>();
+      const Eigen::Vector3d lever = tip.p + col.template head<3>();  // tip − origin
+      col.template head<3>() = z.cross(lever);
+    }
+  }
+  return tip;
+}
+
+Rigid chain_at(const Robot::Model& m, const double* q) {
+  return chain_at<Eigen::MatrixXd>(m, q, nullptr);
+}
+
+/// Per-call solver state (scratch only: everything is written before it is read, so no value
+/// carries from one solve to the next).
 struct Workspace {
   const Robot::Model& m;
-  KDL::ChainFkSolverPos_recursive fk;
-  KDL::ChainJntToJacSolver jac;
-  KDL::JntArray q;
-  KDL::Jacobian J;
-  KDL::Frame F;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J, J_new;
+  Eigen::MatrixXd Jw, Jm;
+  Eigen::VectorXi blocked;
+  Eigen::VectorXd candidate, dq;
   explicit Workspace(const Robot::Model& model)
-      : m(model), fk(model.solver_chain), jac(model.solver_chain),
-        q(model.solver_chain.getNrOfJoints()), J(model.solver_chain.getNrOfJoints()) {}
-
-  int fk_at(const Eigen::VectorXd& x) {
-    q.data = x;
-    return fk.JntToCart(q, F);
-  }
+      : m(model), J(6, model.lower.size()), J_new(6, model.lower.size()),
+        blocked(model.lower.size()), candidate(model.lower.size()), dq(model.lower.size()) {}
 };
 
 struct Attempt {
@@ -329,23 +428,16 @@ struct Attempt {
 };
 
 /// The 6-vector error [Δp; Δθ] in the base frame, Δθ the rotation vector of R_t R(q)ᵀ. Computed
-/// through a quaternion: KDL::diff rounds rotations below ~1e-6 rad to zero, which would make
-/// the orientation tolerance meaningless.
-Eigen::Matrix<double, 6, 1> pose_error(const KDL::Frame& current, const KDL::Frame& target,
+/// through a quaternion (KDL::diff rounds rotations below ~1e-6 rad to zero, which would make
+/// the orientation tolerance meaningless).
+Eigen::Matrix<double, 6, 1> pose_error(const Rigid& current, const Rigid& target,
                                        double& position_error, double& orientation_error) {
   Eigen::Matrix<double, 6, 1> e;
-  e(0) = target.p.x() - current.p.x();
-  e(1) = target.p.y() - current.p.y();
-  e(2) = target.p.z() - current.p.z();
-  const KDL::Rotation R = target.M * current.M.Inverse();
-  double x, y, z, w;
-  R.GetQuaternion(x, y, z, w);
-  if (w < 0) {
-    x = -x;
-    y = -y;
-    z = -z;
-    w = -w;
-  }
+  e.head<3>() = target.p - current.p;
+  const Eigen::Matrix3d R = target.R * current.R.transpose();
+  Eigen::Quaterniond q(R);
+  if (q.w() < 0) q.coeffs() *= -1.0;
+  const double x = q.x(), y = q.y(), z = q.z(), w = q.w();
   const double s = std::sqrt(x * x + y * y + z * z);
   // angle = 2 atan2(s, w); the rotation vector is angle · axis, with axis = v / s.
   const double scale = s > 1e-12 ? 2.0 * std::atan2(s, w) / s : 2.0 / std::max(w, 1e-300);
@@ -358,7 +450,7 @@ Eigen::Matrix<double, 6, 1> pose_error(const KDL::Frame& current, const KDL::Fra
 }
 
 /// Levenberg–Marquardt in task space, q clamped into the limits after every step.
-Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorXd& start,
+Attempt solve_from(Workspace& ws, const Rigid& target, const Eigen::VectorXd& start,
                    const IkOptions& opt) {
   const Robot::Model& m = ws.m;
   const double w = opt.orientation_weight;
@@ -368,10 +460,12 @@ Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorX
 
   Attempt a;
   a.q = start.cwiseMax(m.lower).cwiseMin(m.upper);
-  auto evaluate = [&](const Eigen::VectorXd& x, Eigen::Matrix<double, 6, 1>& e, double& pe,
-                      double& oe) -> double {
-    if (ws.fk_at(x) < 0) return -1.0;
-    e = pose_error(ws.F, target, pe, oe);
+  // Every evaluation also yields the Jacobian (one pass of the chain computes both): an accepted
+  // candidate's Jacobian is then already at hand when the next step needs a fresh one.
+  auto evaluate = [&](const Eigen::VectorXd& x, Eigen::Matrix<double, 6, Eigen::Dynamic>& J,
+                      Eigen::Matrix<double, 6, 1>& e, double& pe, double& oe) -> double {
+    const Rigid F = chain_at(m, x.data(), &J);
+    e = pose_error(F, target, pe, oe);
     if (position_only) return pe * pe;
     return pe * pe + w * w * oe * oe;
   };
@@ -379,9 +473,19 @@ Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorX
     return pe <= opt.position_tolerance && (position_only || oe <= opt.orientation_tolerance);
   };
 
+  auto& J = ws.J;            // at a.q
+  auto& J_new = ws.J_new;    // at the candidate
+  Eigen::MatrixXd& Jw = ws.Jw;
+  Eigen::MatrixXd& Jm = ws.Jm;
+  Eigen::VectorXi& blocked = ws.blocked;
+  Eigen::VectorXd& candidate = ws.candidate;
+  Eigen::VectorXd& dq = ws.dq;
+  Jw.resize(rows, n);
+  Jm.resize(rows, n);
+
   Eigen::Matrix<double, 6, 1> e;
-  a.cost = evaluate(a.q, e, a.position_error, a.orientation_error);
-  if (a.cost < 0) {
+  a.cost = evaluate(a.q, J, e, a.position_error, a.orientation_error);
+  if (!std::isfinite(a.cost)) {
     a.solver_error = true;
     return a;
   }
@@ -390,12 +494,9 @@ Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorX
   // Task-space matrices have at most 6 rows: fixed capacity, no heap traffic per iteration.
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
   using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
-  Eigen::MatrixXd Jw(rows, n), Jm(rows, n);
-  Eigen::VectorXi blocked(n);
   SmallVec ew(rows);
   Small JJt(rows, rows), A(rows, rows);
   Eigen::LDLT<Small> ldlt(rows);
-  Eigen::VectorXd candidate(n), dq(n);
   Eigen::Matrix<double, 6, 1> e_new;
   int stalls = 0;
   // Chord steps: once the error falls fast (the quadratic regime near a solution), the last
@@ -408,12 +509,7 @@ Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorX
     }
     const bool fresh = !reuse;
     if (fresh) {
-      ws.q.data = a.q;
-      if (ws.jac.JntToJac(ws.q, ws.J) < 0) {
-        a.solver_error = true;
-        return a;
-      }
-      Jw = ws.J.data.topRows(rows);
+      Jw = J.topRows(rows);
       if (!position_only) Jw.bottomRows(3) *= w;
       JJt.noalias() = Jw * Jw.transpose();
     }
@@ -429,7 +525,7 @@ Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorX
       dq.noalias() = Jw.transpose() * ldlt.solve(ew);
       // Active set: a joint sitting on a limit that the step pushes outward is frozen and the
       // step re-solved without it (clamping alone would throw that part of the step away).
-      blocked.setZero();
+      blocked.setZero(n);
       for (int pass = 0; pass < 3; ++pass) {
         bool any = false;
         for (Eigen::Index j = 0; j < n; ++j) {
@@ -452,8 +548,8 @@ Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorX
       if (big > max_step) dq *= max_step / big;
       candidate = (a.q + dq).cwiseMax(m.lower).cwiseMin(m.upper);
       double pe, oe;
-      const double cost = evaluate(candidate, e_new, pe, oe);
-      if (cost < 0) {
+      const double cost = evaluate(candidate, J_new, e_new, pe, oe);
+      if (!std::isfinite(cost)) {
         a.solver_error = true;
         return a;
       }
@@ -465,6 +561,7 @@ Attempt solve_from(Workspace& ws, const KDL::Frame& target, const Eigen::VectorX
         a.position_error = pe;
         a.orientation_error = oe;
         e = e_new;
+        J.swap(J_new);
         lambda = std::max(lambda * 0.1, 1e-12);
         improved = true;
         break;
@@ -496,12 +593,11 @@ class LazyRng {
   std::optional<std::mt19937_64> rng_;
 };
 
-IkResult solve(Workspace& ws, const KDL::Frame& target, const Eigen::VectorXd& seed,
+IkResult solve(Workspace& ws, const Rigid& target, const Eigen::VectorXd& seed,
                const IkOptions& opt, LazyRng& lazy_rng) {
   const Robot::Model& m = ws.m;
   IkResult result;
-  const Eigen::Vector3d tp(target.p.x(), target.p.y(), target.p.z());
-  const bool unreachable = (tp - m.first_joint_origin).norm() > m.reach + opt.position_tolerance;
+  const bool unreachable = (target.p - m.first_joint_origin).norm() > m.reach + opt.position_tolerance;
 
   Attempt best = solve_from(ws, target, seed, opt);
   int iterations = best.iterations;
@@ -552,24 +648,6 @@ IkResult solve(Workspace& ws, const KDL::Frame& target, const Eigen::VectorXd& s
 
 void check_options(const IkOptions& o) { o.check(); }
 
-}  // namespace
-
-namespace {
-/// KDL's solvers allocate on construction, which is a measurable share of a warm-started
-/// solve; each thread keeps the last one it built. Keyed by a weak_ptr, so a workspace is only
-/// reused while the model whose chain it references is alive.
-Workspace& workspace_for(const std::shared_ptr<const Robot::Model>& model) {
-  struct Cache {
-    std::weak_ptr<const Robot::Model> owner;
-    std::unique_ptr<Workspace> ws;
-  };
-  thread_local Cache cache;
-  if (!cache.ws || cache.owner.lock() != model) {
-    cache.ws = std::make_unique<Workspace>(*model);
-    cache.owner = model;
-  }
-  return *cache.ws;
-}
 }  // namespace
 
 // ---------------------------------------------------------------- construction
@@ -655,9 +733,7 @@ void check_q(const Eigen::VectorXd& q, int dof, const std::string& what) {
 
 Pose Robot::forward_kinematics(const Eigen::VectorXd& q) const {
   check_q(q, dof(), "joint vector q");
-  Workspace& ws = workspace_for(model_);
-  if (ws.fk_at(q) < 0) throw std::runtime_error("KDL forward kinematics failed");
-  return to_pose(to_kdl(base_) * ws.F);
+  return to_pose(to_rigid(base_) * chain_at(*model_, q.data()));
 }
 
 std::vector<Pose> Robot::forward_kinematics(const Eigen::MatrixXd& q) const {
@@ -666,12 +742,11 @@ std::vector<Pose> Robot::forward_kinematics(const Eigen::MatrixXd& q) const {
                                 std::to_string(q.rows()) + " x " + std::to_string(q.cols()));
   }
   if (!q.allFinite()) throw std::invalid_argument("joint matrix q has a non-finite value");
-  Workspace& ws = workspace_for(model_);
-  const KDL::Frame base = to_kdl(base_);
+  const Rigid base = to_rigid(base_);
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows = q;
   std::vector<Pose> out(static_cast<std::size_t>(q.rows()));
   for (Eigen::Index i = 0; i < q.rows(); ++i) {
-    if (ws.fk_at(q.row(i).transpose()) < 0) throw std::runtime_error("KDL forward kinematics failed");
-    out[static_cast<std::size_t>(i)] = to_pose(base * ws.F);
+    out[static_cast<std::size_t>(i)] = to_pose(base * chain_at(*model_, rows.row(i).data()));
   }
   return out;
 }
@@ -681,9 +756,9 @@ IkResult Robot::inverse_kinematics(const Pose& target, const Eigen::VectorXd& se
   check_pose(target, "IK target");
   check_q(seed, dof(), "IK seed");
   check_options(options);
-  Workspace& ws = workspace_for(model_);
+  Workspace ws(*model_);
   LazyRng rng(options.seed);
-  const KDL::Frame base_target = to_kdl(base_).Inverse() * to_kdl(target);
+  const Rigid base_target = to_rigid(base_).inverse() * to_rigid(target);
   return solve(ws, base_target, seed, options, rng);
 }
 
@@ -696,9 +771,9 @@ PathIkResult Robot::inverse_kinematics_path(const std::vector<Pose>& waypoints,
   }
   check_q(seed, dof(), "IK seed");
   check_options(options);
-  Workspace& ws = workspace_for(model_);
+  Workspace ws(*model_);  // scratch reused along this path only
   LazyRng rng(options.seed);
-  const KDL::Frame base_inv = to_kdl(base_).Inverse();
+  const Rigid base_inv = to_rigid(base_).inverse();
   const auto n = static_cast<Eigen::Index>(waypoints.size());
   PathIkResult out;
   out.q.resize(n, dof());
@@ -712,7 +787,7 @@ PathIkResult Robot::inverse_kinematics_path(const std::vector<Pose>& waypoints,
   const Eigen::VectorXd& hi = model_->upper;
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    const KDL::Frame target = base_inv * to_kdl(waypoints[k]);
+    const Rigid target = base_inv * to_rigid(waypoints[k]);
     IkResult r;
     bool done = false;
     if (i >= 2 && out.status[k - 1] == IkStatus::Converged && out.status[k - 2] == IkStatus::Converged) {
@@ -765,24 +840,15 @@ std::vector<int> Robot::collision_link_joints() const {
 std::vector<Pose> Robot::link_poses(const Eigen::VectorXd& q) const {
   check_q(q, dof(), "joint vector q");
   const Model& m = *model_;
-  // One pass down the chain: frame of every segment tip.
-  std::vector<KDL::Frame> frames;
-  frames.reserve(m.chain.getNrOfSegments() + 1);
-  KDL::Frame T = to_kdl(base_);
-  frames.push_back(T);
-  unsigned j = 0;
-  for (unsigned s = 0; s < m.chain.getNrOfSegments(); ++s) {
-    const KDL::Segment& seg = m.chain.getSegment(s);
-    const bool moves = seg.getJoint().getType() != KDL::Joint::None;
-    T = T * seg.pose(moves ? q(j) : 0.0);
-    if (moves) ++j;
-    frames.push_back(T);
-  }
+  std::vector<Rigid> frames(m.joints.size());
+  chain_at<Eigen::MatrixXd>(m, q.data(), nullptr, frames.data());
+  const Rigid base = to_rigid(base_);
   std::vector<Pose> out;
   out.reserve(m.collision_links.size());
   for (std::size_t i = 0; i < m.collision_links.size(); ++i) {
-    out.push_back(to_pose(frames[static_cast<std::size_t>(m.collision_segment[i] + 1)] *
-                          m.collision_offset[i]));
+    const int j = m.collision_joint[i];
+    const Rigid& link = j < 0 ? Rigid{} : frames[static_cast<std::size_t>(j)];
+    out.push_back(to_pose(base * (link * m.collision_offset[i])));
   }
   return out;
 }
