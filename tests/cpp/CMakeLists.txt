@@ -10,6 +10,8 @@ foreach(source ${GCO_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE GCO_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
+# KDL is the reference the Eigen chain is checked against.
+target_link_libraries(test_robot_kdl PRIVATE gco::orocos_kdl urdfdom::urdfdom_model)
 
 # A downstream project must find the installed package and link gco::gco.
 add_test(NAME downstream_find_package
