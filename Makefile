@@ -5,6 +5,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 BUILD := build/py
 JOBS ?= 2
+EXTRAS ?= test
 APT_PACKAGES := g++ cmake ninja-build libeigen3-dev libfcl-dev libccd-dev liborocos-kdl-dev \
                 liburdfdom-dev libgtest-dev xvfb xdotool \
                 libgl1-mesa-dri
@@ -35,7 +36,7 @@ venv: $(VENV)/.stamp
 
 # Editable install with a persistent build dir: a second run only rebuilds what changed.
 install: venv
-	$(PY) -m pip install --quiet --no-build-isolation -e ".[test]" \
+	$(PY) -m pip install --quiet --no-build-isolation -e ".[$(EXTRAS)]" \
 	  --config-settings=build-dir=$(BUILD) \
 	  --config-settings=cmake.define.GCO_BUILD_TESTS=ON \
 	  --config-settings=build.verbose=false
@@ -58,7 +59,12 @@ sanitize: system-deps
 	cmake --build build/sanitize -j$(JOBS)
 	ASAN_OPTIONS=detect_leaks=0 ctest --test-dir build/sanitize --output-on-failure -j$(JOBS) -E downstream
 
+# The benchmarks; bench/peers.py needs the `bench` extra and Debian's python3-pykdl.
+BENCH_APT := python3-pykdl
 bench: setup
+	@dpkg-query -W -f='$${Status}' $(BENCH_APT) 2>/dev/null | grep -q "ok installed" || \
+	  { $(SUDO) apt-get update && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y $(BENCH_APT); }
+	$(MAKE) install EXTRAS=test,bench
 	for b in bench/*.py; do $(PY) $$b || exit 1; done
 
 clean:
