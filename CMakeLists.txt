@@ -44,6 +44,11 @@ file(GLOB GCO_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/*.cpp)
 file(GLOB GCO_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/include/gco/*.hpp)
 add_library(gco STATIC ${GCO_SOURCES} ${GCO_HEADERS})
 add_library(gco::gco ALIAS gco)
+# DTW's inner loops vectorise only when sqrt need not set errno (its argument is never < 0; the
+# result is the correctly rounded root either way).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/cpp/src/dtw.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+endif()
 set_target_properties(gco PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME gco)
 target_compile_features(gco PUBLIC cxx_std_17)
 target_include_directories(gco PUBLIC

@@ -417,13 +417,17 @@ ValueError
 
   m.def(
       "dtw",
-      [](const py::handle& a, const py::handle& b, Eigen::Index band) {
-        const Positions pa = positions_arg(a, "a");
-        const Positions pb = positions_arg(b, "b");
+      [](const py::handle& a, const py::handle& b, Eigen::Index band, double angle_scale) {
+        const py::array arr = py::array::ensure(a);
+        const bool poses = arr && arr.ndim() == 2 && arr.shape(1) == 7;
+        const Eigen::MatrixXd ma = poses ? matrix_arg(a, "a", 7, true) : Eigen::MatrixXd(positions_arg(a, "a"));
+        const Eigen::MatrixXd mb = poses ? matrix_arg(b, "b", 7, true) : Eigen::MatrixXd(positions_arg(b, "b"));
         DtwResult r;
         {
           py::gil_scoped_release release;
-          r = dtw(pa, pb, band);
+          r = poses ? dtw(ma.leftCols<3>(), ma.rightCols<4>(), mb.leftCols<3>(), mb.rightCols<4>(),
+                          angle_scale, band)
+                    : dtw(ma, mb, band);
         }
         py::array_t<std::int64_t> path({static_cast<py::ssize_t>(r.path.size()), py::ssize_t{2}});
         auto w = path.mutable_unchecked<2>();
@@ -433,20 +437,26 @@ ValueError
         }
         return py::make_tuple(r.cost, path);
       },
-      py::arg("a"), py::arg("b"), py::arg("band") = -1, R"doc(
-Exact dynamic time warping on positions (Euclidean local cost).
+      py::arg("a"), py::arg("b"), py::arg("band") = -1,
+      py::arg("angle_scale") = PreprocessOptions{}.angle_scale, R"doc(
+Exact dynamic time warping on positions or poses.
+
+Local cost, summed along the path: |p_a - p_b| (Euclidean distance; dtaidistance and tslearn
+instead take the root of the summed squared distances), plus angle_scale * angle(q_a, q_b) for
+poses: orientation weighted as preprocessing weighs arc length (metres per radian).
 
 Parameters
 ----------
-a : (N, 3) array
-b : (M, 3) array
+a : (N, 3) positions or (N, 7) poses (x, y, z, qx, qy, qz, qw)
+b : (M, 3) or (M, 7), as a
 band : int, default -1
     Sakoe-Chiba half-width |i - j| <= max(band, |N - M|); < 0 for none.
+angle_scale : float, metres per radian (default PreprocessOptions().angle_scale); poses only
 
 Returns
 -------
 cost : float
-    Sum of distances along the path.
+    Sum of local costs along the path.
 path : (K, 2) int64 array
     Index pairs (i in a, j in b) from (0, 0) to (N - 1, M - 1).
 )doc");

@@ -1,5 +1,10 @@
-// Exact dynamic time warping on positions. One O(nm) pass: two rolling rows of costs (the
-// full cost matrix is never stored) and a band-compact uint8 direction matrix for the path.
+// Exact dynamic time warping, one O(nm) pass over anti-diagonals: the cells of diagonal
+// k = i + j depend only on diagonals k − 1 and k − 2, so the inner loop has no carried
+// dependency and vectorises (row order chains every cell to its left neighbour: min + add
+// latency per cell). Three rolling diagonals of costs (the full matrix is never stored) and a
+// band-compact uint8 direction matrix, diagonal by diagonal, for the path. The arithmetic per
+// cell is the textbook one (no reassociation, no FMA), so costs and paths are those of the
+// row-order recurrence bit for bit.
 
 #include "gco/preprocessing.hpp"
 
@@ -10,14 +15,25 @@
 #include <stdexcept>
 #include <string>
 
+// Runtime dispatch to an AVX2 build of the two kernels where the CPU has it (GCC/Clang ifunc);
+// AVX2 without FMA, so both builds round identically.
+#if defined(__x86_64__) && defined(__ELF__) && !defined(__SANITIZE_ADDRESS__) && \
+    (defined(__clang__) ? __clang_major__ >= 14 : defined(__GNUC__))
+#define GCO_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define GCO_SIMD_CLONES
+#endif
+
 namespace gco {
 
 namespace {
 
-// Direction of the predecessor of a cell.
-constexpr std::uint8_t kDiagonal = 0;  // (i - 1, j - 1)
-constexpr std::uint8_t kUp = 1;        // (i - 1, j)
-constexpr std::uint8_t kLeft = 2;      // (i, j - 1)
+// Direction byte of a cell: bit 0 set when (i − 1, j) beat (i − 1, j − 1), bit 1 when
+// (i, j − 1) beat the better of those two. Predecessor: left if bit 1, else up if bit 0, else the
+// diagonal (ties prefer the diagonal, then up, then left). Bits, not a 0/1/2 code: the
+// comparisons then vectorise.
+constexpr std::uint8_t kUpBit = 1;
+constexpr std::uint8_t kLeftBit = 2;
 
 // 2^30 direction bytes (1 GiB) is already far beyond any demonstration; beyond it, ask for a band.
 constexpr std::size_t kMaxCells = std::size_t{1} << 30;
@@ -34,93 +50,101 @@ void check_sequence(const Positions& p, const char* name) {
   }
 }
 
-}  // namespace
+/// One diagonal: c[i] = d[i] + min(diag, up, left) with diag = p2[i − 1], up = p1[i − 1],
+/// left = p1[i], for i in [lo, hi]; dir[i − lo] as described at kUpBit.
+GCO_SIMD_CLONES
+void diagonal_step(const double* __restrict d, const double* __restrict p2,
+                   const double* __restrict p1, double* __restrict c, std::uint8_t* __restrict dir,
+                   std::ptrdiff_t lo, std::ptrdiff_t hi) {
+  const std::ptrdiff_t count = hi - lo + 1;
+  d += lo;
+  c += lo;
+  p2 += lo - 1;
+  p1 += lo - 1;
+  for (std::ptrdiff_t t = 0; t < count; ++t) {
+    const double dg = p2[t], up = p1[t], lf = p1[t + 1];
+    const double b1 = up < dg ? up : dg;
+    c[t] = (lf < b1 ? lf : b1) + d[t];
+    const std::int64_t u = up < dg, l = lf < b1;
+    dir[t] = static_cast<std::uint8_t>(u | (l << 1));
+  }
+}
 
-DtwResult dtw(const Positions& a, const Positions& b, Eigen::Index band) {
-  check_sequence(a, "a");
-  check_sequence(b, "b");
-  const Eigen::Index n = a.rows();
-  const Eigen::Index m = b.rows();
+/// Euclidean distances d[i] = |a_i − b_{k−i}| for i in [lo, hi]; r* point at b reversed,
+/// shifted so that r[i] = b[k − i].
+GCO_SIMD_CLONES
+void position_costs(const double* __restrict ax, const double* __restrict ay,
+                    const double* __restrict az, const double* __restrict rx,
+                    const double* __restrict ry, const double* __restrict rz, double* __restrict d, std::ptrdiff_t lo, std::ptrdiff_t hi) {
+  for (std::ptrdiff_t i = lo; i <= hi; ++i) {
+    const double dx = ax[i] - rx[i], dy = ay[i] - ry[i], dz = az[i] - rz[i];
+    d[i] = std::sqrt(dx * dx + dy * dy + dz * dz);
+  }
+}
+
+/// The DP over anti-diagonals; `costs(k, lo, hi, d)` fills d[i] with the local cost of cell
+/// (i, k − i) for i in [lo, hi].
+template <class Costs>
+DtwResult dtw_diagonals(Eigen::Index n, Eigen::Index m, Eigen::Index band, Costs&& costs) {
   const Eigen::Index diff = n > m ? n - m : m - n;
   // The band must contain |n - m|, otherwise the end cell (n-1, m-1) is unreachable.
   const Eigen::Index w = band < 0 ? std::max(n, m) : std::max(band, diff);
-  auto lo_of = [&](Eigen::Index i) { return std::max<Eigen::Index>(0, i - w); };
-  auto hi_of = [&](Eigen::Index i) { return std::min<Eigen::Index>(m - 1, i + w); };
+  const Eigen::Index diagonals = n + m - 1;
+  // Rows of diagonal k: 0 <= i < n, 0 <= k - i < m, |2i - k| <= w.
+  auto lo_of = [&](Eigen::Index k) {
+    return std::max({Eigen::Index{0}, k - (m - 1), (k - w + 1) / 2 > 0 ? (k - w + 1) / 2 : 0});
+  };
+  auto hi_of = [&](Eigen::Index k) { return std::min({n - 1, k, (k + w) / 2}); };
 
-  std::vector<std::size_t> offset(static_cast<std::size_t>(n) + 1, 0);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const auto width = static_cast<std::size_t>(hi_of(i) - lo_of(i) + 1);
-    offset[static_cast<std::size_t>(i) + 1] = offset[static_cast<std::size_t>(i)] + width;
-    if (offset[static_cast<std::size_t>(i) + 1] > kMaxCells) {
+  std::vector<std::size_t> offset(static_cast<std::size_t>(diagonals) + 1, 0);
+  std::vector<Eigen::Index> lo(static_cast<std::size_t>(diagonals));
+  for (Eigen::Index k = 0; k < diagonals; ++k) {
+    const Eigen::Index l = lo_of(k), h = hi_of(k);
+    lo[static_cast<std::size_t>(k)] = l;
+    const auto width = static_cast<std::size_t>(h >= l ? h - l + 1 : 0);
+    offset[static_cast<std::size_t>(k) + 1] = offset[static_cast<std::size_t>(k)] + width;
+    if (offset[static_cast<std::size_t>(k) + 1] > kMaxCells) {
       throw std::invalid_argument("dtw: " + std::to_string(n) + " x " + std::to_string(m) +
                                   " exceeds 2^30 cells; pass a Sakoe-Chiba band");
     }
   }
   std::vector<std::uint8_t> dir(offset.back());
 
-  // Contiguous coordinates of b (Positions is column-major: each column is contiguous).
-  const double* bx = b.data();
-  const double* by = bx + m;
-  const double* bz = by + m;
   const double inf = std::numeric_limits<double>::infinity();
-  // Row buffers shifted by one: slot j + 1 holds column j, slot 0 is the j = -1 sentinel (inf).
-  std::vector<double> prev(static_cast<std::size_t>(m) + 2, inf);
-  std::vector<double> cur(static_cast<std::size_t>(m) + 2, inf);
-  std::vector<double> dist(static_cast<std::size_t>(m));
-
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Index lo = lo_of(i);
-    const Eigen::Index hi = hi_of(i);
-    const double ax = a(i, 0), ay = a(i, 1), az = a(i, 2);
-    double* d = dist.data();
-    for (Eigen::Index j = lo; j <= hi; ++j) {  // separate loop so the sqrt vectorises
-      const double dx = ax - bx[j], dy = ay - by[j], dz = az - bz[j];
-      d[j] = std::sqrt(dx * dx + dy * dy + dz * dz);
-    }
-    std::uint8_t* row_dir = dir.data() + offset[static_cast<std::size_t>(i)] - lo;
-    double* c = cur.data() + 1;         // c[j] = D(i, j), c[-1] = sentinel
-    const double* p = prev.data() + 1;  // p[j] = D(i - 1, j)
-    c[lo - 1] = inf;                    // (i, lo - 1) lies outside the band
-    if (i == 0) {
-      double acc = 0.0;
-      for (Eigen::Index j = lo; j <= hi; ++j) {
-        acc += d[j];
-        c[j] = acc;
-        row_dir[j] = kLeft;
-      }
-      row_dir[0] = kDiagonal;  // the start; never followed
+  // Three diagonals indexed by row, shifted by one: slot i + 1 holds row i, slot 0 is i = −1.
+  const auto width = static_cast<std::size_t>(n) + 2;
+  std::vector<double> buf(3 * width, inf), dist(width);
+  double* diag[3] = {buf.data() + 1, buf.data() + width + 1, buf.data() + 2 * width + 1};
+  double* d = dist.data() + 1;
+  for (Eigen::Index k = 0; k < diagonals; ++k) {
+    const Eigen::Index l = lo[static_cast<std::size_t>(k)], h = hi_of(k);
+    double* c = diag[k % 3];
+    const double* p1 = diag[(k + 2) % 3];  // k − 1
+    const double* p2 = diag[(k + 1) % 3];  // k − 2
+    costs(k, l, h, d);
+    std::uint8_t* out = dir.data() + offset[static_cast<std::size_t>(k)];
+    if (k == 0) {
+      c[0] = d[0];
+      out[0] = 0;  // the start; never followed
     } else {
-      for (Eigen::Index j = lo; j <= hi; ++j) {
-        double best = p[j - 1];
-        std::uint8_t k = kDiagonal;
-        if (p[j] < best) {
-          best = p[j];
-          k = kUp;
-        }
-        if (c[j - 1] < best) {
-          best = c[j - 1];
-          k = kLeft;
-        }
-        c[j] = best + d[j];
-        row_dir[j] = k;
-      }
+      diagonal_step(d, p2, p1, c, out, l, h);
     }
-    // The next row may read (i, hi + 1) as its "up" neighbour: outside this row's band.
-    if (hi + 1 < m) c[hi + 1] = inf;
-    std::swap(prev, cur);
+    // Later diagonals read this one at rows lo − 1 and hi + 1: outside the band there.
+    c[l - 1] = inf;
+    c[h + 1] = inf;
   }
 
   DtwResult result;
-  result.cost = prev[static_cast<std::size_t>(m)];
+  result.cost = diag[(diagonals - 1) % 3][n - 1];
   result.path.reserve(static_cast<std::size_t>(n + m));
   Eigen::Index i = n - 1, j = m - 1;
   result.path.emplace_back(i, j);
   while (i > 0 || j > 0) {
-    const std::uint8_t k = dir[offset[static_cast<std::size_t>(i)] +
-                               static_cast<std::size_t>(j - lo_of(i))];
-    if (i == 0 || k == kLeft) {
+    const auto k = static_cast<std::size_t>(i + j);
+    const std::uint8_t step = dir[offset[k] + static_cast<std::size_t>(i - lo[k])];
+    if (i == 0 || (step & kLeftBit)) {
       --j;
-    } else if (j == 0 || k == kUp) {
+    } else if (j == 0 || (step & kUpBit)) {
       --i;
     } else {
       --i;
@@ -130,6 +154,68 @@ DtwResult dtw(const Positions& a, const Positions& b, Eigen::Index band) {
   }
   std::reverse(result.path.begin(), result.path.end());
   return result;
+}
+
+/// Column i of p, b reversed: rev(p)[t] = p[m − 1 − t], so b[k − i] = rev[m − 1 − k + i].
+std::vector<double> reversed_columns(const Positions& p) {
+  const Eigen::Index m = p.rows();
+  std::vector<double> r(static_cast<std::size_t>(3 * m));
+  for (int c = 0; c < 3; ++c)
+    for (Eigen::Index t = 0; t < m; ++t) r[static_cast<std::size_t>(c * m + t)] = p(m - 1 - t, c);
+  return r;
+}
+
+}  // namespace
+
+DtwResult dtw(const Positions& a, const Positions& b, Eigen::Index band) {
+  check_sequence(a, "a");
+  check_sequence(b, "b");
+  const Eigen::Index n = a.rows(), m = b.rows();
+  const double* ax = a.data();  // column-major: each coordinate contiguous
+  const std::vector<double> rb = reversed_columns(b);
+  return dtw_diagonals(n, m, band, [&](Eigen::Index k, Eigen::Index lo, Eigen::Index hi, double* d) {
+    const std::ptrdiff_t shift = m - 1 - k;  // r[i] = rev[shift + i] = b[k − i]
+    position_costs(ax, ax + n, ax + 2 * n, rb.data() + shift, rb.data() + m + shift,
+                   rb.data() + 2 * m + shift, d, lo, hi);
+  });
+}
+
+DtwResult dtw(const Positions& a, const Quaternions& qa, const Positions& b,
+              const Quaternions& qb, double angle_scale, Eigen::Index band) {
+  check_sequence(a, "a");
+  check_sequence(b, "b");
+  if (qa.rows() != a.rows() || qb.rows() != b.rows()) {
+    throw std::invalid_argument("dtw: each sequence needs one quaternion per position");
+  }
+  if (!std::isfinite(angle_scale) || angle_scale < 0.0) {
+    throw std::invalid_argument("dtw: angle_scale must be finite and >= 0, got " +
+                                std::to_string(angle_scale));
+  }
+  // Unit rows once (rotation_angle assumes unit quaternions).
+  auto unit = [](const Quaternions& q, const char* name) {
+    Quaternions u(q.rows(), 4);
+    for (Eigen::Index i = 0; i < q.rows(); ++i) {
+      const double norm = q.row(i).norm();
+      if (!std::isfinite(norm) || norm < 1e-12) {
+        throw std::invalid_argument(std::string("dtw: quaternion ") + std::to_string(i) + " of " +
+                                    name + " is zero or not finite");
+      }
+      u.row(i) = q.row(i) / norm;
+    }
+    return u;
+  };
+  const Quaternions ua = unit(qa, "a"), ub = unit(qb, "b");
+  const Eigen::Index n = a.rows(), m = b.rows();
+  const double* ax = a.data();
+  const std::vector<double> rb = reversed_columns(b);
+  return dtw_diagonals(n, m, band, [&](Eigen::Index k, Eigen::Index lo, Eigen::Index hi, double* d) {
+    const std::ptrdiff_t shift = m - 1 - k;
+    position_costs(ax, ax + n, ax + 2 * n, rb.data() + shift, rb.data() + m + shift,
+                   rb.data() + 2 * m + shift, d, lo, hi);
+    for (Eigen::Index i = lo; i <= hi; ++i) {
+      d[i] += angle_scale * rotation_angle(quaternion_at(ua, i), quaternion_at(ub, k - i));
+    }
+  });
 }
 
 }  // namespace gco

@@ -51,17 +51,29 @@ Demonstration resample(const Demonstration& demo, Eigen::Index n,
 
 /// Result of DTW: total cost and the warping path from (0, 0) to (rows(a) − 1, rows(b) − 1).
 struct DtwResult {
-  double cost = 0.0;  ///< sum of Euclidean distances along the path
+  double cost = 0.0;  ///< sum of the local costs along the path
   std::vector<std::pair<Eigen::Index, Eigen::Index>> path;  ///< (index in a, index in b), monotone
 };
 
-/// Exact DTW on positions (Euclidean local cost, steps (1,1), (1,0), (0,1)). `band` < 0: no
-/// constraint; otherwise a Sakoe–Chiba band |i − j| ≤ max(band, |n − m|) (widened so that the end
-/// is reachable). Ties prefer the diagonal, then (i − 1, j), then (i, j − 1). One O(nm) pass with
-/// two rolling cost rows and a band-compact uint8 direction matrix for the path. Throws
+/// Exact DTW on positions. Local cost: the Euclidean distance |a_i − b_j|, summed along the path
+/// (not the root of summed squares that dtaidistance and tslearn use). Steps (1,1), (1,0),
+/// (0,1). `band` < 0: no constraint; otherwise a Sakoe–Chiba band |i − j| ≤ max(band, |n − m|)
+/// (widened so that the end is reachable). Ties prefer the diagonal, then (i − 1, j), then
+/// (i, j − 1). One O(nm) pass over anti-diagonals (vectorised) with three rolling cost
+/// diagonals and a band-compact uint8 direction matrix for the path. Throws
 /// std::invalid_argument on an empty or non-finite input, or when the direction matrix would
 /// exceed 2^30 cells (use a band).
 DtwResult dtw(const Positions& a, const Positions& b, Eigen::Index band = -1);
+
+/// Exact DTW on poses, weighted as preprocessing weighs arc length: local cost
+/// |p_a − p_b| + angle_scale · θ(q_a, q_b), θ the rotation angle between the orientations
+/// (rotation_angle; quaternion rows normalised, sign-invariant) and angle_scale in metres per
+/// radian (PreprocessOptions::angle_scale). Otherwise as dtw() on positions; angle_scale = 0
+/// gives exactly that result. Throws std::invalid_argument also on a quaternion count that
+/// differs from the positions, a zero or non-finite quaternion, or a negative or non-finite
+/// angle_scale.
+DtwResult dtw(const Positions& a, const Quaternions& qa, const Positions& b,
+              const Quaternions& qb, double angle_scale, Eigen::Index band = -1);
 
 /// What smooth() did to one demonstration.
 struct Smoothed {
