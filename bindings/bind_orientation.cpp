@@ -26,12 +26,34 @@ py::array_t<double> quat_to_array(const Eigen::Quaterniond& q) {
   return out;
 }
 
+/// (S, K, 4) sets and optional (S, K) weights → (S, 4) averages.
+py::array_t<double> average_quaternion_sets(const py::array& q, const py::handle& weights) {
+  const auto sets = q.shape(0), k = q.shape(1);
+  if (q.shape(2) != 4 || k == 0) {
+    throw py::value_error("q must have shape (S, K, 4) with K >= 1, got (" + std::to_string(sets) +
+                          ", " + std::to_string(k) + ", " + std::to_string(q.shape(2)) + ")");
+  }
+  const RowMatrix flat = matrix_arg(q.attr("reshape")(sets, 4 * k), "q", 4 * k, false, true);
+  RowMatrix w;
+  if (!weights.is_none()) w = matrix_arg(weights, "weights", k);
+  Quaternions out;
+  {
+    py::gil_scoped_release release;
+    out = average_quaternions(flat, w);
+  }
+  py::array_t<double> result({static_cast<py::ssize_t>(sets), py::ssize_t{4}});
+  Eigen::Map<RowMatrix>(result.mutable_data(), sets, 4) = out;
+  return result;
+}
+
 }  // namespace
 
 void bind_orientation(py::module_& m) {
   m.def(
       "average_quaternion",
-      [](const py::handle& q, const py::handle& weights) {
+      [](const py::handle& q, const py::handle& weights) -> py::array_t<double> {
+        const py::array arr = py::array::ensure(q);
+        if (arr && arr.ndim() == 3) return average_quaternion_sets(arr, weights);
         const Quaternions qs = matrix_arg(q, "q", 4, true, true);
         Eigen::VectorXd w;
         if (!weights.is_none()) {
@@ -49,11 +71,12 @@ Markley et al. (2007) average quaternion (paper Eq. 7-9).
 Parameters
 ----------
 q : (N, 4) array of quaternions (x, y, z, w); rows are normalised, signs do not matter.
-weights : (N,) array of positive weights, optional (default all 1).
+    Or (S, K, 4): S sets of K, averaged in one call (the GIL released).
+weights : (N,) array of positive weights, optional (default all 1); (S, K) with sets.
 
 Returns
 -------
-(4,) array
+(4,) array, or (S, 4) for sets (row s exactly the average of set s alone)
     The unit eigenvector of the largest eigenvalue of M = Σ w_i q_i q_iᵀ, with w >= 0.
 
 Raises

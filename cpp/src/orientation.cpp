@@ -69,6 +69,42 @@ Eigen::Quaterniond average_quaternion(const Quaternions& q, const Eigen::VectorX
   return largest_eigenvector(M);
 }
 
+Quaternions average_quaternions(
+    const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>& q,
+    const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>& weights) {
+  const Eigen::Index sets = q.rows(), k = q.cols() / 4;
+  if (q.cols() % 4 != 0 || k == 0) {
+    throw std::invalid_argument("average_quaternions: each set needs K >= 1 quaternions of 4 values, got " +
+                                std::to_string(q.cols()) + " columns");
+  }
+  const bool weighted = weights.size() > 0;
+  if (weighted && (weights.rows() != sets || weights.cols() != k)) {
+    throw std::invalid_argument("average_quaternions: weights are " + std::to_string(weights.rows()) +
+                                " x " + std::to_string(weights.cols()) + " for " +
+                                std::to_string(sets) + " sets of " + std::to_string(k));
+  }
+  Quaternions out(sets, 4);
+  for (Eigen::Index s = 0; s < sets; ++s) {
+    // The same accumulation and eigen-solver as one call: the batch equals the loop bit for bit.
+    Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
+    for (Eigen::Index i = 0; i < k; ++i) {
+      const double w = weighted ? weights(s, i) : 1.0;
+      if (!std::isfinite(w) || !(w > 0.0)) {
+        throw std::invalid_argument("average_quaternion: set " + std::to_string(s) + ", weight " +
+                                    std::to_string(i) + " must be positive and finite, got " +
+                                    std::to_string(w));
+      }
+      try {
+        accumulate(M, q.row(s).segment<4>(4 * i).transpose(), w, i);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument("average_quaternion: set " + std::to_string(s) + ": " + e.what());
+      }
+    }
+    set_quaternion(out, s, largest_eigenvector(M));
+  }
+  return out;
+}
+
 Eigen::Index insertion_point(const GeneralizedCylinder& gc, const InsertionWindow& window) {
   window.check();
   const Eigen::Index n = gc.sections();

@@ -19,6 +19,15 @@ namespace gco {
 Eigen::Quaterniond average_quaternion(const Quaternions& q,
                                       const Eigen::VectorXd& weights = Eigen::VectorXd());
 
+/// Batched average_quaternion (one call for many sections): S sets of K quaternions, set s in row s of `q` (S × 4K, its
+/// quaternion k in columns 4k..4k+3 as (x, y, z, w): a C-order (S, K, 4) array viewed as
+/// S × 4K); `weights` S × K, or empty for all 1. Row s of the result (S × 4) is exactly
+/// average_quaternion of set s. Throws as average_quaternion (naming the set), or on a q whose
+/// column count is not a positive multiple of 4 or weights of another shape.
+Quaternions average_quaternions(
+    const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>& q,
+    const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>& weights);
+
 /// Fractions of the sections searched for the insertion point: excludes the shared starts and
 /// ends where the demos coincide by construction (translated to one target, all end there).
 struct InsertionWindow {
