@@ -21,9 +21,60 @@ void accumulate(Eigen::Matrix4d& M, const Eigen::Vector4d& q, double w, Eigen::I
   M.noalias() += w * u * u.transpose();
 }
 
-Eigen::Quaterniond largest_eigenvector(const Eigen::Matrix4d& M) {
+double det3(const Eigen::Matrix4d& A, int skip_row, int skip_col) {
+  int r[3], c[3];
+  for (int i = 0, a = 0, b = 0; i < 4; ++i) {
+    if (i != skip_row) r[a++] = i;
+    if (i != skip_col) c[b++] = i;
+  }
+  return A(r[0], c[0]) * (A(r[1], c[1]) * A(r[2], c[2]) - A(r[1], c[2]) * A(r[2], c[1])) -
+         A(r[0], c[1]) * (A(r[1], c[0]) * A(r[2], c[2]) - A(r[1], c[2]) * A(r[2], c[0])) +
+         A(r[0], c[2]) * (A(r[1], c[0]) * A(r[2], c[1]) - A(r[1], c[1]) * A(r[2], c[0]));
+}
+
+/// The unit eigenvector of the largest eigenvalue of the symmetric PSD M (Davenport's q-method
+/// solved as QUEST does): λ by Newton on the characteristic polynomial from trace(M) >= λmax
+/// (monotone from above: every root is real), refined to its floating-point limit, then the
+/// eigenvector as the largest column of adj(M − λI) = Π(λ_i − λ) v vᵀ. When the top eigenvalue
+/// is (nearly) repeated that column vanishes and the full symmetric eigensolver decides.
+Eigen::Vector4d top_eigenvector(const Eigen::Matrix4d& M) {
+  const Eigen::Matrix4d M2 = M * M;
+  const double t1 = M.trace(), t2 = M2.trace(), t3 = (M2 * M).trace();
+  // det(λI − M) = λ⁴ + c3 λ³ + c2 λ² + c1 λ + c0 (Faddeev–LeVerrier / Newton's identities).
+  const double c3 = -t1;
+  const double c2 = 0.5 * (t1 * t1 - t2);
+  const double c1 = -(t1 * t1 * t1 - 3.0 * t1 * t2 + 2.0 * t3) / 6.0;
+  const double c0 = M.determinant();
+  double lambda = t1;
+  for (int it = 0; it < 100; ++it) {
+    const double p = (((lambda + c3) * lambda + c2) * lambda + c1) * lambda + c0;
+    const double dp = ((4.0 * lambda + 3.0 * c3) * lambda + 2.0 * c2) * lambda + c1;
+    if (!(dp > 0.0)) break;
+    const double next = lambda - p / dp;
+    if (!(next < lambda)) break;  // no more progress from above: converged
+    lambda = next;
+  }
+  const Eigen::Matrix4d A = M - lambda * Eigen::Matrix4d::Identity();
+  int best = 0;
+  double diag[4];
+  for (int j = 0; j < 4; ++j) {
+    diag[j] = std::abs(det3(A, j, j));  // ∝ v_j²
+    if (diag[j] > diag[best]) best = j;
+  }
+  const double top = diag[best];
+  const double scale = std::max(t1, 1e-300);
+  if (top > 1e-9 * scale * scale * scale) {
+    Eigen::Vector4d v;
+    for (int i = 0; i < 4; ++i) v(i) = ((i + best) % 2 ? -1.0 : 1.0) * det3(A, best, i);
+    const double norm = v.norm();
+    if (std::isfinite(norm) && norm > 0.0) return v / norm;
+  }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(M);
-  Eigen::Vector4d v = es.eigenvectors().col(3);  // eigenvalues ascending
+  return es.eigenvectors().col(3);  // eigenvalues ascending
+}
+
+Eigen::Quaterniond largest_eigenvector(const Eigen::Matrix4d& M) {
+  Eigen::Vector4d v = top_eigenvector(M);
   if (v(3) < 0.0) v = -v;
   v.normalize();
   return Eigen::Quaterniond(v(3), v(0), v(1), v(2));

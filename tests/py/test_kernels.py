@@ -143,3 +143,18 @@ def test_fk_and_ik_from_threads_equal_the_serial_results():
         for got in ex.map(work, range(20)):  # 4 threads x 5 rounds
             for a, b in zip(got, serial):
                 assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("quats", [
+    [[0, 0, 0, 1], [1, 0, 0, 0]],                       # top eigenvalue repeated: any mix is an average
+    [[0, 0, 0, 1], [0, 0, 0, 1], [0, 1, 0, 0], [0, 1, 0, 0]],
+    [[0, 0, 0, 1]] * 3,                                 # rank one
+    [[1e-9, 0, 0, 1], [0, 1e-9, 0, 1], [0, 0, 1e-9, 1]],  # nearly identical
+])
+def test_quaternion_average_is_a_top_eigenvector_in_degenerate_sets(quats):
+    q = np.asarray(quats, float)
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    M = q.T @ q
+    for got in (gco.average_quaternion(q), gco.average_quaternion(q[None])[0]):
+        assert np.linalg.norm(got) == pytest.approx(1.0, abs=1e-12)
+        assert got @ M @ got == pytest.approx(np.linalg.eigvalsh(M)[-1], abs=1e-12)
