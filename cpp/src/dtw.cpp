@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -83,9 +84,15 @@ void position_costs(const double* __restrict ax, const double* __restrict ay,
 }
 
 /// The DP over anti-diagonals; `costs(k, lo, hi, d)` fills d[i] with the local cost of cell
-/// (i, k − i) for i in [lo, hi].
+/// (i, k − i) for i in [lo, hi]. With a finite `bound` (the cost of some admissible path) cells
+/// are pruned as in PrunedDTW: a cell is computed only if a predecessor was computed with a cost
+/// <= bound. A cell whose true cost is <= bound has all its cheapest predecessors <= bound too,
+/// so by induction it is computed exactly, with the same comparisons: the optimal path (every
+/// prefix <= the total <= bound) and its cost are unchanged; only cells that cannot be on it are
+/// skipped or overestimated. Returns cost inf (no path) when the end was pruned.
 template <class Costs>
-DtwResult dtw_diagonals(Eigen::Index n, Eigen::Index m, Eigen::Index band, Costs&& costs) {
+DtwResult dtw_diagonals(Eigen::Index n, Eigen::Index m, Eigen::Index band, Costs&& costs,
+                        double bound = std::numeric_limits<double>::infinity()) {
   const Eigen::Index diff = n > m ? n - m : m - n;
   // The band must contain |n - m|, otherwise the end cell (n-1, m-1) is unreachable.
   const Eigen::Index w = band < 0 ? std::max(n, m) : std::max(band, diff);
@@ -108,40 +115,93 @@ DtwResult dtw_diagonals(Eigen::Index n, Eigen::Index m, Eigen::Index band, Costs
                                   " exceeds 2^30 cells; pass a Sakoe-Chiba band");
     }
   }
-  std::vector<std::uint8_t> dir(offset.back());
+  // Only the computed cells are written and only path cells read: no need to zero it.
+  std::unique_ptr<std::uint8_t[]> dir(new std::uint8_t[std::max<std::size_t>(offset.back(), 1)]);
 
   const double inf = std::numeric_limits<double>::infinity();
+  const bool prune = bound < inf;
   // Three diagonals indexed by row, shifted by one: slot i + 1 holds row i, slot 0 is i = −1.
+  // valid[b]: rows of buffer b that hold this diagonal's value or inf (not a stale one).
   const auto width = static_cast<std::size_t>(n) + 2;
   std::vector<double> buf(3 * width, inf), dist(width);
   double* diag[3] = {buf.data() + 1, buf.data() + width + 1, buf.data() + 2 * width + 1};
+  Eigen::Index vlo[3] = {-1, -1, -1}, vhi[3] = {n, n, n};
+  auto make_valid = [&](int b, Eigen::Index from, Eigen::Index to) {  // rows [from, to] read next
+    if (from > to) return;
+    if (to < vlo[b] || from > vhi[b]) {
+      std::fill(diag[b] + from, diag[b] + to + 1, inf);
+      vlo[b] = from;
+      vhi[b] = to;
+      return;
+    }
+    if (from < vlo[b]) std::fill(diag[b] + from, diag[b] + vlo[b], inf);
+    if (to > vhi[b]) std::fill(diag[b] + vhi[b] + 1, diag[b] + to + 1, inf);
+    vlo[b] = std::min(vlo[b], from);
+    vhi[b] = std::max(vhi[b], to);
+  };
+  // Rows of diagonals k − 1 and k − 2 whose cost is <= bound (empty: first > last).
+  Eigen::Index live1_a = 0, live1_b = -1, live2_a = 0, live2_b = -1;
+  bool end_computed = false;
   double* d = dist.data() + 1;
   for (Eigen::Index k = 0; k < diagonals; ++k) {
     const Eigen::Index l = lo[static_cast<std::size_t>(k)], h = hi_of(k);
-    double* c = diag[k % 3];
-    const double* p1 = diag[(k + 2) % 3];  // k − 1
-    const double* p2 = diag[(k + 1) % 3];  // k − 2
-    costs(k, l, h, d);
-    std::uint8_t* out = dir.data() + offset[static_cast<std::size_t>(k)];
-    if (k == 0) {
-      c[0] = d[0];
-      out[0] = 0;  // the start; never followed
-    } else {
-      diagonal_step(d, p2, p1, c, out, l, h);
+    const int cb = static_cast<int>(k % 3), b1 = static_cast<int>((k + 2) % 3),
+              b2 = static_cast<int>((k + 1) % 3);
+    double* c = diag[cb];
+    Eigen::Index s = l, e = h;
+    if (prune && k > 0) {
+      Eigen::Index from = n, to = -1;
+      if (live1_a <= live1_b) from = std::min(from, live1_a), to = std::max(to, live1_b + 1);
+      if (live2_a <= live2_b) from = std::min(from, live2_a + 1), to = std::max(to, live2_b + 1);
+      s = std::max(s, from);
+      e = std::min(e, to);
     }
-    // Later diagonals read this one at rows lo − 1 and hi + 1: outside the band there.
-    c[l - 1] = inf;
-    c[h + 1] = inf;
+    Eigen::Index live_a = 0, live_b = -1;
+    if (s <= e) {
+      std::uint8_t* out = dir.get() + offset[static_cast<std::size_t>(k)] + (s - l);
+      costs(k, s, e, d);
+      if (k == 0) {
+        c[0] = d[0];
+        out[0] = 0;  // the start; never followed
+      } else {
+        make_valid(b1, s - 1, e);
+        make_valid(b2, s - 1, e - 1);
+        diagonal_step(d, diag[b2], diag[b1], c, out, s, e);
+      }
+      // Later diagonals read this one at rows s − 1 and e + 1: not computed there.
+      c[s - 1] = inf;
+      c[e + 1] = inf;
+      vlo[cb] = s - 1;
+      vhi[cb] = e + 1;
+      if (prune) {
+        for (Eigen::Index i = s; i <= e; ++i)
+          if (c[i] <= bound) { live_a = i; break; }
+        for (Eigen::Index i = e; i >= live_a; --i)
+          if (c[i] <= bound) { live_b = i; break; }
+      }
+      end_computed = k == diagonals - 1 && s <= n - 1 && n - 1 <= e;
+    } else {
+      vlo[cb] = 0;  // nothing valid
+      vhi[cb] = -1;
+    }
+    live2_a = live1_a;
+    live2_b = live1_b;
+    live1_a = live_a;
+    live1_b = live_b;
   }
 
   DtwResult result;
+  if (!end_computed) {
+    result.cost = inf;
+    return result;
+  }
   result.cost = diag[(diagonals - 1) % 3][n - 1];
   result.path.reserve(static_cast<std::size_t>(n + m));
   Eigen::Index i = n - 1, j = m - 1;
   result.path.emplace_back(i, j);
   while (i > 0 || j > 0) {
     const auto k = static_cast<std::size_t>(i + j);
-    const std::uint8_t step = dir[offset[k] + static_cast<std::size_t>(i - lo[k])];
+    const std::uint8_t step = dir.get()[offset[k] + static_cast<std::size_t>(i - lo[k])];
     if (i == 0 || (step & kLeftBit)) {
       --j;
     } else if (j == 0 || (step & kUpBit)) {
@@ -154,6 +214,24 @@ DtwResult dtw_diagonals(Eigen::Index n, Eigen::Index m, Eigen::Index band, Costs
   }
   std::reverse(result.path.begin(), result.path.end());
   return result;
+}
+
+/// Exact DTW, pruned: a cheap run in a narrow band (its path is admissible, so its cost bounds
+/// the optimum) gives the bound for the full run. Falls back to the unpruned run should the
+/// bound ever prune the end (it cannot, up to the rounding margin).
+template <class Costs>
+DtwResult exact_dtw(Eigen::Index n, Eigen::Index m, Eigen::Index band, Costs&& costs) {
+  const Eigen::Index diff = n > m ? n - m : m - n;
+  const Eigen::Index w = band < 0 ? std::max(n, m) : std::max(band, diff);
+  const Eigen::Index narrow = std::max(diff, std::max(n, m) / 20);
+  if (n * m >= 4096 && 4 * narrow < w) {
+    const double bound = dtw_diagonals(n, m, narrow, costs).cost;
+    if (std::isfinite(bound)) {
+      DtwResult r = dtw_diagonals(n, m, band, costs, bound * (1.0 + 1e-9));
+      if (std::isfinite(r.cost)) return r;
+    }
+  }
+  return dtw_diagonals(n, m, band, costs);
 }
 
 /// Column i of p, b reversed: rev(p)[t] = p[m − 1 − t], so b[k − i] = rev[m − 1 − k + i].
@@ -173,7 +251,7 @@ DtwResult dtw(const Positions& a, const Positions& b, Eigen::Index band) {
   const Eigen::Index n = a.rows(), m = b.rows();
   const double* ax = a.data();  // column-major: each coordinate contiguous
   const std::vector<double> rb = reversed_columns(b);
-  return dtw_diagonals(n, m, band, [&](Eigen::Index k, Eigen::Index lo, Eigen::Index hi, double* d) {
+  return exact_dtw(n, m, band, [&](Eigen::Index k, Eigen::Index lo, Eigen::Index hi, double* d) {
     const std::ptrdiff_t shift = m - 1 - k;  // r[i] = rev[shift + i] = b[k − i]
     position_costs(ax, ax + n, ax + 2 * n, rb.data() + shift, rb.data() + m + shift,
                    rb.data() + 2 * m + shift, d, lo, hi);
@@ -208,7 +286,7 @@ DtwResult dtw(const Positions& a, const Quaternions& qa, const Positions& b,
   const Eigen::Index n = a.rows(), m = b.rows();
   const double* ax = a.data();
   const std::vector<double> rb = reversed_columns(b);
-  return dtw_diagonals(n, m, band, [&](Eigen::Index k, Eigen::Index lo, Eigen::Index hi, double* d) {
+  return exact_dtw(n, m, band, [&](Eigen::Index k, Eigen::Index lo, Eigen::Index hi, double* d) {
     const std::ptrdiff_t shift = m - 1 - k;
     position_costs(ax, ax + n, ax + 2 * n, rb.data() + shift, rb.data() + m + shift,
                    rb.data() + 2 * m + shift, d, lo, hi);

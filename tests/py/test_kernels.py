@@ -47,9 +47,10 @@ def corpus(seed: int, n: int) -> gco.Demonstration:
     return gco.resample(demo, n)
 
 
-@pytest.mark.parametrize("seeds", [(0, 1), (2, 3), (4, 5)])
-def test_dtw_on_a_demonstration_corpus_is_the_brute_force_path(seeds):
-    a, b = (corpus(s, 120 + 7 * s) for s in seeds)
+@pytest.mark.parametrize("seeds,n", [((0, 1), 120), ((2, 3), 120), ((4, 5), 260)])
+def test_dtw_on_a_demonstration_corpus_is_the_brute_force_path(seeds, n):
+    # Sizes where the pruned DP skips most cells: the path and cost must still be the brute force's.
+    a, b = (corpus(s, n + 7 * s) for s in seeds)
     pa, pb = np.asarray(a.positions), np.asarray(b.positions)
     want_cost, want_path = brute_dtw(np.linalg.norm(pa[:, None] - pb[None], axis=2))
     cost, path = gco.dtw(pa, pb)
