@@ -9,7 +9,8 @@ Each row times gco and its peers on the same inputs, alternating the libraries w
   * IK:   warm-started along a smooth 1,500-pose tool path (bench/ik.py's path), every answer
           checked by gco's FK at 1e-6 m / 1e-5 rad. KDL: ChainIkSolverPos_NR_JL (joint limits,
           ChainIkSolverVel_pinv, 200 iterations, eps 1e-7, the same solver tolerance as gco's).
-  * DTW:  exact DTW with the warping path, 1,500 x 1,500 in 3-D (two resampled tile demos).
+  * DTW:  exact DTW with the warping path, 1,500 x 1,500 in 3-D: two resampled tile demos, and
+          two unrelated random walks (gco's pruning bound is loose there: its worst case).
           Local costs differ: gco sums Euclidean distances; dtaidistance and tslearn take the
           root of the summed squared distances (their paths may differ from gco's).
   * learn + reproduce: 4 tile demos of ~3,000 raw samples. gco: preprocess (RDP, resampling to
@@ -19,6 +20,9 @@ Each row times gco and its peers on the same inputs, alternating the libraries w
   * quaternion average: 1,500 sections x 4 demos (Markley). gco: one batched call of
           average_quaternion on (S, K, 4) (and, for reference, a Python loop over sections);
           numpy: einsum + eigh, vectorised over sections.
+  * collision: the carried tile at every waypoint of a GCOT plan (discrete) against every
+          worksite box. gco: Scene.sweep_poses(continuous=False, measure_distance=False);
+          python-fcl: a DynamicAABBTreeCollisionManager of the boxes, collide() per pose.
   * validation: our GCOT plan's collision validation time / its planning time (ratio; no peer).
 
 The ratio column is peer time / gco time (> 1: gco is faster). Prints the machine and the load
@@ -230,10 +234,15 @@ def dtw_row(demos, runs: int) -> dict:
     a, b = (gco.resample(d, N, gco.rdp_keypoints(d, opts.eps_position, opts.eps_angle),
                          opts.angle_scale).positions for d in demos[:2])
     a, b = np.ascontiguousarray(a), np.ascontiguousarray(b)
+    # Unrelated sequences (independent random walks): the pruning bound is loose there.
+    rng = np.random.default_rng(0)
+    ra, rb = (np.cumsum(rng.normal(0, 0.01, (N, 3)), axis=0) for _ in range(2))
     t = alternate({
         "gco": lambda: gco.dtw(a, b),
         "dtaidistance": lambda: dtai.warping_path_fast(a, b),
         "tslearn": lambda: dtw_path(a, b),
+        "gco random walks": lambda: gco.dtw(ra, rb),
+        "dtaidistance random walks": lambda: dtai.warping_path_fast(ra, rb),
     }, runs)
     t["size"] = [len(a), len(b)]
     return t
@@ -289,6 +298,55 @@ def quaternion_row(demos, runs: int) -> dict:
         pass  # a gco without the batched form
     t = alternate(fns, runs)
     t["size"] = list(Q.shape)
+    return t
+
+
+def collision_row(runs: int) -> dict:
+    """The carried tile along a GCOT plan's tool path, discrete checks at every waypoint against
+    every worksite box: gco.Scene.sweep_poses against python-fcl's dynamic AABB tree manager."""
+    import fcl  # noqa: PLC0415
+    from scipy.spatial.transform import Rotation  # noqa: PLC0415
+    from gco.experiments import default_bundle, learn_bundle, phase2_cases, planner_options  # noqa: PLC0415
+    from gco.worksite import load_worksite  # noqa: PLC0415
+
+    ws = load_worksite()
+    robot = ws.robot()
+    scene = ws.fcl_scene()
+    skills = learn_bundle(default_bundle())
+    case = phase2_cases(skills, ws, ["GCOT"], 1, 0)[0]
+    _, target = ws.cell_target(*case.target_cell)
+    plan = gco.Planner(robot, ws.fcl_scene(robot)).plan(
+        skills[case.skill_cell].aligned, case.start, target, planner_options(case.method, ws, case.seed))
+    tool_path = np.asarray(plan.poses)
+
+    def transform(pose):
+        return fcl.Transform(Rotation.from_quat(pose[3:]).as_matrix(), pose[:3])
+
+    boxes = [fcl.CollisionObject(fcl.Box(*b.size), transform(np.asarray(b.pose))) for b in ws.oriented_boxes()]
+    manager = fcl.DynamicAABBTreeCollisionManager()
+    manager.registerObjects(boxes)
+    manager.setup()
+    tile = fcl.CollisionObject(fcl.Box(*ws.tile_size), fcl.Transform())
+    tile_poses = [transform(ws.tile_pose_for_tool(p)) for p in tool_path]
+    hits = {}
+
+    def peer():
+        n = 0
+        for tf in tile_poses:
+            tile.setTransform(tf)
+            data = fcl.CollisionData()
+            manager.collide(tile, data, fcl.defaultCollisionCallback)
+            n += data.result.is_collision
+        hits["python-fcl"] = n
+
+    def ours():
+        hits["gco"] = scene.sweep_poses(tool_path, continuous=False, measure_distance=False)
+
+    t = alternate({"gco": ours, "python-fcl": peer}, runs)
+    t = {k: v / len(tool_path) for k, v in t.items()}
+    t["waypoints"] = len(tool_path)
+    t["obstacles"] = len(boxes)
+    t["colliding_poses"] = {"python-fcl": hits["python-fcl"], "gco collision_free": bool(hits["gco"].collision_free)}
     return t
 
 
@@ -349,7 +407,9 @@ def main() -> int:
     rows.append(("IK warm, smooth 1,500-pose path, per pose", "gco one call", ik["gco one call"], "KDL NR_JL", ik["KDL NR_JL"]))
     dtw = dtw_row(demos, args.runs)
     for peer in ("dtaidistance", "tslearn"):
-        rows.append(("exact DTW 1,500 x 1,500, 3-D, with path", "gco", dtw["gco"], peer, dtw[peer]))
+        rows.append(("exact DTW 1,500 x 1,500, 3-D, with path (two tile demos)", "gco", dtw["gco"], peer, dtw[peer]))
+    rows.append(("exact DTW 1,500 x 1,500, 3-D, with path (two random walks)", "gco", dtw["gco random walks"],
+                 "dtaidistance", dtw["dtaidistance random walks"]))
     learn = learn_row(demos, args.runs)
     rows.append(("learn + reproduce, 4 x ~3,000 -> 1,500", "gco", learn["gco"], "movement_primitives CartesianDMP",
                  learn["movement_primitives"]))
@@ -360,6 +420,9 @@ def main() -> int:
     if ours != "gco loop":
         rows.append(("quaternion average, 1,500 sections x 4", "gco loop", quat["gco loop"],
                      "numpy Markley (vectorised)", quat["numpy Markley"]))
+    coll = collision_row(args.runs)
+    rows.append((f"tile collision check along a plan ({coll['waypoints']} poses, {coll['obstacles']} boxes), "
+                 "per pose", "gco", coll["gco"], "python-fcl", coll["python-fcl"]))
     valid = validation_row(args.runs)
 
     m = machine()
@@ -378,6 +441,7 @@ def main() -> int:
     print()
     s = ik_bench_result["success"]
     print("IK success at 1e-6 m / 1e-5 rad: " + ", ".join(f"{k} {100 * v:.1f} %" for k, v in s.items()))
+    print(f"collision row: {coll['colliding_poses']} (python-fcl loops in Python, one collide() per pose)")
     print("DTW local cost: gco sums Euclidean distances; dtaidistance and tslearn the root of summed squares")
 
     if args.json:
@@ -385,7 +449,7 @@ def main() -> int:
                "rows": [{"task": t, "gco": gl, "gco_s": gs, "peer": pl, "peer_s": ps, "ratio": ps / gs}
                         for t, gl, gs, pl, ps in rows],
                "validation": valid, "ik_success": s, "fk_s": fk, "ik_s": {k: v for k, v in ik.items() if k != "success"},
-               "dtw_s": dtw, "learn_s": learn, "quaternion_s": quat}
+               "dtw_s": dtw, "learn_s": learn, "quaternion_s": quat, "collision_s": coll}
         path = Path(args.json)
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(path.suffix + ".tmp")
