@@ -301,22 +301,32 @@ def quaternion_row(demos, runs: int) -> dict:
     return t
 
 
-def collision_row(runs: int) -> dict:
-    """The carried tile along a GCOT plan's tool path, discrete checks at every waypoint against
-    every worksite box: gco.Scene.sweep_poses against python-fcl's dynamic AABB tree manager."""
-    import fcl  # noqa: PLC0415
-    from scipy.spatial.transform import Rotation  # noqa: PLC0415
-    from gco.experiments import default_bundle, learn_bundle, phase2_cases, planner_options  # noqa: PLC0415
+def gcot_plans(count: int):
+    """The worksite and `count` validated GCOT plans of phase 2 (the planner's own timings)."""
+    from gco.demos import default_bundle  # noqa: PLC0415
+    from gco.experiments import phase2_cases  # noqa: PLC0415
+    from gco.skill import learn_bundle, planner_options  # noqa: PLC0415
     from gco.worksite import load_worksite  # noqa: PLC0415
 
     ws = load_worksite()
     robot = ws.robot()
-    scene = ws.fcl_scene()
+    planner = gco.Planner(robot, ws.fcl_scene(robot))
     skills = learn_bundle(default_bundle())
-    case = phase2_cases(skills, ws, ["GCOT"], 1, 0)[0]
-    _, target = ws.cell_target(*case.target_cell)
-    plan = gco.Planner(robot, ws.fcl_scene(robot)).plan(
-        skills[case.skill_cell].aligned, case.start, target, planner_options(case.method, ws, case.seed))
+    plans = []
+    for case in phase2_cases(skills, ws, ["GCOT"], 1, 0)[:count]:
+        _, target = ws.cell_target(*case.target_cell)
+        plans.append(planner.plan(skills[case.skill_cell].aligned, case.start, target,
+                                  planner_options(case.method, ws, case.seed)))
+    return ws, plans
+
+
+def collision_row(ws, plan, runs: int) -> dict:
+    """The carried tile along a GCOT plan's tool path, discrete checks at every waypoint against
+    every worksite box: gco.Scene.sweep_poses against python-fcl's dynamic AABB tree manager."""
+    import fcl  # noqa: PLC0415
+    from scipy.spatial.transform import Rotation  # noqa: PLC0415
+
+    scene = ws.fcl_scene()
     tool_path = np.asarray(plan.poses)
 
     def transform(pose):
@@ -350,26 +360,11 @@ def collision_row(runs: int) -> dict:
     return t
 
 
-def validation_row(runs: int) -> dict:
-    from gco.experiments import default_bundle, learn_bundle, phase2_cases, planner_options  # noqa: PLC0415
-    from gco.worksite import load_worksite  # noqa: PLC0415
-
-    ws = load_worksite()
-    robot = ws.robot()
-    planner = gco.Planner(robot, ws.fcl_scene(robot))
-    skills = learn_bundle(default_bundle())
-    cases = phase2_cases(skills, ws, ["GCOT"], 1, 0)[: max(4, runs)]
-    plan_ms, valid_ms, waypoints = [], [], []
-    for case in cases:
-        _, target = ws.cell_target(*case.target_cell)
-        plan = planner.plan(skills[case.skill_cell].aligned, case.start, target,
-                            planner_options(case.method, ws, case.seed))
-        times = plan.times.as_dict()
-        plan_ms.append(times["plan_ms"])
-        valid_ms.append(times["validation_ms"])
-        waypoints.append(len(plan.poses))
-    return {"plan_ms": statistics.median(plan_ms), "validation_ms": statistics.median(valid_ms),
-            "cases": len(cases), "waypoints": int(np.median(waypoints))}
+def validation_row(plans) -> dict:
+    times = [p.times.as_dict() for p in plans]
+    return {"plan_ms": statistics.median(t["plan_ms"] for t in times),
+            "validation_ms": statistics.median(t["validation_ms"] for t in times),
+            "cases": len(plans), "waypoints": int(np.median([len(p.poses) for p in plans]))}
 
 
 # ------------------------------------------------------------------------------- report
@@ -420,10 +415,11 @@ def main() -> int:
     if ours != "gco loop":
         rows.append(("quaternion average, 1,500 sections x 4", "gco loop", quat["gco loop"],
                      "numpy Markley (vectorised)", quat["numpy Markley"]))
-    coll = collision_row(args.runs)
+    ws_plans, plans = gcot_plans(max(4, args.runs))
+    coll = collision_row(ws_plans, plans[0], args.runs)
     rows.append((f"tile collision check along a plan ({coll['waypoints']} poses, {coll['obstacles']} boxes), "
                  "per pose", "gco", coll["gco"], "python-fcl", coll["python-fcl"]))
-    valid = validation_row(args.runs)
+    valid = validation_row(plans)
 
     m = machine()
     load = os.getloadavg()
