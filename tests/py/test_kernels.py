@@ -14,26 +14,10 @@ import gco
 
 
 def brute_dtw(cost: np.ndarray) -> tuple[float, list[tuple[int, int]]]:
-    """Full-matrix DTW over a local-cost matrix; ties: diagonal, then up, then left."""
-    n, m = cost.shape
-    D = np.full((n + 1, m + 1), np.inf)
-    D[0, 0] = 0.0
-    for i in range(1, n + 1):
-        for j in range(1, m + 1):
-            D[i, j] = cost[i - 1, j - 1] + min(D[i - 1, j - 1], D[i - 1, j], D[i, j - 1])
-    i, j, path = n, m, []
-    while True:
-        path.append((i - 1, j - 1))
-        if i == 1 and j == 1:
-            break
-        dg, up, lf = D[i - 1, j - 1], D[i - 1, j], D[i, j - 1]
-        if dg <= up and dg <= lf:
-            i, j = i - 1, j - 1
-        elif up <= lf:
-            i -= 1
-        else:
-            j -= 1
-    return float(D[n, m]), path[::-1]
+    """Full-matrix DTW over a local-cost matrix (test_preprocessing's textbook reference)."""
+    from test_preprocessing import dtw_reference
+
+    return dtw_reference(cost[:, :1], cost[0][:, None], cost)
 
 
 def corpus(seed: int, n: int) -> gco.Demonstration:

@@ -29,14 +29,15 @@ def make_demo(seed: int, raw: int = 1200, noise: float = 2e-4) -> gco.Demonstrat
     return gco.Demonstration(np.linspace(0, raw / 100, raw), pos, quat)
 
 
-def dtw_reference(a: np.ndarray, b: np.ndarray) -> tuple[float, list[tuple[int, int]]]:
-    """Textbook O(nm) DTW; ties: diagonal, then up, then left (as documented)."""
+def dtw_reference(a: np.ndarray, b: np.ndarray, cost: np.ndarray | None = None) -> tuple[float, list[tuple[int, int]]]:
+    """Textbook O(nm) DTW; ties: diagonal, then up, then left (as documented). Local cost: the
+    Euclidean distance, or cost[i, j] when given (n x m, inf outside a band)."""
     n, m = len(a), len(b)
     d = np.full((n + 1, m + 1), np.inf)
     d[0, 0] = 0
     for i in range(1, n + 1):
         for j in range(1, m + 1):
-            c = np.linalg.norm(a[i - 1] - b[j - 1])
+            c = np.linalg.norm(a[i - 1] - b[j - 1]) if cost is None else cost[i - 1, j - 1]
             d[i, j] = c + min(d[i - 1, j - 1], d[i - 1, j], d[i, j - 1])
     i, j, path = n, m, []
     while True:
