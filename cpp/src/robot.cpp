@@ -822,18 +822,10 @@ std::vector<LinkShape> Robot::collision_shapes() const { return model_->shapes; 
 std::vector<std::string> Robot::collision_links() const { return model_->collision_links; }
 
 std::vector<int> Robot::collision_link_joints() const {
-  const Model& m = *model_;
+  // collision_joint is the last movable joint at or before the link (−1: the base).
   std::vector<int> out;
-  out.reserve(m.collision_links.size());
-  for (const int segment : m.collision_segment) {
-    int joints = 0;
-    for (int s = 0; s <= segment; ++s) {
-      if (m.chain.getSegment(static_cast<unsigned>(s)).getJoint().getType() != KDL::Joint::None) {
-        ++joints;
-      }
-    }
-    out.push_back(joints);
-  }
+  out.reserve(model_->collision_joint.size());
+  for (const int j : model_->collision_joint) out.push_back(j + 1);
   return out;
 }
 
