@@ -12,7 +12,7 @@ APT_PACKAGES := g++ cmake ninja-build libeigen3-dev libfcl-dev libccd-dev liboro
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)
 
-.PHONY: setup system-deps venv install test test-cpp test-py demo sanitize bench clean
+.PHONY: setup system-deps venv install test test-fast test-cpp test-py demo sanitize bench clean
 
 setup: system-deps venv install
 
@@ -48,6 +48,10 @@ test-py: setup
 	$(PY) -m pytest -q
 
 test: test-cpp test-py
+
+# The quick loop while working: no physics-heavy, subprocess or GUI tests (under a minute).
+test-fast: setup
+	$(PY) -m pytest -q -m "not slow and not gui"
 
 demo: setup
 	$(VENV)/bin/gco demo --out out

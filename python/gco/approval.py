@@ -19,11 +19,11 @@ from .worksite import Worksite
 
 
 def preview(plan_or_record, worksite: Worksite, out_dir: str | Path, cell=None, robot=None,
-            gui: bool = False, frames: int = 6) -> dict:
+            gui: bool = False, frames: int = 6, speed: float = 1.0) -> dict:
     """Writes ``preview_strip.png`` (the planned execution rendered headless by TinyRenderer)
     and ``preview_cylinder.png`` (for a record: its cylinder, re-encoded by
-    :func:`gco.planfile.cylinder_of`); with `gui` and a display
-    also plays the plan in the PyBullet GUI. Nothing is executed for real: the strip is a
+    :func:`gco.planfile.cylinder_of`); with `gui` and a display also replays the simulated run
+    in the PyBullet GUI at `speed` x real time. Nothing is executed for real: the strip is a
     simulated run. Returns the paths written and the simulated outcome."""
     from .plots import cylinder_figure
     from .sim import render_execution
@@ -50,11 +50,14 @@ def preview(plan_or_record, worksite: Worksite, out_dir: str | Path, cell=None, 
                             target=poses[-1, :3], title="plan preview: cylinder and trajectory")
         written["cylinder"] = str(p)
     if gui:
-        from .sim import World, has_display
+        from .sim import World, has_display, record_execution
 
         if has_display():
+            # the simulated run replayed in the GUI (physics through the GUI's command queue
+            # runs ~20 ms a step: minutes for one plan)
+            played, states = record_execution(worksite, q, tuple(cell), robot=robot)
             with World(worksite, gui=True) as w:
-                played = w.execute(q, tuple(cell), robot=robot)
+                w.replay(states, speed)
             written["gui"] = f"played ({played.status})"
         else:
             written["gui"] = "no display"

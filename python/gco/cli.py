@@ -239,7 +239,9 @@ def _preview(args) -> int:
     output_dir(args.out, "--out")
     rec = load_plan(args.plan)
     ws = load_worksite(args.scene or rec.scene)
-    info = preview(rec, ws, args.out, gui=args.gui)
+    if not args.speed > 0:
+        raise ValueError(f"--speed must be > 0, got {args.speed}")
+    info = preview(rec, ws, args.out, gui=args.gui, speed=args.speed)
     print(f"preview of {args.plan}: {', '.join(f'{k}: {v}' for k, v in info['files'].items())}; "
           f"simulated outcome: {info['simulated']}")
     return 0
@@ -393,6 +395,8 @@ def main(argv: list[str] | None = None) -> int:
     pv.add_argument("--out", default="preview", help="output directory (default preview/)")
     pv.add_argument("--scene", default=None, help="worksite TOML (default: the plan's scene)")
     pv.add_argument("--gui", action="store_true", help="also play it in the PyBullet GUI")
+    pv.add_argument("--speed", type=float, default=1.0, help="GUI replay speed, x real time "
+                    "(default 1)")
     pv.set_defaults(func=_preview)
 
     ex = sub.add_parser("execute", help="execute an approved plan file in PyBullet; exit 0 on "

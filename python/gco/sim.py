@@ -20,6 +20,7 @@ import os
 import struct
 import sys
 import zlib
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
@@ -78,6 +79,8 @@ class World:
         self._call(p.setGravity, 0, 0, -9.81)
         self._call(p.setTimeStep, time_step)
         self._call(p.setPhysicsEngineParameter, numSolverIterations=100)
+        if gui:  # building with the GUI drawing each new body takes ~0.4 s a box
+            self._call(p.configureDebugVisualizer, p.COV_ENABLE_RENDERING, 0)
         self.static: dict[int, str] = {}
         for name, size, pose7 in worksite.boxes():
             self.static[self._box(size, pose7, mass=0.0, rgba=self._colour(name))] = name
@@ -118,6 +121,8 @@ class World:
         self._call(p.changeDynamics, self.tile, -1, lateralFriction=0.6)
         self.constraint: int | None = None
         self.grasp()
+        if gui:
+            self._call(p.configureDebugVisualizer, p.COV_ENABLE_RENDERING, 1)
 
     def _robot_pairs(self, worksite: Worksite) -> None:
         """The FCL scene's rules in PyBullet: links joined by at most one movable joint touch
@@ -371,6 +376,27 @@ class World:
         for link in list(self.link_names):
             self._call(p.setCollisionFilterPair, self.robot, self.tile, link, -1, 0)
 
+    # --- replay -----------------------------------------------------------------------------
+    def replay(self, states: Sequence["State"], speed: float = 1.0) -> None:
+        """Shows recorded states (:func:`record_execution`) without simulating: the robot and
+        the tile are set to each state in turn, paced at `speed` x real time; states closer
+        than a frame (1/30 s of wall time) are skipped, so a fast replay costs few calls."""
+        import time
+
+        if not (speed > 0 and math.isfinite(speed)):
+            raise ValueError(f"speed must be a finite number > 0, got {speed}")
+        self.release()
+        t0 = time.monotonic()
+        shown = -math.inf
+        for i, st in enumerate(states):
+            if st.time - shown < speed / 30.0 and i + 1 < len(states):
+                continue
+            shown = st.time
+            self.set_joints(st.joints)
+            self._call(self.p.resetBasePositionAndOrientation, self.tile, list(st.tile_pose[:3]),
+                       list(st.tile_pose[3:]))
+            time.sleep(max(0.0, t0 + st.time / speed - time.monotonic()))
+
     # --- rendering --------------------------------------------------------------------------
     def render(self, width: int = 320, height: int = 240, target=None, distance: float = 3.2,
                yaw: float = 35.0, pitch: float = 12.0) -> np.ndarray:
@@ -434,6 +460,32 @@ def render_execution(worksite: Worksite, q_path: np.ndarray, target_cell, path: 
         grabbed.append(world.render(width, height, target=target))
         write_png(path, strip(grabbed[:frames] if len(grabbed) > frames else grabbed))
         return out
+
+
+@dataclass
+class State:
+    """The robot's joints and the tile's pose at one time of an execution."""
+
+    time: float
+    joints: np.ndarray
+    tile_pose: np.ndarray
+
+
+def record_execution(worksite: Worksite, q_path: np.ndarray, target_cell, robot=None,
+                     rate: float = 30.0) -> tuple[Outcome, list[State]]:
+    """Executes q_path in a headless world, recording the state `rate` times a simulated
+    second and the settled end (for :meth:`World.replay`). Returns the outcome and the states."""
+    with World(worksite) as world:
+        states: list[State] = []
+
+        def grab(w: World, t: float) -> None:
+            states.append(State(t, w.joint_positions(), w.tile_pose()))
+
+        out = world.execute(q_path, target_cell, robot=robot, frame_callback=grab,
+                            frame_every=1.0 / rate)
+        end = states[-1].time if states else 0.0
+        states.append(State(end + 1.0 / rate, world.joint_positions(), world.tile_pose()))
+        return out, states
 
 
 def execute_tool_path(world: World, robot, poses: np.ndarray, target_cell, seed_q=None,

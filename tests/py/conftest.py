@@ -1,8 +1,8 @@
-"""Session fixtures (built once for the whole run, not per module) and the test markers.
+"""Session fixtures (built once for the whole run, not per module).
 
-Markers: ``slow`` (seconds to minutes each: physics of many cases, subprocesses of the CLI,
-the examples) and ``gui`` (a real PyBullet GUI on Xvfb). ``make test`` runs everything,
-``make test-fast`` runs ``-m "not slow and not gui"``.
+Markers (pyproject.toml): ``slow`` (seconds to minutes each: physics of many cases,
+subprocesses of the CLI, the examples) and ``gui`` (a real PyBullet GUI on Xvfb). ``make test``
+runs everything, ``make test-fast`` runs ``-m "not slow and not gui"``.
 """
 
 from __future__ import annotations
@@ -13,11 +13,6 @@ import gco
 from gco.demos import default_bundle, load_demonstrations
 from gco.skill import learn
 from gco.worksite import load_worksite
-
-
-def pytest_configure(config):
-    config.addinivalue_line("markers", "slow: seconds to minutes each (make test-fast skips)")
-    config.addinivalue_line("markers", "gui: the PyBullet GUI on a virtual display (Xvfb)")
 
 
 @pytest.fixture(scope="session")

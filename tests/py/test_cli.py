@@ -70,6 +70,7 @@ def test_execute_rejects_a_foreign_file(tmp_path):
     assert r.returncode == 2 and "not a readable plan file" in r.stderr
 
 
+@pytest.mark.slow
 def test_plan_round_trip_and_execute_exit_codes(tmp_path):
     from gco.planfile import load_plan
 
@@ -98,6 +99,7 @@ def test_plan_round_trip_and_execute_exit_codes(tmp_path):
     assert f"{a.trajectory.duration:.2f} s" in r.stdout  # played as exported
 
 
+@pytest.mark.slow
 def test_plan_ask_defaults_to_no_and_execute_refuses(tmp_path):
     out = tmp_path / "p.json"
     r = gco("plan", "--cell", "2,5", "--out", out, "--approve", "ask", "--preview-dir",
@@ -110,6 +112,7 @@ def test_plan_ask_defaults_to_no_and_execute_refuses(tmp_path):
     assert r.returncode == 1 and "not approved" in r.stderr
 
 
+@pytest.mark.slow
 def test_colliding_plan_is_not_approved_and_fails_when_forced(tmp_path):
     out = tmp_path / "p.json"
     r = gco("plan", "--cell", "2,5", "--out", out, "--approve", "yes", "--scene",
@@ -122,6 +125,7 @@ def test_colliding_plan_is_not_approved_and_fails_when_forced(tmp_path):
     assert r.returncode == 1 and "outcome: collided" in r.stdout
 
 
+@pytest.mark.slow
 def test_an_approver_that_raises_leaves_no_file(tmp_path, monkeypatch, capsys):
     from gco import approval, cli
 
@@ -203,6 +207,7 @@ def test_results_json_is_strict(tmp_path):
         "vd": None, "q": [1.0, None], "n": 3}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("flag, follow", ((None, True), ("--no-follow-guide", False)))
 def test_plan_records_how_refinement_follows_the_guide(tmp_path, flag, follow):
     out = tmp_path / "p.json"

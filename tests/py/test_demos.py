@@ -156,6 +156,7 @@ def test_bundled_set_is_three_cells_by_four_and_ends_seated():
         assert np.array_equal(c.positions, d.positions) and np.array_equal(c.time, d.time)
 
 
+@pytest.mark.slow
 def test_bundled_set_is_reproducible_from_its_seed(tmp_path):
     """gco generate-demos is byte-for-byte reproducible: regenerate the first cell's first
     demonstration (the expert's stream for that cell starts the same) and compare the CSV."""

@@ -18,6 +18,7 @@ def _first(cases, cell):
     return [c for c in cases if c.skill_cell == cell]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [3, 11])
 def test_phase1_methods_end_to_end(skills, seed):
     """One start per cylinder: GCO with every near-plane critical orientation seats the tile;
@@ -39,6 +40,7 @@ def test_phase1_methods_end_to_end(skills, seed):
     assert summary["GCO-near"]["median_plan_ms"] > 0
 
 
+@pytest.mark.slow
 def test_phase2_methods_end_to_end(site, skills):
     """New cells, starts outside the cylinder: GCOT seats the tile, GCT does not."""
     targets = [(2, 5), (5, 2)]

@@ -32,6 +32,7 @@ def default_site(worksite, robot, planner):
     return worksite, robot, planner
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scene", HITL_SCENES)
 def test_obstacle_makes_the_plan_collide_and_refinement_clears_it(scene, default_site):
     ws = load_worksite(SCENES_DIR / scene)
@@ -182,6 +183,7 @@ def test_refine_rejects_bad_arguments(default_site):
         refine(planner, ws, RAW[(3, 5)], CELL, start, None, shift_ratio=1.5)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("ext", (".json", ".npz"))
 def test_a_plan_file_carries_its_cylinder(default_site, tmp_path, ext):
     """Re-encoded from the file, the cylinder is the plan's own (an adapted one: the start is

@@ -60,6 +60,7 @@ def _seed(ws, robot, tool_pose):
     return np.asarray(res.q)
 
 
+@pytest.mark.slow
 def test_recorded_expert_demonstrations_seat_the_tile(ws, robot, world, ideal_bundle):
     """One recorded demonstration per cell, read back from data/demos_ideal, through IK and
     played with position control: seated, no contact, volumetric difference under the
@@ -114,6 +115,7 @@ def test_tilt_about_a_tee_axis_collides(ws, robot, world):
     assert out.first_contact.body.startswith(("main_tee", "cross_tee"))
 
 
+@pytest.mark.slow
 def test_seated_in_the_wrong_cell_exceeds_the_threshold(ws, robot, world, ideal_bundle):
     d, cell = ideal_bundle.demonstrations[0], ideal_bundle.cells[0]  # a physical recording
     P = _poses(d)
@@ -147,6 +149,7 @@ def test_time_parameterization_within_velocity_limits(ws, robot, bundle):
     assert np.all(np.abs(np.diff(q, axis=0))[~moving] < 1e-12)
 
 
+@pytest.mark.slow
 def test_render_strip(tmp_path, ws, robot, ideal_bundle):
     d, cell = ideal_bundle.demonstrations[6], ideal_bundle.cells[6]  # a physical recording
     P = _poses(d)[::4]
@@ -168,6 +171,7 @@ def test_render_strip(tmp_path, ws, robot, ideal_bundle):
     assert np.mean(np.abs(f0.astype(int) - f3.astype(int))) > 1.0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [101, 202])
 def test_expert_demonstrations_pass_and_seat(ws, seed):
     """Fresh expert draws (seeds other than the bundled one): each kept demonstration is
@@ -195,6 +199,7 @@ def test_expert_demonstrations_pass_and_seat(ws, seed):
         ex.world.close()
 
 
+@pytest.mark.slow
 def test_ignoring_orientation_fails_as_the_papers_gc(ws, robot, world, bundle):
     """The worksite punishes ignoring orientation: the demonstrated positions with
     position-only IK (orientation left to the solver, the paper's GC baseline) never seat."""
@@ -207,6 +212,7 @@ def test_ignoring_orientation_fails_as_the_papers_gc(ws, robot, world, bundle):
         assert out.status == UNABLE_TO_PASS, out.message
 
 
+@pytest.mark.slow
 def test_the_demonstrations_of_a_cell_agree_on_the_strategy(ws, robot, world, bundle):
     """The bundled set supports learning: for each cell, the mean of its four aligned
     demonstrations (gco.preprocess, positions averaged, orientations by gco.average_quaternion)
@@ -255,3 +261,19 @@ def test_tile_swung_into_the_forearm_is_hit_robot(ws, robot, world):
     out = world.execute(path, cell, robot=robot)
     assert out.status == "hit_robot", out.message
     assert out.first_contact.kind == "robot" and out.first_contact.part == "tile"
+
+
+def test_replay_shows_the_recorded_states_without_simulating(ws, robot, world):
+    from gco.sim import State
+
+    q0 = np.asarray(robot.nominal_configuration(), float)
+    q1 = q0 + 0.1
+    tile = np.array([0.3, -0.2, 1.5, 0.0, 0.0, math.sin(0.2), math.cos(0.2)])
+    states = [State(0.0, q0, tile + [0, 0, 0.1, 0, 0, 0, 0]), State(0.5, q1, tile)]
+    world.replay(states, speed=1000.0)
+    np.testing.assert_allclose(world.joint_positions(), q1, atol=1e-12)
+    np.testing.assert_allclose(world.tile_pose(), tile, atol=1e-6)
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="speed"):
+            world.replay(states, speed=bad)
+    world.grasp()

@@ -16,8 +16,9 @@ import pytest
 from gco.demos import load_csv
 from gco.worksite import load_worksite
 
-pytestmark = pytest.mark.skipif(not (shutil.which("Xvfb") and shutil.which("xdotool")),
-                                reason="needs Xvfb and xdotool (make test installs them)")
+pytestmark = [pytest.mark.gui,
+              pytest.mark.skipif(not (shutil.which("Xvfb") and shutil.which("xdotool")),
+                                 reason="needs Xvfb and xdotool (make test installs them)")]
 KEYS_SHOWN = "escape / q"   # the last line of the key table, printed as the loop starts
 GCO = [sys.executable, "-m", "gco.cli"]
 
@@ -145,7 +146,8 @@ def test_preview_plays_the_plan_in_the_gui(display, tmp_path):
     r = subprocess.run([*GCO, "plan", "--cell", "2,5", "--out", str(plan), "--approve", "yes"],
                        env=env, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
-    r = subprocess.run([*GCO, "preview", str(plan), "--out", str(tmp_path / "pv"), "--gui"],
+    r = subprocess.run([*GCO, "preview", str(plan), "--out", str(tmp_path / "pv"), "--gui",
+                        "--speed", "8"],
                        env=env, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "gui: played (success)" in r.stdout

@@ -209,6 +209,7 @@ def _exact_box_distance(s1, p1, s2, p2):
     return best
 
 
+@pytest.mark.slow
 def test_fcl_and_pybullet_distances_against_exact_reference(ws, world):
     """FCL's distance is exact (1e-5 m of the QP reference); PyBullet's getClosestPoints
     over-estimates box-box clearances by up to ~0.8 mm, which is why the agreement test above
