@@ -72,16 +72,7 @@ follow_guide : Eq. 10 at every section, positions and critical orientations (our
 ik_position_tolerance, ik_orientation_tolerance, ik_max_iterations, ik_restarts, max_joint_step
 )doc")
       .def(py::init([](const py::kwargs& kwargs) {
-        PlannerOptions o;
-        py::object self = py::cast(o);
-        for (const auto& item : kwargs) {
-          const std::string key = py::str(item.first);
-          if (!py::hasattr(self, key.c_str())) {
-            throw py::value_error("PlannerOptions has no option '" + key + "'");
-          }
-          self.attr(key.c_str()) = item.second;
-        }
-        return self.cast<PlannerOptions>();
+        return options_from_kwargs<PlannerOptions>(kwargs, "PlannerOptions");
       }))
       .def_property(
           "method", [](const PlannerOptions& o) { return o.method; },
@@ -270,7 +261,8 @@ scene : Scene (the FCL scene the plan is validated in)
             return self.plan(demos, s, g, options, seed);
           },
           py::arg("demonstrations"), py::arg("start"), py::arg("target"),
-          py::arg("options") = PlannerOptions(), py::arg("seed_q") = py::none(),
+          py::arg_v("options", PlannerOptions(), "PlannerOptions()"),
+          py::arg("seed_q") = py::none(),
           R"doc(
 Plan from a start tool pose (7,) to a target tool pose (7,).
 
@@ -308,7 +300,7 @@ StartCheck (``possible`` is True when IK converged and nothing is inside the rob
             return self.plan_from_joints(demos, q, g, options);
           },
           py::arg("demonstrations"), py::arg("start_q"), py::arg("target"),
-          py::arg("options") = PlannerOptions(),
+          py::arg_v("options", PlannerOptions(), "PlannerOptions()"),
           "Plan from a joint configuration (its FK is the start; it seeds the IK).");
 
   m.def(

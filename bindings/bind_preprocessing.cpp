@@ -197,51 +197,26 @@ quaternions (tolerance 1e-5; accepted ones are renormalised).
       .value("First", AlignmentReference::First, "demonstration 0");
 
   py::class_<PreprocessOptions>(m, "PreprocessOptions", R"doc(
-Options of ``gco.preprocess`` (keyword-constructible; fields readable and writable).
-
-Parameters
-----------
-samples : int, default 1500
-    n, samples per aligned demonstration (the paper's 1,500).
-eps_position : float, default 1e-3
-    RDP position tolerance, metres.
-eps_angle : float, default 0.01
-    RDP orientation tolerance, radians.
-idle_position, idle_angle : float, default 1e-5
-    A sample is idle when neither position (m) nor orientation (rad) moved by more.
-angle_scale : float, default 0.1
-    Metres of arc length per radian of rotation when resampling.
-band : int, default -1
-    Sakoe-Chiba band half-width in samples; < 0 for none.
-reference : AlignmentReference, default Medoid
+Options of ``gco.preprocess``. Every field is a keyword of the constructor; the defaults are
+the C++ struct's (gco/preprocessing.hpp), ``repr(PreprocessOptions())`` shows them.
 )doc")
-      .def(py::init([](Eigen::Index samples, double eps_position, double eps_angle,
-                       double idle_position, double idle_angle, double angle_scale,
-                       Eigen::Index band, AlignmentReference reference) {
-             PreprocessOptions o;
-             o.samples = samples;
-             o.eps_position = eps_position;
-             o.eps_angle = eps_angle;
-             o.idle_position = idle_position;
-             o.idle_angle = idle_angle;
-             o.angle_scale = angle_scale;
-             o.band = band;
-             o.reference = reference;
-             o.check();  // the ranges live in C++ (options.cpp)
-             return o;
-           }),
-           py::kw_only(), py::arg("samples") = 1500, py::arg("eps_position") = 1e-3,
-           py::arg("eps_angle") = 0.01, py::arg("idle_position") = 1e-5,
-           py::arg("idle_angle") = 1e-5, py::arg("angle_scale") = 0.1, py::arg("band") = -1,
-           py::arg("reference") = AlignmentReference::Medoid)
-      .def_readwrite("samples", &PreprocessOptions::samples)
-      .def_readwrite("eps_position", &PreprocessOptions::eps_position)
-      .def_readwrite("eps_angle", &PreprocessOptions::eps_angle)
-      .def_readwrite("idle_position", &PreprocessOptions::idle_position)
-      .def_readwrite("idle_angle", &PreprocessOptions::idle_angle)
-      .def_readwrite("angle_scale", &PreprocessOptions::angle_scale)
-      .def_readwrite("band", &PreprocessOptions::band)
-      .def_readwrite("reference", &PreprocessOptions::reference)
+      .def(py::init([](const py::kwargs& kwargs) {
+        return options_from_kwargs<PreprocessOptions>(kwargs, "PreprocessOptions");
+      }))
+      .def_readwrite("samples", &PreprocessOptions::samples,
+                     "n, samples per aligned demonstration (the paper's 1,500)")
+      .def_readwrite("eps_position", &PreprocessOptions::eps_position,
+                     "RDP position tolerance, m")
+      .def_readwrite("eps_angle", &PreprocessOptions::eps_angle, "RDP orientation tolerance, rad")
+      .def_readwrite("idle_position", &PreprocessOptions::idle_position,
+                     "a sample is idle when neither position (m) ...")
+      .def_readwrite("idle_angle", &PreprocessOptions::idle_angle,
+                     "... nor orientation (rad) moved by more")
+      .def_readwrite("angle_scale", &PreprocessOptions::angle_scale,
+                     "metres of arc length per radian of rotation when resampling")
+      .def_readwrite("band", &PreprocessOptions::band,
+                     "Sakoe-Chiba band half-width in samples; < 0 for none")
+      .def_readwrite("reference", &PreprocessOptions::reference, "AlignmentReference")
       // The robust steps (see preprocessing.hpp for what each does).
       .def_readwrite("smooth", &PreprocessOptions::smooth, "smooth each demo (GCV strength)")
       .def_readwrite("smoothing_max_period", &PreprocessOptions::smoothing_max_period,

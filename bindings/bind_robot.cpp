@@ -4,6 +4,8 @@
 
 #include <gco/robot.hpp>
 
+#include <optional>
+
 namespace gco::bindings {
 
 namespace {
@@ -17,18 +19,33 @@ Eigen::VectorXd seed_arg(const Robot& r, const py::handle& obj) {
   return joints_arg(r, obj, "seed");
 }
 
-IkOptions make_options(double position_tolerance, double orientation_tolerance,
-                       int max_iterations, int restarts, double orientation_weight,
-                       double max_joint_step, std::uint64_t rng_seed) {
-  IkOptions o;
-  o.position_tolerance = position_tolerance;
-  o.orientation_tolerance = orientation_tolerance;
-  o.max_iterations = max_iterations;
-  o.restarts = restarts;
-  o.orientation_weight = orientation_weight;
-  o.max_joint_step = max_joint_step;
-  o.seed = rng_seed;
-  return o;
+// The flat keywords of 0.1 (deprecated): each sets the IkOptions field of its name.
+constexpr const char* kFlatIkKeywords[] = {"position_tolerance", "orientation_tolerance",
+                                           "max_iterations", "restarts", "orientation_weight",
+                                           "max_joint_step", "rng_seed"};
+
+IkOptions options_arg(const std::optional<IkOptions>& options, const py::kwargs& flat,
+                      const char* function) {
+  IkOptions o = options.value_or(IkOptions{});
+  if (flat.empty()) return o;
+  py::object self = py::cast(o);
+  for (const auto& item : flat) {
+    const std::string key = py::str(item.first);
+    bool known = false;
+    for (const char* k : kFlatIkKeywords) known = known || key == k;
+    if (!known) {
+      throw py::type_error(std::string(function) + "() got an unexpected keyword argument '" +
+                           key + "'");
+    }
+    self.attr(key.c_str()) = item.second;
+  }
+  if (PyErr_WarnEx(PyExc_DeprecationWarning,
+                   (std::string(function) + ": flat IK keywords are deprecated, pass "
+                    "options=gco.IkOptions(...)").c_str(),
+                   1) < 0) {
+    throw py::error_already_set();
+  }
+  return self.cast<IkOptions>();
 }
 
 const char* kind_name(LinkShape::Kind k) {
@@ -40,21 +57,44 @@ const char* kind_name(LinkShape::Kind k) {
   return "unknown";
 }
 
-constexpr const char* kIkOptionsDoc = R"doc(
-Keyword options (all optional)
-------------------------------
-position_tolerance : float, m (default 1e-7)
-orientation_tolerance : float, rad (default 1e-6)
-max_iterations : int, per attempt (default 200)
-restarts : int, random restarts within limits after the warm start fails (default 20)
-orientation_weight : float, weight of the orientation rows (default 1.0); 0 = position-only
-    (orientation free, the paper's GC baseline)
-max_joint_step : float, rad, path mode: larger joint steps are reported Discontinuity (default 0.35)
-rng_seed : int, seeds the random restarts (default 0), results are reproducible)doc";
+constexpr const char* kIkOptionsDoc = R"doc(options : gco.IkOptions, optional (default IkOptions())
+**flat : deprecated aliases of the IkOptions fields (position_tolerance, ..., rng_seed)
+)doc";
 
 }  // namespace
 
 void bind_robot(py::module_& m) {
+  py::class_<IkOptions>(m, "IkOptions", R"doc(
+Options of Robot.inverse_kinematics and inverse_kinematics_path. Every field is a keyword of the
+constructor; the defaults are the C++ struct's (gco/robot.hpp), repr(IkOptions()) shows them.
+)doc")
+      .def(py::init([](const py::kwargs& kwargs) {
+        return options_from_kwargs<IkOptions>(kwargs, "IkOptions");
+      }))
+      .def_readwrite("position_tolerance", &IkOptions::position_tolerance,
+                     "m, |p_target - p(q)|")
+      .def_readwrite("orientation_tolerance", &IkOptions::orientation_tolerance,
+                     "rad, angle of R_target R(q)^T")
+      .def_readwrite("max_iterations", &IkOptions::max_iterations,
+                     "per attempt (the warm start and each restart)")
+      .def_readwrite("restarts", &IkOptions::restarts,
+                     "random restarts within limits after the warm start fails")
+      .def_readwrite("orientation_weight", &IkOptions::orientation_weight,
+                     "weight of the orientation rows; 0 = position-only (the paper's GC)")
+      .def_readwrite("max_joint_step", &IkOptions::max_joint_step,
+                     "rad, path mode: larger joint steps are reported Discontinuity")
+      .def_readwrite("rng_seed", &IkOptions::seed,
+                     "seeds the random restarts: results are reproducible")
+      .def("__repr__", [](const IkOptions& o) {
+        return "IkOptions(position_tolerance=" + py::repr(py::float_(o.position_tolerance)).cast<std::string>() +
+               ", orientation_tolerance=" + py::repr(py::float_(o.orientation_tolerance)).cast<std::string>() +
+               ", max_iterations=" + std::to_string(o.max_iterations) +
+               ", restarts=" + std::to_string(o.restarts) +
+               ", orientation_weight=" + py::repr(py::float_(o.orientation_weight)).cast<std::string>() +
+               ", max_joint_step=" + py::repr(py::float_(o.max_joint_step)).cast<std::string>() +
+               ", rng_seed=" + std::to_string(o.seed) + ")";
+      });
+
   // Docstrings built once; pybind11 keeps the pointers.
   static const std::string ik_doc = std::string(R"doc(
 Joint values reaching the tool pose `target`, from `seed` (default: nominal_configuration()).
@@ -201,42 +241,28 @@ Returns
       .def(
           "inverse_kinematics",
           [](const Robot& r, const py::handle& target, const py::handle& seed,
-             double position_tolerance, double orientation_tolerance, int max_iterations,
-             int restarts, double orientation_weight, double max_joint_step,
-             std::uint64_t rng_seed) {
+             const std::optional<IkOptions>& options, const py::kwargs& flat) {
             const Pose t = pose_arg(target, "target");
             const Eigen::VectorXd s = seed_arg(r, seed);
-            const IkOptions o = make_options(position_tolerance, orientation_tolerance,
-                                             max_iterations, restarts, orientation_weight,
-                                             max_joint_step, rng_seed);
+            const IkOptions o = options_arg(options, flat, "inverse_kinematics");
             py::gil_scoped_release release;
             return r.inverse_kinematics(t, s, o);
           },
           py::arg("target"), py::arg("seed") = py::none(), py::kw_only(),
-          py::arg("position_tolerance") = 1e-7, py::arg("orientation_tolerance") = 1e-6,
-          py::arg("max_iterations") = 200, py::arg("restarts") = 20,
-          py::arg("orientation_weight") = 1.0, py::arg("max_joint_step") = 0.35,
-          py::arg("rng_seed") = 0,
+          py::arg("options") = py::none(),
           ik_doc.c_str())
       .def(
           "inverse_kinematics_path",
           [](const Robot& r, const py::handle& waypoints, const py::handle& seed,
-             double position_tolerance, double orientation_tolerance, int max_iterations,
-             int restarts, double orientation_weight, double max_joint_step,
-             std::uint64_t rng_seed) {
+             const std::optional<IkOptions>& options, const py::kwargs& flat) {
             const std::vector<Pose> w = poses_arg(waypoints, "waypoints");
             const Eigen::VectorXd s = seed_arg(r, seed);
-            const IkOptions o = make_options(position_tolerance, orientation_tolerance,
-                                             max_iterations, restarts, orientation_weight,
-                                             max_joint_step, rng_seed);
+            const IkOptions o = options_arg(options, flat, "inverse_kinematics_path");
             py::gil_scoped_release release;
             return r.inverse_kinematics_path(w, s, o);
           },
           py::arg("waypoints"), py::arg("seed") = py::none(), py::kw_only(),
-          py::arg("position_tolerance") = 1e-7, py::arg("orientation_tolerance") = 1e-6,
-          py::arg("max_iterations") = 200, py::arg("restarts") = 20,
-          py::arg("orientation_weight") = 1.0, py::arg("max_joint_step") = 0.35,
-          py::arg("rng_seed") = 0,
+          py::arg("options") = py::none(),
           path_doc.c_str())
       .def(
           "collision_shapes",

@@ -49,6 +49,24 @@ std::vector<Pose> poses_arg(const py::handle& obj, const std::string& name,
 py::array_t<double> poses_to_array(const std::vector<Pose>& poses);
 py::array_t<double> pose_to_array(const Pose& pose);
 
+/// An options struct from keyword arguments, each set through its bound attribute, so every
+/// default and every range check is the one of the C++ struct and its binding (none written
+/// twice); ValueError for a keyword that is no option.
+template <typename Options>
+Options options_from_kwargs(const py::kwargs& kwargs, const char* name) {
+  py::object self = py::cast(Options{});
+  for (const auto& item : kwargs) {
+    const std::string key = py::str(item.first);
+    if (key.rfind("_", 0) == 0 || !py::hasattr(self, key.c_str())) {
+      throw py::value_error(std::string(name) + " has no option '" + key + "'");
+    }
+    self.attr(key.c_str()) = item.second;
+  }
+  auto options = self.cast<Options>();
+  options.check();  // the ranges live in C++, so a bad option fails where it is made
+  return options;
+}
+
 /// Area registration, one per bind_<area>.cpp.
 void bind_types(py::module_& m);
 void bind_robot(py::module_& m);

@@ -10,7 +10,7 @@ PYBIND11_MODULE(_core, m) {
   bind_preprocessing(m);
   bind_cylinder(m);
   bind_orientation(m);
+  bind_volume(m);  // before the scene: its signatures name OrientedBox
   bind_scene(m);
-  bind_volume(m);
   bind_planner(m);
 }

@@ -259,8 +259,10 @@ class DemonstrationFailed(RuntimeError):
     pass
 
 
-def _ik_options(seed: int) -> dict:
-    return {"rng_seed": int(seed) % (2**63), "max_joint_step": 0.35}
+def _ik_options(seed: int):
+    from . import _core
+
+    return _core.IkOptions(rng_seed=int(seed) % (2**63))
 
 
 class VerifiedExpert(Expert):
@@ -302,7 +304,7 @@ class VerifiedExpert(Expert):
             f = rep.first
             raise DemonstrationFailed(f"fcl_tile: tile hits {f.obstacle} at waypoint {f.waypoint}")
         q_seed = self.seed_configuration(P[0], seed)
-        ik = self.robot.inverse_kinematics_path(P, q_seed, **_ik_options(seed))
+        ik = self.robot.inverse_kinematics_path(P, q_seed, options=_ik_options(seed))
         if not ik.ok():
             raise DemonstrationFailed(f"ik: waypoint {ik.first_failure}: "
                                       f"{ik.status[ik.first_failure]}")

@@ -497,7 +497,8 @@ def execute_tool_path(world: World, robot, poses: np.ndarray, target_cell, seed_
     poses = np.asarray(poses, float)
     if seed_q is None:
         seed_q = robot.nominal_configuration()
-    ik = robot.inverse_kinematics_path(poses, np.asarray(seed_q, float), rng_seed=rng_seed)
+    ik = robot.inverse_kinematics_path(poses, np.asarray(seed_q, float),
+                                       options=_core().IkOptions(rng_seed=int(rng_seed)))
     if not ik.ok():
         target_tile, _ = world.ws.cell_target(*target_cell)
         return Outcome(status=IK_FAILED, target_tile_pose=target_tile,
@@ -518,7 +519,8 @@ def seed_configuration(robot, worksite: Worksite, tool_pose: np.ndarray, rng_see
     yaw = 2.0 * math.atan2(worksite.base_pose[5], worksite.base_pose[6])
     q0[0] = -(math.atan2(d[1], d[0]) - yaw)
     q0[0] = (q0[0] + math.pi) % (2 * math.pi) - math.pi
-    res = robot.inverse_kinematics(tool_pose, q0, rng_seed=int(rng_seed) % (2**63))
+    res = robot.inverse_kinematics(tool_pose, q0,
+                                   options=_core().IkOptions(rng_seed=int(rng_seed) % (2**63)))
     if not res.ok():
         raise RuntimeError(f"IK failed at the start pose: {res.status}")
     return np.asarray(res.q)

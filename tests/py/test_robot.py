@@ -135,8 +135,8 @@ def test_position_only_ignores_orientation(loaded):
         other = target.copy()
         quat = rng.normal(size=4)
         other[3:] = quat / np.linalg.norm(quat)
-        a = robot.inverse_kinematics(target, orientation_weight=0.0)
-        b = robot.inverse_kinematics(other, orientation_weight=0.0)
+        a = robot.inverse_kinematics(target, options=gco.IkOptions(orientation_weight=0.0))
+        b = robot.inverse_kinematics(other, options=gco.IkOptions(orientation_weight=0.0))
         assert a.ok() and b.ok()
         np.testing.assert_array_equal(a.q, b.q)
         assert np.linalg.norm(robot.forward_kinematics(a.q)[:3] - target[:3]) <= 1e-6
@@ -157,7 +157,8 @@ def test_path_ik_returns_arrays(loaded):
     assert all(st == gco.IkStatus.Converged for st in r.status)
     assert np.max(np.abs(r.q - qs)) < 1e-4
     # A bound below the real step size is reported, not hidden.
-    tight = robot.inverse_kinematics_path(waypoints, qs[0], max_joint_step=1e-6)
+    tight = robot.inverse_kinematics_path(waypoints, qs[0],
+                                          options=gco.IkOptions(max_joint_step=1e-6))
     assert not tight.ok() and tight.first_failure == 1
     assert tight.status[1] == gco.IkStatus.Discontinuity
 
@@ -202,7 +203,8 @@ def test_time_parameterize_respects_limits(loaded):
         (lambda r: r.inverse_kinematics([1, 0, 1, 0, 0, 0]), "7 numbers"),
         (lambda r: r.inverse_kinematics([np.nan, 0, 1, 0, 0, 0, 1]), "non-finite"),
         (lambda r: r.inverse_kinematics([1, 0, 1, 0, 0, 0, 1], np.zeros(3)), "seed"),
-        (lambda r: r.inverse_kinematics([1, 0, 1, 0, 0, 0, 1], max_iterations=0), "max_iterations"),
+        (lambda r: r.inverse_kinematics([1, 0, 1, 0, 0, 0, 1],
+                                        options=gco.IkOptions(max_iterations=0)), "max_iterations"),
         (lambda r: r.inverse_kinematics_path(np.zeros((3, 6))), "waypoints"),
         (lambda r: r.inverse_kinematics_path([[1, 0, 1, 0, 0, 0, 3]]), "non-unit"),
         (lambda r: r.link_poses(np.zeros(7)), "length 6"),
@@ -245,3 +247,28 @@ def test_facts(loaded):
         info = p.getJointInfo(loaded.body, loaded.joint_index[name], physicsClientId=loaded.client)
         assert info[8] == pytest.approx(lo) and info[9] == pytest.approx(hi)
         assert info[11] == pytest.approx(v)
+
+
+def test_ik_options_are_a_class_and_the_flat_keywords_deprecated_aliases(loaded):
+    robot = loaded.robot
+    q0 = np.asarray(robot.nominal_configuration(), float)
+    target = robot.forward_kinematics(q0 + 0.15)
+    o = gco.IkOptions(restarts=3, rng_seed=9)
+    assert (o.restarts, o.rng_seed, o.max_iterations) == (3, 9, gco.IkOptions().max_iterations)
+    o.orientation_weight = 0.5
+    assert o.orientation_weight == 0.5
+    # no options is IkOptions(): the defaults live in the C++ struct only
+    plain = robot.inverse_kinematics(target, q0)
+    np.testing.assert_array_equal(plain.q, robot.inverse_kinematics(target, q0,
+                                                                  options=gco.IkOptions()).q)
+    with pytest.warns(DeprecationWarning, match="IkOptions"):
+        flat = robot.inverse_kinematics_path(target[None, :], q0, restarts=3, rng_seed=9,
+                                             orientation_weight=0.5)
+    classed = robot.inverse_kinematics_path(target[None, :], q0, options=o)
+    np.testing.assert_array_equal(flat.q, classed.q)
+    with pytest.raises(TypeError, match="bogus"):
+        robot.inverse_kinematics(target, q0, bogus=1)
+    with pytest.raises(ValueError, match="no option 'bogus'"):
+        gco.IkOptions(bogus=1)
+    with pytest.raises(TypeError):
+        robot.inverse_kinematics(target, q0, options={"restarts": 3})

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import gco
 from gco import demos
 from gco._pose import pose, quat_axis_angle
 from gco.sim import (COLLIDED, EXCEEDED_THRESHOLD, IK_FAILED, SUCCESS, UNABLE_TO_PASS, World,
@@ -206,7 +207,8 @@ def test_ignoring_orientation_fails_as_the_papers_gc(ws, robot, world, bundle):
     for i in (1, 6, 11):
         d, cell = bundle.demonstrations[i], bundle.cells[i]
         P = _poses(d)
-        ik = robot.inverse_kinematics_path(P, _seed(ws, robot, P[0]), orientation_weight=0.0)
+        ik = robot.inverse_kinematics_path(P, _seed(ws, robot, P[0]),
+                                            options=gco.IkOptions(orientation_weight=0.0))
         assert ik.ok()
         out = world.execute(np.asarray(ik.q), cell, robot=robot)
         assert out.status == UNABLE_TO_PASS, out.message
