@@ -1,531 +1,1727 @@
-# Type stubs for gco._core. Each area keeps its own section so merges stay easy.
+"""
+gco core (C++): kinematics, learning, collision and planning
+"""
 from __future__ import annotations
-
-import enum
-from typing import Any, Optional, Sequence
-
-import numpy as np
-import numpy.typing as npt
-
-ArrayLike = npt.ArrayLike
-FloatArray = npt.NDArray[np.float64]
-IntArray = npt.NDArray[np.int64]
-
-__version__: str
-
+import collections.abc
+import numpy
+import numpy.typing
+import typing
+__all__: list[str] = ['AlignedSet', 'AlignmentReference', 'Collision', 'CriticalOrientations', 'CriticalPolicy', 'Demonstration', 'GeneralizedCylinder', 'IkOptions', 'IkResult', 'IkStatus', 'Method', 'OrientedBox', 'PathIkResult', 'Plan', 'PlanStatus', 'Planner', 'PlannerOptions', 'PreprocessOptions', 'PreprocessReport', 'Preprocessed', 'Reproduction', 'Robot', 'Scene', 'StageTimes', 'StartCase', 'SweepReport', 'align', 'average_quaternion', 'connect_start', 'critical_orientations', 'dtw', 'insertion_point', 'intersection_volume', 'orientation_profile', 'preprocess', 'rdp_keypoints', 'remove_idle', 'reproduce', 'resample', 'time_parameterize', 'translate_to_target', 'volumetric_difference', 'volumetric_threshold']
 class Demonstration:
-    def __init__(self, time: ArrayLike, positions: ArrayLike, orientations: ArrayLike) -> None: ...
+    """
+    A demonstration: timed tool poses in the world frame.
+    
+    Parameters
+    ----------
+    time : (N,) array, seconds, strictly increasing
+    positions : (N, 3) array, metres
+    orientations : (N, 4) array of unit quaternions (x, y, z, w)
+    
+    Raises ValueError naming the problem (too few samples, non-finite value, non-unit quaternion,
+    time not increasing).
+    """
+    def __getstate__(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 4]"]]:
+        ...
+    def __init__(self, time: typing.Any, positions: typing.Any, orientations: typing.Any) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
     @property
-    def time(self) -> FloatArray: ...
+    def orientations(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 4]"]:
+        """
+        (N, 4) quaternions (x, y, z, w)
+        """
     @property
-    def positions(self) -> FloatArray: ...
+    def positions(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        (N, 3) metres
+        """
     @property
-    def orientations(self) -> FloatArray: ...
-    def __len__(self) -> int: ...
-
-# ---------------------------------------------------------------- preprocessing
-class AlignedSet:
-    def __init__(self, positions: ArrayLike, orientations: ArrayLike) -> None: ...
+    def time(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (N,) seconds
+        """
+class IkOptions:
+    """
+    Options of Robot.inverse_kinematics and inverse_kinematics_path. Every field is a keyword of the
+    constructor; the defaults are the C++ struct's (gco/robot.hpp), repr(IkOptions()) shows them.
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
     @property
-    def positions(self) -> FloatArray: ...
-    """(m, n, 3) metres"""
+    def max_iterations(self) -> int:
+        """
+        per attempt (the warm start and each restart)
+        """
+    @max_iterations.setter
+    def max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
     @property
-    def orientations(self) -> FloatArray: ...
-    """(m, n, 4) unit quaternions (x, y, z, w)"""
+    def max_joint_step(self) -> float:
+        """
+        rad, path mode: larger joint steps are reported Discontinuity
+        """
+    @max_joint_step.setter
+    def max_joint_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
     @property
-    def demonstrations(self) -> int: ...
+    def orientation_tolerance(self) -> float:
+        """
+        rad, angle of R_target R(q)^T
+        """
+    @orientation_tolerance.setter
+    def orientation_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
     @property
-    def samples(self) -> int: ...
-    def __len__(self) -> int: ...
-
-class AlignmentReference(enum.Enum):
-    Medoid = ...
-    First = ...
-
-class PreprocessOptions:
-    samples: int
-    eps_position: float
-    eps_angle: float
-    idle_position: float
-    idle_angle: float
-    angle_scale: float
-    band: int
-    reference: AlignmentReference
-    smooth: bool
-    smoothing_max_period: float
-    reject_outliers: bool
-    outlier_threshold: float
-    outlier_ratio: float
-    outlier_path_ratio: float
-    outlier_path_floor: float
-    outlier_end_floor: float
-    min_demonstrations: int
-    trusted: list[int]
-    end_tolerance: float
-    end_angle_tolerance: float
-    max_disagreement: float
-    def __init__(
-        self,
-        *,
-        samples: int = 1500,
-        eps_position: float = 1e-3,
-        eps_angle: float = 0.01,
-        idle_position: float = 1e-5,
-        idle_angle: float = 1e-5,
-        angle_scale: float = 0.1,
-        band: int = -1,
-        reference: AlignmentReference = ...,
-    ) -> None: ...
-
-class PreprocessReport:
+    def orientation_weight(self) -> float:
+        """
+        weight of the orientation rows; 0 = position-only (the paper's GC)
+        """
+    @orientation_weight.setter
+    def orientation_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
     @property
-    def raw_samples(self) -> IntArray: ...
+    def position_tolerance(self) -> float:
+        """
+        m, |p_target - p(q)|
+        """
+    @position_tolerance.setter
+    def position_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
     @property
-    def idle_removed(self) -> IntArray: ...
+    def restarts(self) -> int:
+        """
+        random restarts within limits after the warm start fails
+        """
+    @restarts.setter
+    def restarts(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
     @property
-    def keypoints(self) -> IntArray: ...
+    def rng_seed(self) -> int:
+        """
+        seeds the random restarts: results are reproducible
+        """
+    @rng_seed.setter
+    def rng_seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class IkStatus:
+    """
+    Outcome of an inverse-kinematics solve; only Converged is usable.
+    
+    Members:
+    
+      Converged : within both tolerances and within limits
+    
+      MaxIterations : iterations and restarts used up
+    
+      JointLimits : not converged; best attempt pinned at a limit
+    
+      Unreachable : target beyond the arm's reach
+    
+      Discontinuity : path mode: converged but a joint jumped more than max_joint_step
+    
+      SolverError : KDL returned an error code
+    """
+    Converged: typing.ClassVar[IkStatus]
+    Discontinuity: typing.ClassVar[IkStatus]
+    JointLimits: typing.ClassVar[IkStatus]
+    MaxIterations: typing.ClassVar[IkStatus]
+    SolverError: typing.ClassVar[IkStatus]
+    Unreachable: typing.ClassVar[IkStatus]
+    __members__: typing.ClassVar[dict[str, IkStatus]]
+    @typing.overload
+    def __eq__(self, other: IkStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: IkStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
     @property
-    def dtw_costs(self) -> FloatArray: ...
+    def name(self) -> str:
+        ...
     @property
-    def eps_position_used(self) -> FloatArray: ...
-    @property
-    def eps_angle_used(self) -> FloatArray: ...
-    @property
-    def reference(self) -> int: ...
-    @property
-    def noise_position(self) -> FloatArray: ...
-    @property
-    def noise_angle(self) -> FloatArray: ...
-    @property
-    def path_score(self) -> FloatArray: ...
-    @property
-    def end_score(self) -> FloatArray: ...
-    @property
-    def kept(self) -> IntArray: ...
-    @property
-    def dropped(self) -> IntArray: ...
-    @property
-    def drop_reasons(self) -> list[str]: ...
-    @property
-    def warnings(self) -> list[str]: ...
-
-class Preprocessed:
-    @property
-    def aligned(self) -> AlignedSet: ...
-    @property
-    def report(self) -> PreprocessReport: ...
-    @property
-    def positions(self) -> FloatArray: ...
-    @property
-    def orientations(self) -> FloatArray: ...
-
-class Smoothed:
-    @property
-    def demo(self) -> Demonstration: ...
-    @property
-    def strength_position(self) -> float: ...
-    @property
-    def strength_orientation(self) -> float: ...
-    @property
-    def rms_position(self) -> float: ...
-    @property
-    def rms_angle(self) -> float: ...
-
-def smooth(demo: Demonstration, max_period: float = 1.0) -> Smoothed: ...
-def rdp_keypoints(
-    demo: Demonstration, eps_position: float = 1e-3, eps_angle: float = 0.01
-) -> IntArray: ...
-def remove_idle(
-    demo: Demonstration, idle_position: float = 1e-5, idle_angle: float = 1e-5
-) -> Demonstration: ...
-def resample(
-    demo: Demonstration,
-    n: int = 1500,
-    keypoints: ArrayLike | None = None,
-    angle_scale: float = 0.1,
-) -> Demonstration: ...
-def dtw(a: ArrayLike, b: ArrayLike, band: int = -1) -> tuple[float, IntArray]: ...
-def align(
-    demos: Sequence[Demonstration],
-    reference: AlignmentReference = ...,
-    band: int = -1,
-) -> tuple[AlignedSet, FloatArray, int]: ...
-def preprocess(
-    demos: Sequence[Demonstration], options: PreprocessOptions | None = None
-) -> Preprocessed: ...
-# ---------------------------------------------------------------- end preprocessing
-
-# ---------------------------------------------------------------- robot (bind_robot.cpp)
-
-class IkStatus(enum.Enum):
-    Converged = 0
-    MaxIterations = 1
-    JointLimits = 2
-    Unreachable = 3
-    Discontinuity = 4
-    SolverError = 5
-
+    def value(self) -> int:
+        ...
 class IkResult:
+    """
+    Result of one IK solve.
+    """
+    def __bool__(self) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def ok(self) -> bool:
+        """
+        True when status is Converged.
+        """
     @property
-    def q(self) -> FloatArray: ...  # (dof,)
+    def iterations(self) -> int:
+        """
+        over all attempts
+        """
     @property
-    def status(self) -> IkStatus: ...
+    def orientation_error(self) -> float:
+        """
+        rad
+        """
     @property
-    def position_error(self) -> float: ...
+    def position_error(self) -> float:
+        """
+        m
+        """
     @property
-    def orientation_error(self) -> float: ...
+    def q(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (dof,) joint values, always within limits
+        """
     @property
-    def iterations(self) -> int: ...
-    def ok(self) -> bool: ...
-    def __bool__(self) -> bool: ...
-
+    def status(self) -> IkStatus:
+        """
+        IkStatus
+        """
 class PathIkResult:
+    """
+    Result of a path IK solve, one row per waypoint.
+    """
+    def __bool__(self) -> bool:
+        ...
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def ok(self) -> bool:
+        """
+        True when every waypoint converged without a jump.
+        """
     @property
-    def q(self) -> FloatArray: ...  # (N, dof)
+    def converged(self) -> numpy.typing.NDArray[numpy.bool]:
+        """
+        (N,) bool, status == Converged
+        """
     @property
-    def status(self) -> list[IkStatus]: ...
+    def first_failure(self) -> int:
+        """
+        index of the first waypoint not Converged, -1 if none
+        """
     @property
-    def converged(self) -> npt.NDArray[np.bool_]: ...  # (N,)
+    def max_joint_step(self) -> float:
+        """
+        largest |dq_j| between consecutive waypoints, rad
+        """
     @property
-    def position_error(self) -> FloatArray: ...  # (N,)
+    def orientation_error(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (N,) rad
+        """
     @property
-    def orientation_error(self) -> FloatArray: ...  # (N,)
+    def position_error(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (N,) m
+        """
     @property
-    def first_failure(self) -> int: ...  # -1 if none
+    def q(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (N, dof) joint values
+        """
     @property
-    def max_joint_step(self) -> float: ...
-    def ok(self) -> bool: ...
-    def __bool__(self) -> bool: ...
-    def __len__(self) -> int: ...
-
+    def status(self) -> list[IkStatus]:
+        """
+        list of IkStatus, per waypoint
+        """
 class Robot:
+    """
+    A serial arm read from a URDF (urdfdom), kinematics by KDL, IK by damped least squares.
+    
+    Poses are 7 numbers (x, y, z, qx, qy, qz, qw) in the WORLD frame: world_T_tool =
+    base_pose * base_T_tool(q). Copies (copy.copy) share the model and have their own base pose.
+    """
     @staticmethod
-    def from_urdf_file(path: str, base_link: str = "base_link", tip_link: str = "tcp") -> Robot: ...
+    def from_urdf_file(path: str, base_link: str = 'base_link', tip_link: str = 'tool0') -> Robot:
+        """
+        Load the chain base_link → tip_link from a URDF file.
+        
+        Raises
+        ------
+        ValueError
+            missing file, malformed URDF, unknown link, tip not below base, no movable joints.
+        """
     @staticmethod
-    def from_urdf_string(xml: str, base_link: str = "base_link", tip_link: str = "tcp") -> Robot: ...
-    def __copy__(self) -> Robot: ...
-    def __deepcopy__(self, memo: dict[Any, Any]) -> Robot: ...
+    def from_urdf_string(xml: str, base_link: str = 'base_link', tip_link: str = 'tool0') -> Robot:
+        """
+        Load the chain base_link → tip_link from URDF text (errors as from_urdf_file).
+        """
+    def __copy__(self) -> Robot:
+        ...
+    def __deepcopy__(self, memo: dict) -> Robot:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def collision_links(self) -> list[str]:
+        """
+        Distinct link names of collision_shapes(), base to tip.
+        """
+    def collision_shapes(self) -> list:
+        """
+        Collision primitives of the chain's links (and links fixed to them, e.g. a tool).
+        
+        Returns
+        -------
+        list of dict with keys link (str), kind ("box", "cylinder", "sphere"), size ((3,): box edge
+        lengths; cylinder (radius, length, 0) along local z; sphere (radius, 0, 0)) and origin ((7,) pose
+        of the primitive in the link frame).
+        """
+    def forward_kinematics(self, q: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Tool pose(s) for joint values.
+        
+        Parameters
+        ----------
+        q : (dof,) or (N, dof) array
+        
+        Returns
+        -------
+        (7,) or (N, 7) array of poses (x, y, z, qx, qy, qz, qw)
+        """
+    def inverse_kinematics(self, target: typing.Any, seed: typing.Any = None, *, options: IkOptions | None = None, **kwargs) -> IkResult:
+        """
+        Joint values reaching the tool pose `target`, from `seed` (default: nominal_configuration()).
+        
+        Parameters
+        ----------
+        target : (7,) pose (x, y, z, qx, qy, qz, qw), unit quaternion
+        seed : (dof,) warm start, clamped into the limits
+        options : gco.IkOptions, optional (default IkOptions())
+        **flat : deprecated aliases of the IkOptions fields (position_tolerance, ..., rng_seed)
+        
+        
+        Returns
+        -------
+        IkResult; check result.ok() or result.status, never a silent wrong answer.
+        """
+    def inverse_kinematics_path(self, waypoints: typing.Any, seed: typing.Any = None, *, options: IkOptions | None = None, **kwargs) -> PathIkResult:
+        """
+        IK along a path: waypoint i is seeded from the solution of waypoint i-1 (the first from `seed`).
+        
+        Parameters
+        ----------
+        waypoints : (N, 7) poses
+        seed : (dof,) joint values for the first waypoint (default: nominal_configuration())
+        options : gco.IkOptions, optional (default IkOptions())
+        **flat : deprecated aliases of the IkOptions fields (position_tolerance, ..., rng_seed)
+        
+        
+        Returns
+        -------
+        PathIkResult with q (N, dof), status per waypoint, residuals, first_failure, max_joint_step.
+        """
+    def link_poses(self, q: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (L, 7) world poses of collision_links() at joint values q (dof,).
+        """
+    def nominal_configuration(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The default IK seed, (dof,): the middle of each joint's limits (0 for continuous joints).
+        """
     @property
-    def dof(self) -> int: ...
+    def base_link(self) -> str:
+        """
+        chain base link
+        """
     @property
-    def name(self) -> str: ...
-    @property
-    def base_link(self) -> str: ...
-    @property
-    def tip_link(self) -> str: ...
-    @property
-    def joint_names(self) -> list[str]: ...
-    @property
-    def lower_limits(self) -> FloatArray: ...
-    @property
-    def upper_limits(self) -> FloatArray: ...
-    @property
-    def velocity_limits(self) -> FloatArray: ...
-    @property
-    def reach(self) -> float: ...
-    @property
-    def base_pose(self) -> FloatArray: ...  # (7,) x, y, z, qx, qy, qz, qw
+    def base_pose(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        world pose of the base link, 7 numbers (x, y, z, qx, qy, qz, qw)
+        """
     @base_pose.setter
-    def base_pose(self, pose: ArrayLike) -> None: ...
-    def nominal_configuration(self) -> FloatArray: ...
-    def forward_kinematics(self, q: ArrayLike) -> FloatArray: ...  # (dof,) -> (7,); (N, dof) -> (N, 7)
-    def inverse_kinematics(
-        self,
-        target: ArrayLike,
-        seed: Optional[ArrayLike] = None,
-        *,
-        position_tolerance: float = 1e-7,
-        orientation_tolerance: float = 1e-6,
-        max_iterations: int = 200,
-        restarts: int = 20,
-        orientation_weight: float = 1.0,
-        max_joint_step: float = 0.35,
-        rng_seed: int = 0,
-    ) -> IkResult: ...
-    def inverse_kinematics_path(
-        self,
-        waypoints: ArrayLike,
-        seed: Optional[ArrayLike] = None,
-        *,
-        position_tolerance: float = 1e-7,
-        orientation_tolerance: float = 1e-6,
-        max_iterations: int = 200,
-        restarts: int = 20,
-        orientation_weight: float = 1.0,
-        max_joint_step: float = 0.35,
-        rng_seed: int = 0,
-    ) -> PathIkResult: ...
-    def collision_shapes(self) -> list[dict[str, Any]]: ...  # link, kind, size (3,), origin (7,)
-    def collision_links(self) -> list[str]: ...
-    def link_poses(self, q: ArrayLike) -> FloatArray: ...  # (L, 7)
-
-def time_parameterize(
-    q: ArrayLike,
-    velocity_limits: ArrayLike,
-    acceleration_limits: ArrayLike,
-    velocity_scale: float = 1.0,
-) -> FloatArray: ...
-
-class Trajectory:
+    def base_pose(self, arg1: typing.Any) -> None:
+        ...
     @property
-    def time(self) -> FloatArray: ...  # (N,)
+    def dof(self) -> int:
+        """
+        number of movable joints
+        """
     @property
-    def positions(self) -> FloatArray: ...  # (N, dof)
+    def joint_names(self) -> list[str]:
+        """
+        movable joints, base to tip
+        """
     @property
-    def velocities(self) -> FloatArray: ...
+    def lower_limits(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (dof,) rad (m if prismatic)
+        """
     @property
-    def accelerations(self) -> FloatArray: ...
-
-def timed_trajectory(
-    q: ArrayLike,
-    velocity_limits: ArrayLike,
-    acceleration_limits: ArrayLike,
-    velocity_scale: float = 1.0,
-) -> Trajectory: ...
-
-# ---------------------------------------------------------------- end robot
-
-# ---------------------------------------------------------------- scene and volume
-class OrientedBox:
-    name: str
-    def __init__(self, name: str, size: ArrayLike, pose: ArrayLike) -> None: ...
+    def name(self) -> str:
+        """
+        URDF robot name
+        """
     @property
-    def size(self) -> FloatArray: ...
-    @size.setter
-    def size(self, value: ArrayLike) -> None: ...
+    def reach(self) -> float:
+        """
+        largest distance from the first joint the tip can reach, m
+        """
     @property
-    def pose(self) -> FloatArray: ...
-    @pose.setter
-    def pose(self, value: ArrayLike) -> None: ...
-    def volume(self) -> float: ...
-
-def intersection_volume(a: OrientedBox, b: OrientedBox) -> float: ...
-def volumetric_difference(desired: OrientedBox, placed: OrientedBox) -> float: ...
-def volumetric_threshold(tile_size: ArrayLike) -> float: ...
-
-class Collision:
+    def tip_link(self) -> str:
+        """
+        chain tip link (the tool frame)
+        """
     @property
-    def waypoint(self) -> int: ...
+    def upper_limits(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (dof,) rad (m if prismatic)
+        """
     @property
-    def fraction(self) -> float: ...
+    def velocity_limits(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (dof,) rad/s
+        """
+class AlignedSet:
+    """
+    m demonstrations aligned to a common length n: row s of every member is the same phase.
+    
+    The input of the generalized cylinder and the planner. ``gco.preprocess`` makes one; it can
+    also be built from arrays.
+    
+    Parameters
+    ----------
+    positions : (m, n, 3) array, metres
+    orientations : (m, n, 4) array of unit quaternions (x, y, z, w)
+    
+    Raises ValueError on wrong shapes, mismatched m or n, non-finite values or non-unit
+    quaternions (tolerance 1e-5; accepted ones are renormalised).
+    """
+    def __getstate__(self) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+        ...
+    def __init__(self, positions: typing.Any, orientations: typing.Any) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
     @property
-    def body(self) -> str: ...
+    def demonstrations(self) -> int:
+        """
+        m
+        """
     @property
-    def obstacle(self) -> str: ...
-
-class SweepReport:
+    def orientations(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (m, n, 4) aligned unit quaternions (x, y, z, w) (a copy)
+        """
     @property
-    def collision_free(self) -> bool: ...
+    def positions(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (m, n, 3) aligned positions, metres (a copy)
+        """
     @property
-    def first(self) -> Collision | None: ...
+    def samples(self) -> int:
+        """
+        n
+        """
+class AlignmentReference:
+    """
+    Which demonstration DTW aligns onto.
+    
+    Members:
+    
+      Medoid : the demo with the least total DTW cost to the others
+    
+      First : demonstration 0
+    """
+    First: typing.ClassVar[AlignmentReference]
+    Medoid: typing.ClassVar[AlignmentReference]
+    __members__: typing.ClassVar[dict[str, AlignmentReference]]
+    @typing.overload
+    def __eq__(self, other: AlignmentReference) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: AlignmentReference) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
     @property
-    def colliding_waypoints(self) -> IntArray: ...
+    def name(self) -> str:
+        ...
     @property
-    def min_distance(self) -> float: ...
-    def __bool__(self) -> bool: ...
-
-class Scene:
-    contact_tolerance: float
-    resolution: float
-    def __init__(self) -> None: ...
-    def __copy__(self) -> Scene: ...
-    def __deepcopy__(self, memo: dict[Any, Any]) -> Scene: ...
-    def add_obstacle(self, box: OrientedBox) -> None: ...
-    def add_obstacles(self, boxes: Sequence[OrientedBox]) -> None: ...
+    def value(self) -> int:
+        ...
+class PreprocessOptions:
+    """
+    Options of ``gco.preprocess``. Every field is a keyword of the constructor; the defaults are
+    the C++ struct's (gco/preprocessing.hpp), ``repr(PreprocessOptions())`` shows them.
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
     @property
-    def obstacles(self) -> list[OrientedBox]: ...
-    def set_carried(self, component_in_tool_frame: OrientedBox) -> None: ...
+    def angle_scale(self) -> float:
+        """
+        metres of arc length per radian of rotation when resampling
+        """
+    @angle_scale.setter
+    def angle_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
     @property
-    def carried(self) -> OrientedBox | None: ...
-    def clear_carried(self) -> None: ...
-    def set_robot(self, robot: Robot) -> None: ...
+    def band(self) -> int:
+        """
+        Sakoe-Chiba band half-width in samples; < 0 for none
+        """
+    @band.setter
+    def band(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
     @property
-    def has_robot(self) -> bool: ...
-    def clear_robot(self) -> None: ...
-    def check_pose(self, tool_pose: ArrayLike) -> Collision | None: ...
-    def check_configuration(self, q: ArrayLike) -> Collision | None: ...
-    def sweep_poses(self, tool_path: ArrayLike, continuous: bool = True,
-                    measure_distance: bool = True) -> SweepReport: ...
-    def sweep_joints(self, q_path: ArrayLike, continuous: bool = True,
-                     measure_distance: bool = True) -> SweepReport: ...
-    def distance(self, tool_pose: ArrayLike) -> float: ...
-    def distance_configuration(self, q: ArrayLike) -> float: ...
-# ---------------------------------------------------------------- end scene and volume
-# ---- cylinder / orientation (bind_cylinder.cpp, bind_orientation.cpp) -------------------------
-
-from typing import Union, overload
-
-F64 = npt.NDArray[np.float64]
-
+    def eps_angle(self) -> float:
+        """
+        RDP orientation tolerance, rad
+        """
+    @eps_angle.setter
+    def eps_angle(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def eps_position(self) -> float:
+        """
+        RDP position tolerance, m
+        """
+    @eps_position.setter
+    def eps_position(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def idle_angle(self) -> float:
+        """
+        ... nor orientation (rad) moved by more
+        """
+    @idle_angle.setter
+    def idle_angle(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def idle_position(self) -> float:
+        """
+        a sample is idle when neither position (m) ...
+        """
+    @idle_position.setter
+    def idle_position(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def reference(self) -> AlignmentReference:
+        """
+        AlignmentReference
+        """
+    @reference.setter
+    def reference(self, arg0: AlignmentReference) -> None:
+        ...
+    @property
+    def samples(self) -> int:
+        """
+        n, samples per aligned demonstration (the paper's 1,500)
+        """
+    @samples.setter
+    def samples(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class PreprocessReport:
+    """
+    What preprocess did, one entry per demonstration (input order).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def dtw_costs(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (m,) DTW cost to the reference (0 for the reference)
+        """
+    @property
+    def eps_angle_used(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (m,) RDP angle tolerance used
+        """
+    @property
+    def eps_position_used(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (m,) RDP position tolerance used (coarsened when noise would pin > n/2 key points)
+        """
+    @property
+    def idle_removed(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        (m,) samples removed as idle
+        """
+    @property
+    def keypoints(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        (m,) RDP key points kept (incl. first and last)
+        """
+    @property
+    def raw_samples(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        (m,) samples as recorded
+        """
+    @property
+    def reference(self) -> int:
+        """
+        index of the reference demonstration
+        """
+class Preprocessed:
+    """
+    Result of gco.preprocess: aligned set + report.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def aligned(self) -> AlignedSet:
+        """
+        the gco.AlignedSet (m x n poses)
+        """
+    @property
+    def orientations(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (m, n, 4) aligned quaternions (x, y, z, w)
+        """
+    @property
+    def positions(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (m, n, 3) aligned positions
+        """
+    @property
+    def report(self) -> PreprocessReport:
+        """
+        gco.PreprocessReport
+        """
 class GeneralizedCylinder:
+    """
+    A generalized cylinder encoded from m >= 3 aligned demonstrations (paper Eq. 1-2, 6).
+    
+    Build it with ``GeneralizedCylinder.encode``. The centre axis is the mean of the aligned
+    positions; frames are rotation-minimizing (double reflection), not Frenet, so they are defined on
+    straight segments and do not flip at inflections. Each cross section is a closed periodic cubic
+    spline through the m points, in polar form in the section's whitened coordinates: exact for
+    points on a circle or ellipse and star-shaped about the axis, so the boundary point along a ray
+    is unique. Degenerate sections (coincident or collinear points) are a circle of
+    ``minimum_radius``; no query returns NaN.
+    """
     @staticmethod
-    def encode(
-        positions: Union[ArrayLike, Sequence[ArrayLike], Any],
-        orientations: Optional[ArrayLike] = None,
-        minimum_radius: float = 1e-3,
-        boundary_samples: int = 64,
-        tangent_span: float = 5e-3,
-    ) -> GeneralizedCylinder: ...
+    def encode(positions: typing.Any, orientations: typing.Any = None, minimum_radius: typing.SupportsFloat | typing.SupportsIndex = 0.001, boundary_samples: typing.SupportsInt | typing.SupportsIndex = 64, tangent_span: typing.SupportsFloat | typing.SupportsIndex = 0.005) -> GeneralizedCylinder:
+        """
+        Encode a generalized cylinder.
+        
+        Parameters
+        ----------
+        positions : (m, n, 3) array, a sequence of m (n, 3) arrays, or a gco.AlignedSet
+            Aligned demonstration positions, metres; m >= 3, n >= 2.
+        orientations : (m, n, 4) array of unit quaternions (x, y, z, w), optional
+            Needed by the orientation constraint. Must be None when an AlignedSet is given.
+        minimum_radius : float
+            Radius floor and the radius of degenerate sections, metres.
+        boundary_samples : int
+            Default boundary resolution of ``mesh``.
+        tangent_span : float
+            Axis tangents are central chords reaching at least this far on each side, metres (keeps
+            section planes steady where the demonstrations hover while the tile tilts).
+        
+        Returns
+        -------
+        GeneralizedCylinder
+        
+        Raises
+        ------
+        ValueError
+            Fewer than 3 demonstrations, wrong shapes, mismatched lengths, non-finite values.
+        """
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def area(self, s: typing.SupportsInt | typing.SupportsIndex) -> float:
+        """
+        Area of section s (Eq. 6), m².
+        """
+    def boundary_point(self, s: typing.SupportsInt | typing.SupportsIndex, angle: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        g_s: (3,) boundary point of section s along the ray at ``angle``.
+        """
+    def boundary_radius(self, s: typing.SupportsInt | typing.SupportsIndex, angle: typing.Any) -> typing.Any:
+        """
+        |g_s Γ(s)|: distance from the axis to the boundary along the ray at ``angle`` (radians from ν
+        towards ξ) in section s. ``angle`` may be a float or a 1-D array.
+        """
+    def contains(self, p: typing.Any) -> typing.Any:
+        """
+        Whether p (3,) lies inside the tube, or a (N,) bool array for p of shape (N, 3).
+        """
+    def degenerate(self, s: typing.SupportsInt | typing.SupportsIndex) -> bool:
+        """
+        True when section s is the minimum-radius circle.
+        """
+    def frame(self, s: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        (3, 3) frame of section s; columns tangent, ν, ξ (rotation-minimizing).
+        """
+    def frames(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (n, 3, 3) all frames; [s, :, 0] tangent, [s, :, 1] ν, [s, :, 2] ξ.
+        """
+    def local(self, s: typing.SupportsInt | typing.SupportsIndex, p: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        (2,) coordinates of p in the (ν, ξ) plane of section s.
+        """
+    def mesh(self, boundary_samples: typing.SupportsInt | typing.SupportsIndex = 64) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        (n * boundary_samples, 3) boundary points for plotting; row s * boundary_samples + j is g_s at
+        angle 2πj / boundary_samples.
+        """
+    def nearest_section(self, p: typing.Any) -> int:
+        """
+        Index of the section whose plane p lies on (no inside test).
+        """
+    def sample(self, s: typing.SupportsInt | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        A (3,) point uniformly distributed inside section s, reproducible from ``seed``.
+        """
+    def section_of(self, p: typing.Any) -> typing.Any:
+        """
+        Index of the section containing p, or None when p is outside.
+        """
     @property
-    def sections(self) -> int: ...
+    def areas(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (n,) section areas, Eq. 6 (½∮ x dy − y dx), m².
+        """
     @property
-    def axis(self) -> F64: ...
+    def axis(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        (n, 3) centre axis Γ, the mean of the aligned positions (Eq. 2).
+        """
     @property
-    def areas(self) -> F64: ...
+    def minimum_radius(self) -> float:
+        """
+        Radius floor of every section, metres.
+        """
     @property
-    def minimum_radius(self) -> float: ...
+    def orientations(self) -> typing.Any:
+        """
+        (m, n, 4) the aligned orientations, or None.
+        """
     @property
-    def positions(self) -> F64: ...
+    def positions(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (m, n, 3) the aligned positions it was encoded from.
+        """
     @property
-    def orientations(self) -> Optional[F64]: ...
-    def __len__(self) -> int: ...
-    def frame(self, s: int) -> F64: ...
-    def frames(self) -> F64: ...
-    @overload
-    def boundary_radius(self, s: int, angle: float) -> float: ...
-    @overload
-    def boundary_radius(self, s: int, angle: ArrayLike) -> F64: ...
-    def boundary_point(self, s: int, angle: float) -> F64: ...
-    def area(self, s: int) -> float: ...
-    def degenerate(self, s: int) -> bool: ...
-    def local(self, s: int, p: ArrayLike) -> F64: ...
-    def contains(self, p: ArrayLike) -> Union[bool, npt.NDArray[np.bool_]]: ...
-    def section_of(self, p: ArrayLike) -> Optional[int]: ...
-    def nearest_section(self, p: ArrayLike) -> int: ...
-    def sample(self, s: int, seed: int = 0) -> F64: ...
-    def mesh(self, boundary_samples: int = 64) -> F64: ...
-
+    def sections(self) -> int:
+        """
+        Number of sections n.
+        """
 class Reproduction:
+    """
+    A trajectory reproduced inside a GC (Eq. 3-5).
+    """
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
     @property
-    def positions(self) -> F64: ...
-    similarity_ratio: float
-    start_section: int
-    def __len__(self) -> int: ...
-
-def reproduce(
-    gc: GeneralizedCylinder,
-    p0: ArrayLike,
-    start: int = 0,
-    first_waypoint: Optional[ArrayLike] = None,
-) -> Reproduction: ...
-def average_quaternion(q: ArrayLike, weights: Optional[ArrayLike] = None) -> F64: ...
-def insertion_point(gc: GeneralizedCylinder, begin: float = 0.05, end: float = 0.95) -> int: ...
-
-class CriticalPolicy(enum.Enum):
-    Single = 0
-    NearPlane = 1
-    EverySection = 2
-
+    def positions(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        (n - start_section, 3) waypoints, one per section from start_section on.
+        """
+    @property
+    def similarity_ratio(self) -> float:
+        """
+        η = |p0 Γ| / |g Γ| (> 1 when p0 is outside the section).
+        """
+    @property
+    def start_section(self) -> int:
+        """
+        First section.
+        """
+class CriticalPolicy:
+    """
+    Where critical orientations are placed.
+    
+    Members:
+    
+      Single : The paper's single one, at the insertion point.
+    
+      NearPlane : Every waypoint within component_half_diagonal of the installation plane (Table 2).
+    
+      EverySection : One per waypoint.
+    """
+    EverySection: typing.ClassVar[CriticalPolicy]
+    NearPlane: typing.ClassVar[CriticalPolicy]
+    Single: typing.ClassVar[CriticalPolicy]
+    __members__: typing.ClassVar[dict[str, CriticalPolicy]]
+    @typing.overload
+    def __eq__(self, other: CriticalPolicy) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: CriticalPolicy) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class CriticalOrientations:
-    def __init__(self, indices: Sequence[int], orientations: ArrayLike, insertion: int = -1) -> None: ...
+    """
+    Critical orientations: waypoint indices and their averages.
+    """
+    def __init__(self, indices: typing.Any, orientations: typing.Any, insertion: typing.SupportsInt | typing.SupportsIndex = -1) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
     @property
-    def indices(self) -> npt.NDArray[np.int64]: ...
+    def indices(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        (k,) waypoint indices, increasing.
+        """
     @property
-    def orientations(self) -> F64: ...
-    insertion: int
-    def __len__(self) -> int: ...
-
-def critical_orientations(
-    gc: GeneralizedCylinder,
-    policy: CriticalPolicy = CriticalPolicy.Single,
-    k: int = 0,
-    plane_point: ArrayLike = ...,
-    plane_normal: ArrayLike = ...,
-    component_half_diagonal: float = 0.0,
-    window_begin: float = 0.05,
-    window_end: float = 0.95,
-    trajectory: Optional[Union[ArrayLike, Reproduction]] = None,
-) -> CriticalOrientations: ...
-def orientation_profile(
-    n: int, start: ArrayLike, critical: CriticalOrientations, final: ArrayLike
-) -> F64: ...
-
-# ---- end cylinder / orientation ----------------------------------------------------------------
-
-# ---- planner (bind_planner.cpp) ---------------------------------------------------------------
-class Method(enum.Enum):
-    GC = 0
-    GCO = 1
-    GCT = 2
-    GCOT = 3
-
-class StartCase(enum.Enum):
-    InsideCylinder = 0
-    Coplanar = 1
-    Outside = 2
-
-class PlanStatus(enum.Enum):
-    Ok = 0
-    IkFailed = 1
-    Collision = 2
-
+    def insertion(self) -> int:
+        """
+        Insertion point ŝ as a waypoint index (-1 if before the trajectory).
+        """
+    @property
+    def orientations(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 4]"]:
+        """
+        (k, 4) quaternions (x, y, z, w).
+        """
+class OrientedBox:
+    """
+    A box: centre and axes given by its pose, full edge lengths in metres.
+    
+    Parameters
+    ----------
+    name : str
+        What it is ("tile", "flange_x3", "duct"): collisions report it.
+    size : (3,) array
+        Edge lengths (m), each positive.
+    pose : (7,) array
+        Centre and orientation (x, y, z, qx, qy, qz, qw), unit quaternion.
+    
+    Raises ValueError for a non-positive or non-finite size or a bad pose.
+    """
+    def __getstate__(self) -> tuple[str, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], numpy.typing.NDArray[numpy.float64]]:
+        ...
+    def __init__(self, name: str, size: typing.Any, pose: typing.Any) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def volume(self) -> float:
+        """
+        Volume in m³.
+        """
+    @property
+    def name(self) -> str:
+        """
+        The box's name
+        """
+    @name.setter
+    def name(self, arg0: str) -> None:
+        ...
+    @property
+    def pose(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (7,) centre and orientation (x, y, z, qx, qy, qz, qw)
+        """
+    @pose.setter
+    def pose(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def size(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        (3,) edge lengths, m
+        """
+    @size.setter
+    def size(self, arg1: typing.Any) -> None:
+        ...
+class Collision:
+    """
+    What collided, and where along a path.
+    
+    Attributes
+    ----------
+    waypoint : int
+        The waypoint, or the start of the segment (waypoint → waypoint + 1) that collides.
+    fraction : float
+        0 at the waypoint itself; in (0, 1) for a contact between it and the next waypoint.
+    body : str
+        The carried component's name ("tile" when unnamed) or a robot link name.
+    obstacle : str
+        The obstacle's name.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def body(self) -> str:
+        ...
+    @property
+    def fraction(self) -> float:
+        ...
+    @property
+    def obstacle(self) -> str:
+        ...
+    @property
+    def waypoint(self) -> int:
+        ...
+class SweepReport:
+    """
+    The result of checking a whole path.
+    
+    Attributes
+    ----------
+    collision_free : bool
+    first : Collision or None
+        The earliest collision along the path.
+    colliding_waypoints : (K,) int64 array
+        Sorted waypoints whose pose collides or (continuous sweeps) whose motion to the next does.
+    min_distance : float
+        Smallest signed distance over the waypoints between any body and any obstacle (m, real
+        shapes; negative = penetration depth); inf with no obstacles; nan when the sweep was
+        called with measure_distance=False.
+    """
+    def __bool__(self) -> bool:
+        """
+        True when the path is collision free.
+        """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def colliding_waypoints(self) -> numpy.typing.NDArray[numpy.int64]:
+        ...
+    @property
+    def collision_free(self) -> bool:
+        ...
+    @property
+    def first(self) -> typing.Any:
+        ...
+    @property
+    def min_distance(self) -> float:
+        ...
+class Scene:
+    """
+    The FCL collision scene: static obstacle boxes (grid tees, slab, ducts, pipes), the carried
+    component held at the tool, and optionally the robot's link shapes.
+    
+    Contacts shallower than ``contact_tolerance`` (default 0.5 mm) are not collisions: every body
+    is tested eroded by it on every face, so a tile resting on the flanges is not colliding.
+    Continuous sweeps also check the motion between waypoints (linear position + slerp for pose
+    paths, linear joints for joint paths) by conservative bisection down to ``resolution``
+    (default 0.1 mm). See gco/scene.hpp for the guarantees.
+    """
+    def __copy__(self) -> Scene:
+        ...
+    def __deepcopy__(self, memo: dict) -> Scene:
+        ...
+    def __init__(self) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def add_obstacle(self, box: OrientedBox) -> None:
+        """
+        Adds a static world box (name must be unique and non-empty).
+        """
+    def add_obstacles(self, boxes: collections.abc.Sequence[OrientedBox]) -> None:
+        """
+        Adds several boxes; a bad one leaves the scene unchanged.
+        """
+    def check_configuration(self, q: typing.Any) -> typing.Any:
+        """
+        Collision of the robot's links and the carried component at joint values q (dof,).
+        
+        Returns
+        -------
+        Collision or None
+        """
+    def check_pose(self, tool_pose: typing.Any) -> typing.Any:
+        """
+        Collision of the carried component at a tool pose (7,) in the world frame.
+        
+        Returns
+        -------
+        Collision or None
+        """
+    def clear_carried(self) -> None:
+        ...
+    def clear_robot(self) -> None:
+        ...
+    def distance(self, tool_pose: typing.Any) -> float:
+        """
+        Signed distance (m) between the carried component and the obstacles at a tool pose (7,):
+        > 0 clearance, 0 touching, < 0 minus the deepest penetration; inf with no obstacles.
+        """
+    def distance_configuration(self, q: typing.Any) -> float:
+        """
+        The same over the robot's links and the carried component at q.
+        """
+    def set_carried(self, component_in_tool_frame: OrientedBox) -> None:
+        """
+        Sets the carried component (the tile); its pose is relative to the tool frame (tool0).
+        """
+    def set_robot(self, robot: Robot) -> None:
+        """
+        Takes the robot's box/cylinder/sphere link shapes and a copy of it for forward kinematics
+        (the base pose as set on the robot at this call).
+        """
+    def sweep_joints(self, q_path: typing.Any, continuous: bool = True, measure_distance: bool = True) -> SweepReport:
+        """
+        Checks the robot's links and the carried component along a joint path (N, dof).
+        
+        Returns
+        -------
+        SweepReport
+        """
+    def sweep_poses(self, tool_path: typing.Any, continuous: bool = True, measure_distance: bool = True) -> SweepReport:
+        """
+        Checks the carried component along a tool path (N, 7); continuous also between waypoints.
+        measure_distance=False skips min_distance (then nan), several times faster.
+        
+        Returns
+        -------
+        SweepReport
+        """
+    @property
+    def carried(self) -> typing.Any:
+        """
+        The carried component (tool frame) or None.
+        """
+    @property
+    def contact_tolerance(self) -> float:
+        """
+        Contacts shallower than this (m) are not collisions.
+        """
+    @contact_tolerance.setter
+    def contact_tolerance(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def has_robot(self) -> bool:
+        ...
+    @property
+    def obstacles(self) -> list[OrientedBox]:
+        """
+        The obstacle boxes, in order added.
+        """
+    @property
+    def resolution(self) -> float:
+        """
+        Motion resolution of continuous sweeps (m).
+        """
+    @resolution.setter
+    def resolution(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Method:
+    """
+    Planning method of the paper's experiments.
+    
+    Members:
+    
+      GC : positions from the cylinder, position-only IK (baseline)
+    
+      GCO : GC with critical orientations
+    
+      GCT : GC with trajectory adaptation
+    
+      GCOT : GCO with trajectory adaptation
+    """
+    GC: typing.ClassVar[Method]
+    GCO: typing.ClassVar[Method]
+    GCOT: typing.ClassVar[Method]
+    GCT: typing.ClassVar[Method]
+    __members__: typing.ClassVar[dict[str, Method]]
+    @typing.overload
+    def __eq__(self, other: Method) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Method) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class StartCase:
+    """
+    How the start relates to the cylinder (paper Fig. 15).
+    
+    Members:
+    
+      InsideCylinder
+    
+      Coplanar
+    
+      Outside
+    """
+    Coplanar: typing.ClassVar[StartCase]
+    InsideCylinder: typing.ClassVar[StartCase]
+    Outside: typing.ClassVar[StartCase]
+    __members__: typing.ClassVar[dict[str, StartCase]]
+    @typing.overload
+    def __eq__(self, other: StartCase) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: StartCase) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class PlanStatus:
+    """
+    Outcome of planning, before any execution.
+    
+    Members:
+    
+      Ok
+    
+      IkFailed
+    
+      Collision
+    """
+    Collision: typing.ClassVar[PlanStatus]
+    IkFailed: typing.ClassVar[PlanStatus]
+    Ok: typing.ClassVar[PlanStatus]
+    __members__: typing.ClassVar[dict[str, PlanStatus]]
+    @typing.overload
+    def __eq__(self, other: PlanStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: PlanStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class PlannerOptions:
-    method: Method
-    policy: CriticalPolicy
-    k: int
-    plane_point: FloatArray
-    plane_normal: FloatArray
-    component_half_diagonal: float
-    insertion_window: tuple[float, float]
-    insertion_before_plane: bool
-    minimum_radius: float
-    coplanar_tolerance: float
-    connection_spacing: float
-    guide: int
-    shift_ratio: float
-    follow_guide: bool
-    anchor_goal: bool
-    anchor_length: float
-    anchor_hold: float
-    seat_symmetry: int
-    validate: bool
+    """
+    Options of Planner.plan. Every field is a keyword of the constructor.
+    
+    method : Method or "GC" | "GCO" | "GCT" | "GCOT"
+    policy, k : critical-orientation policy (CriticalPolicy) and, for NearPlane, k spread evenly (0 = all)
+    plane_point, plane_normal : the installation plane (world frame)
+    component_half_diagonal : half the carried component's largest bounding-box diagonal (m)
+    insertion_window : (begin, end) fractions of the sections searched for the insertion point
+    minimum_radius : floor of the cross-section radius (m)
+    coplanar_tolerance : distance (m) under which a start counts as on section 0's plane
+    connection_spacing : spacing (m) of adaptation lines, 0 = the demos' mean spacing
+    validate, continuous : sweep the path through the scene, also between waypoints
+    seed : first waypoint sample (Outside case) and IK restarts
+    guide, shift_ratio : corrective demonstration index and ρ (paper Eq. 10, Fig. 17)
+    follow_guide : Eq. 10 at every section, positions and critical orientations (our extension)
+    ik_position_tolerance, ik_orientation_tolerance, ik_max_iterations, ik_restarts, max_joint_step
+    """
     continuous: bool
-    seed: int
-    ik_position_tolerance: float
-    ik_orientation_tolerance: float
-    ik_max_iterations: int
-    ik_restarts: int
-    max_joint_step: float
-    def __init__(self, **kwargs: Any) -> None: ...
-
+    policy: CriticalPolicy
+    validate: bool
+    def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def component_half_diagonal(self) -> float:
+        ...
+    @component_half_diagonal.setter
+    def component_half_diagonal(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def connection_spacing(self) -> float:
+        ...
+    @connection_spacing.setter
+    def connection_spacing(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def coplanar_tolerance(self) -> float:
+        ...
+    @coplanar_tolerance.setter
+    def coplanar_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def follow_guide(self) -> bool:
+        """
+        Eq. 10 at every section, for positions and critical orientations (our extension)
+        """
+    @follow_guide.setter
+    def follow_guide(self, arg0: bool) -> None:
+        ...
+    @property
+    def guide(self) -> int:
+        """
+        index of the corrective demonstration (-1: none)
+        """
+    @guide.setter
+    def guide(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ik_max_iterations(self) -> int:
+        ...
+    @ik_max_iterations.setter
+    def ik_max_iterations(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ik_orientation_tolerance(self) -> float:
+        ...
+    @ik_orientation_tolerance.setter
+    def ik_orientation_tolerance(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ik_position_tolerance(self) -> float:
+        ...
+    @ik_position_tolerance.setter
+    def ik_position_tolerance(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ik_restarts(self) -> int:
+        ...
+    @ik_restarts.setter
+    def ik_restarts(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def insertion_before_plane(self) -> bool:
+        """
+        search the insertion point only before the axis reaches the plane
+        """
+    @insertion_before_plane.setter
+    def insertion_before_plane(self, arg0: bool) -> None:
+        ...
+    @property
+    def insertion_window(self) -> tuple[float, float]:
+        ...
+    @insertion_window.setter
+    def insertion_window(self, arg1: tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def k(self) -> int:
+        ...
+    @k.setter
+    def k(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_joint_step(self) -> float:
+        ...
+    @max_joint_step.setter
+    def max_joint_step(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def method(self) -> Method:
+        ...
+    @method.setter
+    def method(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def minimum_radius(self) -> float:
+        ...
+    @minimum_radius.setter
+    def minimum_radius(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def plane_normal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @plane_normal.setter
+    def plane_normal(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def plane_point(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @plane_point.setter
+    def plane_point(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shift_ratio(self) -> float:
+        ...
+    @shift_ratio.setter
+    def shift_ratio(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class StageTimes:
-    encode_ms: float
-    reproduce_ms: float
-    orientation_ms: float
-    ik_ms: float
-    validation_ms: float
+    """
+    Milliseconds per planning stage.
+    """
+    def as_dict(self) -> dict:
+        ...
     @property
-    def plan_ms(self) -> float: ...
-    def as_dict(self) -> dict[str, float]: ...
-
+    def encode_ms(self) -> float:
+        ...
+    @property
+    def ik_ms(self) -> float:
+        ...
+    @property
+    def orientation_ms(self) -> float:
+        ...
+    @property
+    def plan_ms(self) -> float:
+        """
+        encoding to IK, the paper's computation time
+        """
+    @property
+    def reproduce_ms(self) -> float:
+        ...
+    @property
+    def validation_ms(self) -> float:
+        ...
 class Plan:
-    status: PlanStatus
-    method: Method
-    start_case: StartCase
-    poses: FloatArray
-    joints: FloatArray
-    ik_status: list[IkStatus]
-    first_ik_failure: int
-    insertion: int
-    critical_indices: npt.NDArray[np.int64]
-    similarity_ratio: float
-    first_section: int
-    connection: int
-    collision: SweepReport
-    times: StageTimes
-    cylinder: Optional[GeneralizedCylinder]
-
+    """
+    A planned, validated trajectory (see Planner.plan).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def collision(self) -> SweepReport:
+        """
+        SweepReport of the validation
+        """
+    @property
+    def connection(self) -> int:
+        """
+        waypoints of the connecting line before the cylinder part
+        """
+    @property
+    def critical_indices(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        waypoint indices constrained to a critical orientation
+        """
+    @property
+    def cylinder(self) -> GeneralizedCylinder | None:
+        """
+        the (adapted) GeneralizedCylinder used
+        """
+    @property
+    def first_ik_failure(self) -> int:
+        ...
+    @property
+    def first_section(self) -> int:
+        ...
+    @property
+    def ik_status(self) -> list:
+        """
+        IkStatus per waypoint
+        """
+    @property
+    def insertion(self) -> int:
+        """
+        waypoint index of the insertion point
+        """
+    @property
+    def joints(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (N, dof) joint path
+        """
+    @property
+    def method(self) -> Method:
+        ...
+    @property
+    def poses(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (N, 7) tool0 poses (x, y, z, qx, qy, qz, qw), world frame
+        """
+    @property
+    def similarity_ratio(self) -> float:
+        """
+        η of the reproduction
+        """
+    @property
+    def start_case(self) -> StartCase:
+        ...
+    @property
+    def status(self) -> PlanStatus:
+        ...
+    @property
+    def times(self) -> StageTimes:
+        ...
 class Planner:
-    def __init__(self, robot: Robot, scene: Scene) -> None: ...
+    """
+    The GCO planner for one robot in one scene (paper Figs. 9, 13, 14, 16).
+    
+    Parameters
+    ----------
+    robot : Robot (its base pose set: poses are in the world frame)
+    scene : Scene (the FCL scene the plan is validated in)
+    """
+    def __init__(self, robot: Robot, scene: Scene) -> None:
+        ...
+    def plan(self, demonstrations: AlignedSet, start: typing.Any, target: typing.Any, options: PlannerOptions = ..., seed_q: typing.Any = None) -> Plan:
+        """
+        Plan from a start tool pose (7,) to a target tool pose (7,).
+        
+        GC/GCO reproduce inside the demonstrations' own cylinder; GCT/GCOT translate the demonstrations
+        to the target and adapt to the start (inside / coplanar / outside). Returns a Plan; raises
+        ValueError on bad input. Releases the GIL.
+        """
+    def plan_from_joints(self, demonstrations: AlignedSet, start_q: typing.Any, target: typing.Any, options: PlannerOptions = ...) -> Plan:
+        """
+        Plan from a joint configuration (its FK is the start; it seeds the IK).
+        """
     @property
-    def robot(self) -> Robot: ...
+    def robot(self) -> Robot:
+        """
+        a copy of the planner's robot
+        """
     @property
-    def scene(self) -> Scene: ...
-    def plan(self, demonstrations: AlignedSet, start: ArrayLike, target: ArrayLike,
-             options: PlannerOptions = ..., seed_q: Optional[ArrayLike] = None) -> Plan: ...
-    def plan_from_joints(self, demonstrations: AlignedSet, start_q: ArrayLike, target: ArrayLike,
-                         options: PlannerOptions = ...) -> Plan: ...
-
-def translate_to_target(demonstrations: AlignedSet, target: ArrayLike) -> AlignedSet: ...
-def connect_start(demonstrations: AlignedSet, start: ArrayLike, spacing: float) -> AlignedSet: ...
-# ---- end planner ------------------------------------------------------------------------------
+    def scene(self) -> Scene:
+        """
+        a copy of the planner's FCL scene
+        """
+def align(demos: typing.Any, reference: AlignmentReference = AlignmentReference.Medoid, band: typing.SupportsInt | typing.SupportsIndex = -1) -> tuple[AlignedSet, numpy.typing.NDArray[numpy.float64], int]:
+    """
+    Aligns demonstrations that already have the same length n onto a reference by DTW.
+    
+    For reference index j the path matches a run [lo, hi] of a demo's samples; the aligned sample is
+    the demo at fractional index (lo + hi) / 2 (positions linear, orientations slerp).
+    
+    Returns
+    -------
+    aligned : gco.AlignedSet
+    costs : (m,) array, DTW cost of each demo to the reference
+    reference : int
+    """
+def average_quaternion(q: typing.Any, weights: typing.Any = None) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Markley et al. (2007) average quaternion (paper Eq. 7-9).
+    
+    Parameters
+    ----------
+    q : (N, 4) array of quaternions (x, y, z, w); rows are normalised, signs do not matter.
+    weights : (N,) array of positive weights, optional (default all 1).
+    
+    Returns
+    -------
+    (4,) array
+        The unit eigenvector of the largest eigenvalue of M = Σ w_i q_i q_iᵀ, with w >= 0.
+    
+    Raises
+    ------
+    ValueError
+        Empty set, zero, negative or non-finite weights, zero or non-finite quaternions.
+    """
+def connect_start(demonstrations: AlignedSet, start: typing.Any, spacing: typing.SupportsFloat | typing.SupportsIndex) -> AlignedSet:
+    """
+    Straight lines from the start pose (7,) to every demonstration's first sample, prepended.
+    """
+def critical_orientations(gc: GeneralizedCylinder, policy: CriticalPolicy = CriticalPolicy.Single, k: typing.SupportsInt | typing.SupportsIndex = 0, plane_point: typing.Any = ..., plane_normal: typing.Any = ..., component_half_diagonal: typing.SupportsFloat | typing.SupportsIndex = 0.0, window_begin: typing.SupportsFloat | typing.SupportsIndex = 0.05, window_end: typing.SupportsFloat | typing.SupportsIndex = 0.95, trajectory: typing.Any = None) -> CriticalOrientations:
+    """
+    Critical orientations (paper Fig. 13 and Table 2).
+    
+    Parameters
+    ----------
+    gc : GeneralizedCylinder (encoded with orientations)
+    policy : CriticalPolicy
+        Single: the average at the insertion point. NearPlane: every waypoint within
+        ``component_half_diagonal`` of the installation plane, plus the insertion point.
+        EverySection: every waypoint.
+    k : int
+        NearPlane only: 0 = all near-plane waypoints, else k spread evenly among them.
+    plane_point, plane_normal : (3,) arrays
+        The installation plane.
+    component_half_diagonal : float
+        Half the largest bounding-box diagonal of the carried component, metres.
+    window_begin, window_end : float
+        Insertion-point search window (fractions of the sections).
+    trajectory : (r, 3) array or Reproduction, optional
+        Waypoints covering the last r sections (default: the axis Γ). Indices refer to it.
+    
+    Returns
+    -------
+    CriticalOrientations
+        ``indices`` (k,), ``orientations`` (k, 4), ``insertion``.
+    """
+def dtw(a: typing.Any, b: typing.Any, band: typing.SupportsInt | typing.SupportsIndex = -1) -> tuple[float, numpy.typing.NDArray[numpy.int64]]:
+    """
+    Exact dynamic time warping on positions (Euclidean local cost).
+    
+    Parameters
+    ----------
+    a : (N, 3) array
+    b : (M, 3) array
+    band : int, default -1
+        Sakoe-Chiba half-width |i - j| <= max(band, |N - M|); < 0 for none.
+    
+    Returns
+    -------
+    cost : float
+        Sum of distances along the path.
+    path : (K, 2) int64 array
+        Index pairs (i in a, j in b) from (0, 0) to (N - 1, M - 1).
+    """
+def insertion_point(gc: GeneralizedCylinder, begin: typing.SupportsFloat | typing.SupportsIndex = 0.05, end: typing.SupportsFloat | typing.SupportsIndex = 0.95) -> int:
+    """
+    Insertion point ŝ: the minimum-area section with index in [floor(begin (n-1)), ceil(end (n-1))].
+    
+    The window excludes the shared start and end where the demonstrations coincide by construction.
+    """
+def intersection_volume(a: OrientedBox, b: OrientedBox) -> float:
+    """
+    Exact volume of the intersection of two oriented boxes (m³).
+    
+    Box ``a`` is clipped as a convex polyhedron by the six half-spaces of ``b``; the volume of the
+    result follows from the divergence theorem. Touching boxes give 0.
+    """
+def orientation_profile(n: typing.SupportsInt | typing.SupportsIndex, start: typing.Any, critical: CriticalOrientations, final: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 4]"]:
+    """
+    (n, 4) orientation per waypoint: slerp between ``start`` at 0, the critical orientations at their
+    indices, and ``final`` at n - 1 (quaternions x, y, z, w; consecutive rows share a hemisphere).
+    """
+def preprocess(demos: typing.Any, options: typing.Any = None) -> Preprocessed:
+    """
+    Step 1 of the paper: validate, remove idle runs, RDP key points (position and orientation),
+    resample to n by arc length keeping the key points, align all to the reference by DTW.
+    
+    Parameters
+    ----------
+    demos : sequence of gco.Demonstration
+    options : gco.PreprocessOptions, optional
+    
+    Returns
+    -------
+    gco.Preprocessed
+        ``.positions`` (m, n, 3), ``.orientations`` (m, n, 4), ``.aligned`` (gco.AlignedSet),
+        ``.report`` (gco.PreprocessReport).
+    
+    Raises
+    ------
+    ValueError
+        empty list, an invalid demonstration (the message names it), invalid options.
+    """
+def rdp_keypoints(demo: Demonstration, eps_position: typing.SupportsFloat | typing.SupportsIndex = 0.001, eps_angle: typing.SupportsFloat | typing.SupportsIndex = 0.01) -> numpy.typing.NDArray[numpy.int64]:
+    """
+    Ramer-Douglas-Peucker key points on position AND orientation.
+    
+    A sample survives when it departs from the chord between its kept neighbours by more than
+    ``eps_position`` metres or ``eps_angle`` radians (the orientation chord is the slerp between the
+    chord's end orientations at the sample's projection parameter; the time fraction for chords no
+    longer than ``eps_position``), so an in-place tilt is kept.
+    
+    Returns
+    -------
+    (K,) int64 array of ascending sample indices, first and last included.
+    
+    Raises
+    ------
+    ValueError
+        on a negative or NaN tolerance.
+    """
+def remove_idle(demo: Demonstration, idle_position: typing.SupportsFloat | typing.SupportsIndex = 1e-05, idle_angle: typing.SupportsFloat | typing.SupportsIndex = 1e-05) -> Demonstration:
+    """
+    Removes idle runs: samples where neither position (> idle_position m) nor orientation
+    (> idle_angle rad) changed since the last kept sample. Keeps the first sample and at least 2.
+    
+    Returns
+    -------
+    gco.Demonstration
+    """
+def reproduce(gc: GeneralizedCylinder, p0: typing.Any, start: typing.SupportsInt | typing.SupportsIndex = 0, first_waypoint: typing.Any = None) -> Reproduction:
+    """
+    Reproduce a trajectory inside the GC (Eq. 3-5).
+    
+    Parameters
+    ----------
+    gc : GeneralizedCylinder
+    p0 : (3,) array
+        Start point; projected onto the plane of section ``start`` (row 0 of the result).
+    start : int
+        Section to start from.
+    first_waypoint : (3,) array, optional
+        The paper's vertex case: used on section start + 1 and η is taken from it; row 0 is p0.
+    
+    Returns
+    -------
+    Reproduction
+        ``positions`` (n - start, 3), ``similarity_ratio`` η, ``start_section``.
+    """
+def resample(demo: Demonstration, n: typing.SupportsInt | typing.SupportsIndex = 1500, keypoints: typing.Any = None, angle_scale: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> Demonstration:
+    """
+    Resamples to n samples uniformly by arc length in pose space (metres + angle_scale metres per
+    radian, so a pure rotation is not collapsed), keeping the key points as samples; positions and
+    time linear, orientations by slerp.
+    
+    Parameters
+    ----------
+    demo : gco.Demonstration
+    n : int, default 1500
+    keypoints : sequence of int, optional
+        Sample indices to keep (e.g. from ``rdp_keypoints``); ends are always kept.
+    angle_scale : float, default 0.1
+    
+    Raises
+    ------
+    ValueError
+        n < 2, n smaller than the number of key points, a key point out of range, non-integer key
+        points, negative angle_scale.
+    """
+def time_parameterize(q: typing.Any, velocity_limits: typing.Any, acceleration_limits: typing.Any, velocity_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    """
+    Times for a joint path so no joint exceeds its velocity or acceleration limit.
+    
+    Constant joint velocity between waypoints, starting and ending at rest; velocity_scale in (0, 1]
+    slows the motion uniformly (velocities x s, accelerations x s^2).
+    
+    Parameters
+    ----------
+    q : (N, dof) joint path
+    velocity_limits, acceleration_limits : (dof,) positive
+    velocity_scale : float in (0, 1]
+    
+    Returns
+    -------
+    (N,) times in seconds, t[0] = 0, non-decreasing
+    """
+def translate_to_target(demonstrations: AlignedSet, target: typing.Any) -> AlignedSet:
+    """
+    Every demonstration translated so that its last position is `target` (3,).
+    """
+def volumetric_difference(desired: OrientedBox, placed: OrientedBox) -> float:
+    """
+    The paper's placement metric: volume(desired) − volume(desired ∩ placed), in m³.
+    
+    0 for a perfect placement, ``desired.volume()`` when the boxes do not overlap.
+    """
+def volumetric_threshold(tile_size: typing.Any) -> float:
+    """
+    Success threshold for a tile of these edge lengths (m³): largest side × smallest side × 0.005 m.
+    
+    The paper's 60 cm × 1 cm × 0.5 cm = 30 cm³ rule, i.e. the volume a 5 mm lateral shift uncovers.
+    """
+__version__: str = '0.1.0'
