@@ -64,6 +64,8 @@ def _experiment(args) -> int:
     from .experiments import run_experiment
 
     output_file(args.out, "--out")
+    if args.address and args.executor != "ray":
+        raise ValueError("--address needs --executor ray")
     if args.name == "hitl":
         from .experiments import run_hitl
 
@@ -73,7 +75,8 @@ def _experiment(args) -> int:
         run_hitl(starts=args.starts, seed=args.seed, jobs=args.jobs, bundle_dir=args.demos,
                  out=args.out, scenes=args.scenes, quiet=args.quiet, max_rounds=args.max_rounds,
                  clearance=args.clearance, expert_clearance=args.expert_clearance,
-                 shift_ratio=args.shift_ratio, follow_guide=args.follow_guide)
+                 shift_ratio=args.shift_ratio, follow_guide=args.follow_guide,
+                 executor=args.executor, address=args.address)
         return 0
     if args.name == "robustness":
         from .experiments.robustness import run_robustness
@@ -86,7 +89,8 @@ def _experiment(args) -> int:
     _print_preprocess(args.demos)
     run_experiment(args.name, starts=args.starts, seed=args.seed, jobs=args.jobs,
                    scene_path=args.scene, bundle_dir=args.demos, out=args.out,
-                   methods=args.methods, quiet=args.quiet)
+                   methods=args.methods, quiet=args.quiet, executor=args.executor,
+                   address=args.address)
     return 0
 
 
@@ -319,7 +323,13 @@ def main(argv: list[str] | None = None) -> int:
                    "refinement) or robustness (spoilt demonstrations, robust steps on and off; "
                    "--demos: the set to spoil, default data/demos_ideal)")
     e.add_argument("--jobs", type=bounded_int(1, MAX_JOBS), default=1,
-                   help=f"parallel processes, at most {MAX_JOBS} (default 1)")
+                   help=f"parallel processes, or CPUs of a local Ray instance, at most {MAX_JOBS} "
+                   "(default 1)")
+    e.add_argument("--executor", choices=("local", "ray"), default="local",
+                   help="where the cases run: local processes (default) or Ray tasks "
+                   "(pip install 'gco[cluster]')")
+    e.add_argument("--address", default=None, help="--executor ray: address of an existing "
+                   "Ray cluster (default: start a local instance)")
     e.add_argument("--out", default=None, help="write the results as JSON to this path")
     e.add_argument("--seed", type=seed, default=0, help="seed of the start samplers (default 0)")
     e.add_argument("--starts", type=bounded_int(1, MAX_STARTS), default=None,

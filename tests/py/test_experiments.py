@@ -1,8 +1,9 @@
-"""The experiment harness's plumbing: its progress report and its records."""
+"""The experiment harness's plumbing: its progress report, its records, its executors."""
 
 import io
 
 import numpy as np
+import pytest
 
 from gco.experiments.records import Case, Result
 from gco.experiments.runner import Progress
@@ -49,3 +50,39 @@ def test_records_as_json():
     d = refined.as_dict()
     assert refined.predicted and d["rounds"] == 1 and d["refinement"] == [{"round": 0}]
     assert d["case"]["scene"] == "cable_tray.toml"
+
+
+def _timeless(results):
+    """A result's record without its timings (the only thing that may differ by machine)."""
+    out = []
+    for r in results:
+        d = r.as_dict()
+        d.pop("plan_ms"), d.pop("times")
+        out.append(d)
+    return out
+
+
+@pytest.mark.slow
+def test_a_tiny_experiment_on_local_ray_gives_exactly_the_local_results(worksite, skills):
+    pytest.importorskip("ray", reason="Ray is optional: pip install 'gco[cluster]'")
+    from gco.experiments import phase2_cases, run_cases
+    from gco.experiments.runner import Settings
+    from gco.experiments.tables import run_table_case
+
+    cases = phase2_cases(skills, worksite, ["GCOT", "GCT"], starts=1, seed=3,
+                         targets=[(2, 5), (5, 2)])
+    settings = Settings()
+    local = run_cases(run_table_case, cases, settings)
+    ray_ = run_cases(run_table_case, cases, settings, jobs=2, executor="ray")
+    assert [r.case.index for r in ray_] == [c.index for c in cases]
+    assert _timeless(ray_) == _timeless(local)
+    # no formality: outcomes of more than one class (GCT does not pass the grid)
+    assert len({r.status for r in local}) >= 2
+
+
+def test_an_unknown_executor_is_refused():
+    from gco.experiments import run_cases
+    from gco.experiments.runner import Settings
+
+    with pytest.raises(ValueError, match="executor"):
+        run_cases(None, [], Settings(), executor="slurm")

@@ -178,7 +178,8 @@ def run_hitl(starts: int | None = None, seed: int = 0, jobs: int = 1, bundle_dir
              out=None, scenes: Sequence[str] | None = None, quiet: bool = False,
              max_rounds: int = 3, shift_ratio: float = DEFAULT_SHIFT_RATIO,
              clearance: float = DEFAULT_CLEARANCE, expert_clearance: float = DEFAULT_CLEARANCE,
-             follow_guide: bool = True) -> dict:
+             follow_guide: bool = True, executor: str = "local",
+             address: str | None = None) -> dict:
     """Runs the hitl experiment, prints the tables and writes --out JSON."""
     settings = Settings(bundle_dir=None if bundle_dir is None else str(bundle_dir),
                         clearance=clearance, expert_clearance=expert_clearance,
@@ -189,7 +190,8 @@ def run_hitl(starts: int | None = None, seed: int = 0, jobs: int = 1, bundle_dir
         raise ValueError("no target cell of the given scenes is affected by their obstacles")
     progress = None if quiet else Progress("hitl")
     t0 = time.perf_counter()
-    results = run_cases(run_hitl_case, cases, settings, jobs, progress, chunksize=1)
+    results = run_cases(run_hitl_case, cases, settings, jobs, progress, chunksize=1,
+                        executor=executor, address=address)
     summary = summarize_hitl(results)
     methods = summarize(results)
     if not quiet:

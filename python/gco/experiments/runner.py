@@ -1,10 +1,11 @@
-"""The one runner of every experiment: a per-process context and a pool of cases.
+"""The one runner of every experiment: a per-process context, and the cases run in this process,
+in local processes or on Ray.
 
 Each process keeps one :class:`Context` per (scene, bundle, clearances): the worksite, its
 robot, the planner on the worksite's FCL scene (building services grown by the validation
-clearance), the learnt skills, one PyBullet world reused across cases and, when a case asks for
-refinement, the obstacle-aware expert demonstrator. :func:`run_cases` runs a case function over
-the cases in order, in this process or in `jobs` spawned ones.
+clearance), the learnt skills, a PyBullet world (fresh for every case) and, when a case asks
+for refinement, the obstacle-aware expert demonstrator. :func:`run_cases` runs a case function over
+the cases in order, in this process, in `jobs` spawned ones or as Ray tasks.
 """
 
 from __future__ import annotations
@@ -57,6 +58,22 @@ class Context:
         self.world = World(self.worksite)
         self.expert_clearance = float(expert_clearance)
         self._demonstrator = None
+        self._fresh = True
+
+    def start_case(self) -> None:
+        """A fresh PyBullet world (and expert) for the next case: PyBullet carries state from
+        one execution into the next (the contact cache), so a reused world made a case's
+        outcome depend on the cases its process ran before (--jobs 1 and 2 differed in the
+        volumetric differences and even the first contact). ~0.07 s a case."""
+        if self._fresh:
+            self._fresh = False
+            return
+        from ..sim import World
+
+        self.world.close()
+        self.world = World(self.worksite)
+        if self._demonstrator is not None:
+            self._demonstrator.close()
 
     @property
     def demonstrator(self):
@@ -72,14 +89,17 @@ _CONTEXTS: dict = {}
 
 
 def context(case: Case, settings: Settings) -> Context:
-    """This process's context for a case (its own scene, else the experiment's)."""
+    """This process's context for a case (its own scene, else the experiment's), with a fresh
+    world: a case's result depends on the case alone, not on where or after what it ran."""
     scene = case.scene if case.scene is not None else settings.scene_path
     key = (str(scene), str(settings.bundle()), float(settings.clearance),
            float(settings.expert_clearance))
     if key not in _CONTEXTS:
         _CONTEXTS[key] = Context(scene, settings.bundle(), settings.clearance,
                                  settings.expert_clearance)
-    return _CONTEXTS[key]
+    ctx = _CONTEXTS[key]
+    ctx.start_case()
+    return ctx
 
 
 CaseFunction = Callable[[Case, Settings], "list[Result]"]
@@ -90,28 +110,65 @@ def _call(args) -> list[Result]:
     return fn(case, settings)
 
 
+EXECUTORS = ("local", "ray")
+
+
 def run_cases(fn: CaseFunction, cases: Sequence[Case], settings: Settings, jobs: int = 1,
-              progress: Callable[[int, int], None] | None = None,
-              chunksize: int = 2) -> list[Result]:
-    """The results of `fn(case, settings)` for every case, in the cases' order, in `jobs`
-    spawned processes when > 1 (each with its own contexts); `fn` must be a module-level
-    function (it is pickled)."""
+              progress: Callable[[int, int], None] | None = None, chunksize: int = 2,
+              executor: str = "local", address: str | None = None) -> list[Result]:
+    """The results of `fn(case, settings)` for every case, in the cases' order; `fn` must be a
+    module-level function (it is pickled).
+
+    executor "local": in this process (jobs 1) or in `jobs` spawned processes, each with its
+    own contexts. "ray": as Ray tasks, on a local Ray instance of `jobs` CPUs or on the cluster
+    at `address` (``pip install gco[cluster]``); each Ray worker keeps its contexts as a local
+    process does. Every case is seeded by itself, so the results do not depend on where it ran.
+    """
+    if executor not in EXECUTORS:
+        raise ValueError(f"executor must be one of {EXECUTORS}, got {executor!r}")
     args = [(fn, c, settings) for c in cases]
     results: list[Result] = []
-    if jobs <= 1:
-        for i, a in enumerate(args):
-            results.extend(_call(a))
-            if progress:
-                progress(i + 1, len(args))
-        return results
-    import multiprocessing as mp
 
-    with mp.get_context("spawn").Pool(jobs) as pool:
-        for i, r in enumerate(pool.imap(_call, args, chunksize=chunksize)):
-            results.extend(r)
-            if progress:
-                progress(i + 1, len(args))
+    def collect(i: int, r: list[Result]) -> None:
+        results.extend(r)
+        if progress:
+            progress(i + 1, len(args))
+
+    if executor == "ray":
+        for i, r in enumerate(_ray_map(args, jobs, address)):
+            collect(i, r)
+    elif jobs <= 1:
+        for i, a in enumerate(args):
+            collect(i, _call(a))
+    else:
+        import multiprocessing as mp
+
+        with mp.get_context("spawn").Pool(jobs) as pool:
+            for i, r in enumerate(pool.imap(_call, args, chunksize=chunksize)):
+                collect(i, r)
     return results
+
+
+def _ray_map(args: list, jobs: int, address: str | None):
+    """_call over args as Ray tasks, yielded in order as they finish in order."""
+    try:
+        import ray
+    except ImportError:
+        raise RuntimeError("--executor ray needs Ray: pip install 'gco[cluster]'") from None
+    own = not ray.is_initialized()
+    if own:
+        if address:
+            ray.init(address=address, log_to_driver=False)
+        else:
+            ray.init(num_cpus=max(1, int(jobs)), include_dashboard=False, log_to_driver=False)
+    try:
+        task = ray.remote(num_cpus=1)(_call)
+        refs = [task.remote(a) for a in args]
+        for ref in refs:
+            yield ray.get(ref)
+    finally:
+        if own:
+            ray.shutdown()
 
 
 class Progress:

@@ -245,8 +245,10 @@ def format_table(name: str, summary: dict) -> str:
 
 def run_experiment(name: str, starts: int | None = None, seed: int = 0, jobs: int = 1,
                    scene_path=None, bundle_dir=None, out: str | Path | None = None,
-                   methods: Sequence[str] | None = None, quiet: bool = False) -> dict:
-    """Runs phase1 / table2 / phase2, prints the table and writes --out JSON."""
+                   methods: Sequence[str] | None = None, quiet: bool = False,
+                   executor: str = "local", address: str | None = None) -> dict:
+    """Runs phase1 / table2 / phase2, prints the table and writes --out JSON (cases run by
+    `executor`, see :func:`gco.experiments.runner.run_cases`)."""
     from ..worksite import load_worksite
 
     settings = Settings(scene_path=None if scene_path is None else str(scene_path),
@@ -268,7 +270,8 @@ def run_experiment(name: str, starts: int | None = None, seed: int = 0, jobs: in
     else:
         raise ValueError(f"unknown experiment '{name}' (phase1, table2, phase2)")
     progress = None if quiet else Progress(name)
-    results = run_cases(run_table_case, cases, settings, jobs, progress)
+    results = run_cases(run_table_case, cases, settings, jobs, progress, executor=executor,
+                        address=address)
     summary = summarize(results)
     if not quiet:
         print(format_table(name, summary))
