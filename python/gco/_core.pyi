@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AlignedSet', 'AlignmentReference', 'Collision', 'CriticalOrientations', 'CriticalPolicy', 'Demonstration', 'GeneralizedCylinder', 'IkOptions', 'IkResult', 'IkStatus', 'Method', 'OrientedBox', 'PathIkResult', 'Plan', 'PlanStatus', 'Planner', 'PlannerOptions', 'PreprocessOptions', 'PreprocessReport', 'Preprocessed', 'Reproduction', 'Robot', 'Scene', 'StageTimes', 'StartCase', 'SweepReport', 'align', 'average_quaternion', 'connect_start', 'critical_orientations', 'dtw', 'insertion_point', 'intersection_volume', 'orientation_profile', 'preprocess', 'rdp_keypoints', 'remove_idle', 'reproduce', 'resample', 'time_parameterize', 'translate_to_target', 'volumetric_difference', 'volumetric_threshold']
+__all__: list[str] = ['AlignedSet', 'AlignmentReference', 'Collision', 'CriticalOrientations', 'CriticalPolicy', 'Demonstration', 'GeneralizedCylinder', 'IkOptions', 'IkResult', 'IkStatus', 'Method', 'OrientedBox', 'PathIkResult', 'Plan', 'PlanStatus', 'Planner', 'PlannerOptions', 'PreprocessOptions', 'PreprocessReport', 'Preprocessed', 'Reproduction', 'Robot', 'Scene', 'Smoothed', 'StageTimes', 'StartCase', 'SweepReport', 'align', 'average_quaternion', 'connect_start', 'critical_orientations', 'dtw', 'insertion_point', 'intersection_volume', 'orientation_profile', 'preprocess', 'rdp_keypoints', 'remove_idle', 'reproduce', 'resample', 'smooth', 'time_parameterize', 'translate_to_target', 'volumetric_difference', 'volumetric_threshold']
 class Demonstration:
     """
     A demonstration: timed tool poses in the world frame.
@@ -520,6 +520,18 @@ class PreprocessOptions:
     def band(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def end_angle_tolerance(self) -> float:
+        ...
+    @end_angle_tolerance.setter
+    def end_angle_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def end_tolerance(self) -> float:
+        ...
+    @end_tolerance.setter
+    def end_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def eps_angle(self) -> float:
         """
         RDP orientation tolerance, rad
@@ -552,12 +564,62 @@ class PreprocessOptions:
     def idle_position(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def max_disagreement(self) -> float:
+        ...
+    @max_disagreement.setter
+    def max_disagreement(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_demonstrations(self) -> int:
+        ...
+    @min_demonstrations.setter
+    def min_demonstrations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def outlier_end_floor(self) -> float:
+        ...
+    @outlier_end_floor.setter
+    def outlier_end_floor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def outlier_path_floor(self) -> float:
+        ...
+    @outlier_path_floor.setter
+    def outlier_path_floor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def outlier_path_ratio(self) -> float:
+        ...
+    @outlier_path_ratio.setter
+    def outlier_path_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def outlier_ratio(self) -> float:
+        ...
+    @outlier_ratio.setter
+    def outlier_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def outlier_threshold(self) -> float:
+        ...
+    @outlier_threshold.setter
+    def outlier_threshold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def reference(self) -> AlignmentReference:
         """
         AlignmentReference
         """
     @reference.setter
     def reference(self, arg0: AlignmentReference) -> None:
+        ...
+    @property
+    def reject_outliers(self) -> bool:
+        """
+        drop demos that disagree with the consensus (kept >= min_demonstrations)
+        """
+    @reject_outliers.setter
+    def reject_outliers(self, arg0: bool) -> None:
         ...
     @property
     def samples(self) -> int:
@@ -567,6 +629,30 @@ class PreprocessOptions:
     @samples.setter
     def samples(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
+    @property
+    def smooth(self) -> bool:
+        """
+        smooth each demo (GCV strength)
+        """
+    @smooth.setter
+    def smooth(self, arg0: bool) -> None:
+        ...
+    @property
+    def smoothing_max_period(self) -> float:
+        """
+        s: cap of the smoother's half-gain period
+        """
+    @smoothing_max_period.setter
+    def smoothing_max_period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def trusted(self) -> list[int]:
+        """
+        input indices never dropped as outliers (a corrective demonstration)
+        """
+    @trusted.setter
+    def trusted(self, arg0: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
+        ...
 class PreprocessReport:
     """
     What preprocess did, one entry per demonstration (input order).
@@ -574,9 +660,24 @@ class PreprocessReport:
     def __repr__(self) -> str:
         ...
     @property
+    def drop_reasons(self) -> list[str]:
+        """
+        why each was dropped
+        """
+    @property
+    def dropped(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        input indices of the dropped demonstrations
+        """
+    @property
     def dtw_costs(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         (m,) DTW cost to the reference (0 for the reference)
+        """
+    @property
+    def end_score(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (m,) consensus final-pose distance, m
         """
     @property
     def eps_angle_used(self) -> numpy.typing.NDArray[numpy.float64]:
@@ -594,9 +695,29 @@ class PreprocessReport:
         (m,) samples removed as idle
         """
     @property
+    def kept(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        input indices of the aligned demonstrations
+        """
+    @property
     def keypoints(self) -> numpy.typing.NDArray[numpy.int64]:
         """
         (m,) RDP key points kept (incl. first and last)
+        """
+    @property
+    def noise_angle(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (m,) rms angle removed by smoothing, rad
+        """
+    @property
+    def noise_position(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (m,) rms removed by smoothing, m (a noise estimate)
+        """
+    @property
+    def path_score(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (m,) consensus path distance, m
         """
     @property
     def raw_samples(self) -> numpy.typing.NDArray[numpy.int64]:
@@ -606,7 +727,12 @@ class PreprocessReport:
     @property
     def reference(self) -> int:
         """
-        index of the reference demonstration
+        index (into the input) of the reference demonstration
+        """
+    @property
+    def warnings(self) -> list[str]:
+        """
+        e.g. demos disagreeing at the seat
         """
 class Preprocessed:
     """
@@ -633,6 +759,35 @@ class Preprocessed:
     def report(self) -> PreprocessReport:
         """
         gco.PreprocessReport
+        """
+class Smoothed:
+    """
+    Result of gco.smooth: the demo and the strengths chosen.
+    """
+    @property
+    def demo(self) -> Demonstration:
+        """
+        the smoothed gco.Demonstration
+        """
+    @property
+    def rms_angle(self) -> float:
+        """
+        rms removed, rad
+        """
+    @property
+    def rms_position(self) -> float:
+        """
+        rms removed, m
+        """
+    @property
+    def strength_orientation(self) -> float:
+        """
+        GCV lambda, orientations
+        """
+    @property
+    def strength_position(self) -> float:
+        """
+        GCV lambda, positions
         """
 class GeneralizedCylinder:
     """
@@ -1258,6 +1413,30 @@ class PlannerOptions:
     def __init__(self, **kwargs) -> None:
         ...
     @property
+    def anchor_goal(self) -> bool:
+        """
+        goal anchoring: the plan ends on the target seat (our extension of Eq. 3-5)
+        """
+    @anchor_goal.setter
+    def anchor_goal(self, arg0: bool) -> None:
+        ...
+    @property
+    def anchor_hold(self) -> float:
+        """
+        metres at the end already on the anchored path
+        """
+    @anchor_hold.setter
+    def anchor_hold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def anchor_length(self) -> float:
+        """
+        metres of axis over which eta fades to 0 before the seat
+        """
+    @anchor_length.setter
+    def anchor_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def component_half_diagonal(self) -> float:
         ...
     @component_half_diagonal.setter
@@ -1364,6 +1543,14 @@ class PlannerOptions:
         ...
     @plane_point.setter
     def plane_point(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def seat_symmetry(self) -> int:
+        """
+        equivalent yaws of the seated component (square tile 4, rectangle 2)
+        """
+    @seat_symmetry.setter
+    def seat_symmetry(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def seed(self) -> int:
@@ -1690,6 +1877,10 @@ def resample(demo: Demonstration, n: typing.SupportsInt | typing.SupportsIndex =
     ValueError
         n < 2, n smaller than the number of key points, a key point out of range, non-integer key
         points, negative angle_scale.
+    """
+def smooth(demo: Demonstration, max_period: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> Smoothed:
+    """
+    Whittaker smoothing of positions and orientations, strength by GCV (see the C++ doc).
     """
 def time_parameterize(q: typing.Any, velocity_limits: typing.Any, acceleration_limits: typing.Any, velocity_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """

@@ -14,20 +14,14 @@ from gco import demos
 from gco._pose import pose, quat_axis_angle
 from gco.sim import (COLLIDED, EXCEEDED_THRESHOLD, IK_FAILED, SUCCESS, UNABLE_TO_PASS, World,
                      execute_tool_path, render_execution, time_parameterize)
-from gco.worksite import load_worksite
 
 pytest.importorskip("pybullet")
 DATA = Path(__file__).resolve().parents[2] / "data" / "demos"
 
 
 @pytest.fixture(scope="module")
-def ws():
-    return load_worksite()
-
-
-@pytest.fixture(scope="module")
-def robot(ws):
-    return ws.robot()
+def ws(worksite):
+    return worksite
 
 
 @pytest.fixture(scope="module")

@@ -17,8 +17,8 @@ pb = pytest.importorskip("pybullet")
 
 
 @pytest.fixture(scope="module")
-def ws():
-    return load_worksite()
+def ws(worksite):
+    return worksite
 
 
 @pytest.fixture(scope="module")
