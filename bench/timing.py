@@ -5,6 +5,10 @@ joint path twice within the same limits (the URDF's velocity limits, the descrip
 acceleration limits): ours, and TOPP-RA's (a cubic spline through the same waypoints, the same
 joint velocity and acceleration constraints, at rest at both ends). Prints the durations, their
 ratio (median, worst) and the time each timing takes; the aim is ours within 10 % of TOPP-RA's.
+Then TOPP-RA's solution sampled at the plan's waypoints (what a plan file would hold if it
+carried TOPP-RA's timing; gco.timing.toppra_trajectory): how far over the acceleration limits
+its samples are between the waypoints (gco.timing.limit_ratios), and its duration once slowed
+uniformly to within them (gco.timing.slowdown) against ours, which is within them as it is.
 Also times the export of each plan's trajectory, and of a 2,000-waypoint plan, in every format.
 
     python bench/timing.py [--starts 3] [--cells 2,5 4,4] [--json PATH]
@@ -26,7 +30,7 @@ import gco
 from gco.skill import learn_bundle, nearest_skill, planner_options
 from gco.starts import phase2_starts
 from gco.planfile import plan_record, save_plan
-from gco.timing import limits_of, toppra_duration, trajectory
+from gco.timing import limit_ratios, limits_of, slowdown, toppra_duration, toppra_trajectory, trajectory
 from gco.worksite import load_worksite
 from _bench import machine, median_ms
 
@@ -66,11 +70,17 @@ def main() -> int:
             t0 = time.perf_counter()
             optimum = toppra_duration(q, limits)
             toppra_ms = 1e3 * (time.perf_counter() - t0)
+            sampled = toppra_trajectory(q, limits)
+            over = float(limit_ratios(sampled)["sampled accelerations"].max())
+            fixed = sampled.duration * slowdown(sampled)
             rows.append(dict(cell=list(cell), waypoints=len(q), ours_s=ours, toppra_s=optimum,
-                             ratio=ours / optimum, ours_ms=ours_ms, toppra_ms=toppra_ms))
+                             ratio=ours / optimum, ours_ms=ours_ms, toppra_ms=toppra_ms,
+                             sampled_s=sampled.duration, sampled_acc_ratio=over,
+                             sampled_within_s=fixed, sampled_within_ratio=fixed / ours))
             print(f"cell {cell}: {len(q)} waypoints, ours {ours:.3f} s, TOPP-RA {optimum:.3f} s, "
-                  f"ratio {ours / optimum:.3f} (timing {ours_ms:.1f} ms vs {toppra_ms:.0f} ms)",
-                  flush=True)
+                  f"ratio {ours / optimum:.3f} (timing {ours_ms:.1f} ms vs {toppra_ms:.0f} ms); "
+                  f"TOPP-RA at the waypoints {sampled.duration:.3f} s, its samples' accelerations "
+                  f"{over:.3f} x the limit, within them {fixed:.3f} s", flush=True)
     if not rows:
         print("no collision-free plan to time", file=sys.stderr)
         return 1
@@ -78,11 +88,20 @@ def main() -> int:
     summary = dict(plans=len(rows), ratio_median=statistics.median(ratios), ratio_max=max(ratios),
                    ratio_min=min(ratios),
                    ours_ms_median=statistics.median(r["ours_ms"] for r in rows),
-                   toppra_ms_median=statistics.median(r["toppra_ms"] for r in rows))
+                   toppra_ms_median=statistics.median(r["toppra_ms"] for r in rows),
+                   sampled_acc_ratio_median=statistics.median(r["sampled_acc_ratio"] for r in rows),
+                   sampled_acc_ratio_max=max(r["sampled_acc_ratio"] for r in rows),
+                   sampled_within_ratio_median=statistics.median(r["sampled_within_ratio"] for r in rows),
+                   sampled_within_ratio_min=min(r["sampled_within_ratio"] for r in rows))
     print(f"\nours / TOPP-RA duration over {len(rows)} plans: median {summary['ratio_median']:.3f}, "
           f"min {summary['ratio_min']:.3f}, max {summary['ratio_max']:.3f} (aim <= 1.10); "
           f"timing median {summary['ours_ms_median']:.1f} ms (ours) vs "
           f"{summary['toppra_ms_median']:.0f} ms (TOPP-RA)")
+    print(f"TOPP-RA's solution sampled at the waypoints: the samples' accelerations up to "
+          f"{summary['sampled_acc_ratio_max']:.3f} x the limits (median "
+          f"{summary['sampled_acc_ratio_median']:.3f}); slowed to within them it takes "
+          f"{summary['sampled_within_ratio_median']:.3f} x ours (median; min "
+          f"{summary['sampled_within_ratio_min']:.3f})")
 
     # Smooth paths, where a polyline through 1,500 samples and a spline are the same path: there
     # TOPP-RA's duration is the optimum ours is measured against.
@@ -122,7 +141,8 @@ def main() -> int:
             export_ms[fmt] = median_ms(lambda: export(path, fmt, out), 5)
     print("export of a 2,000-waypoint plan (median of 5, reading the plan file included): "
           + ", ".join(f"{k} {v:.0f} ms" for k, v in export_ms.items()) + " (aim <= 1000 ms)")
-    print(f"machine: {machine()}")
+    import os
+    print(f"machine: {machine()}, load average {os.getloadavg()[0]:.2f}")
     if args.json:
         Path(args.json).write_text(json.dumps(dict(rows=rows, summary=summary,
                                                    export_2000_ms=export_ms, machine=machine()),
