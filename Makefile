@@ -58,7 +58,7 @@ STUBTEST := $(PY) -m mypy.stubtest gco._core --allowlist bindings/stubtest-allow
 test-stubs: setup
 	$(STUBTEST)
 
-ENUMS := AlignmentReference CriticalPolicy Method PlanStatus StartCase IkStatus
+ENUMS := AlignmentReference CriticalPolicy Spread Method PlanStatus StartCase IkStatus
 stubs: install
 	rm -rf build/stubs
 	$(PY) -m pybind11_stubgen gco._core -o build/stubs --exit-code \

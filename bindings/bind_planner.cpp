@@ -280,7 +280,8 @@ ValueError on bad input. Releases the GIL.
             py::gil_scoped_release release;
             return self.check_start(s, options, seed);
           },
-          py::arg("start"), py::arg("options") = PlannerOptions(), py::arg("seed_q") = py::none(),
+          py::arg("start"), py::arg_v("options", PlannerOptions(), "PlannerOptions()"),
+          py::arg("seed_q") = py::none(),
           R"doc(
 Where the robot stands at a start tool pose (7,), as plan() starts from it, and whether that is
 physically possible: the full-pose IK (``ik``) and any contact of the carried component with the

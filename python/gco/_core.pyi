@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AlignedSet', 'AlignmentReference', 'Collision', 'CriticalOrientations', 'CriticalPolicy', 'Demonstration', 'GeneralizedCylinder', 'IkOptions', 'IkResult', 'IkStatus', 'Method', 'OrientedBox', 'PathIkResult', 'Plan', 'PlanStatus', 'Planner', 'PlannerOptions', 'PreprocessOptions', 'PreprocessReport', 'Preprocessed', 'Reproduction', 'Robot', 'Scene', 'Smoothed', 'StageTimes', 'StartCase', 'SweepReport', 'align', 'average_quaternion', 'connect_start', 'critical_orientations', 'dtw', 'insertion_point', 'intersection_volume', 'orientation_profile', 'preprocess', 'rdp_keypoints', 'remove_idle', 'reproduce', 'resample', 'smooth', 'time_parameterize', 'translate_to_target', 'volumetric_difference', 'volumetric_threshold']
+__all__: list[str] = ['AlignedSet', 'AlignmentReference', 'Collision', 'CriticalOrientations', 'CriticalPolicy', 'Demonstration', 'GeneralizedCylinder', 'IkOptions', 'IkResult', 'IkStatus', 'Method', 'OrientedBox', 'PathIkResult', 'Plan', 'PlanStatus', 'Planner', 'PlannerOptions', 'PreprocessOptions', 'PreprocessReport', 'Preprocessed', 'Reproduction', 'Robot', 'Scene', 'Smoothed', 'Spread', 'StageTimes', 'StartCase', 'StartCheck', 'SweepReport', 'Trajectory', 'TubeCollision', 'TubeReport', 'align', 'average_quaternion', 'connect_start', 'critical_orientations', 'dtw', 'insertion_point', 'intersection_volume', 'orientation_profile', 'place_keys', 'preprocess', 'rdp_keypoints', 'remove_idle', 'reproduce', 'resample', 'smooth', 'time_parameterize', 'timed_trajectory', 'translate_to_target', 'volumetric_difference', 'volumetric_threshold']
 class Demonstration:
     """
     A demonstration: timed tool poses in the world frame.
@@ -263,7 +263,7 @@ class Robot:
     base_pose * base_T_tool(q). Copies (copy.copy) share the model and have their own base pose.
     """
     @staticmethod
-    def from_urdf_file(path: str, base_link: str = 'base_link', tip_link: str = 'tool0') -> Robot:
+    def from_urdf_file(path: str, base_link: str = 'base_link', tip_link: str = 'tcp') -> Robot:
         """
         Load the chain base_link → tip_link from a URDF file.
         
@@ -273,7 +273,7 @@ class Robot:
             missing file, malformed URDF, unknown link, tip not below base, no movable joints.
         """
     @staticmethod
-    def from_urdf_string(xml: str, base_link: str = 'base_link', tip_link: str = 'tool0') -> Robot:
+    def from_urdf_string(xml: str, base_link: str = 'base_link', tip_link: str = 'tcp') -> Robot:
         """
         Load the chain base_link → tip_link from URDF text (errors as from_urdf_file).
         """
@@ -283,6 +283,10 @@ class Robot:
         ...
     def __repr__(self) -> str:
         ...
+    def collision_link_joints(self) -> list[int]:
+        """
+        Movable joints between base_link and each collision link; links whose counts differ by at most one are not checked against each other for self-collision.
+        """
     def collision_links(self) -> list[str]:
         """
         Distinct link names of collision_shapes(), base to tip.
@@ -401,6 +405,30 @@ class Robot:
     def velocity_limits(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         (dof,) rad/s
+        """
+class Trajectory:
+    """
+    A timed joint trajectory (time, positions, velocities, accelerations), as a controller is sent it.
+    """
+    @property
+    def accelerations(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (N, dof) rad/s^2
+        """
+    @property
+    def positions(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (N, dof) rad
+        """
+    @property
+    def time(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (N,) s from the start
+        """
+    @property
+    def velocities(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (N, dof) rad/s, zero at both ends
         """
 class AlignedSet:
     """
@@ -986,6 +1014,53 @@ class CriticalPolicy:
     @property
     def value(self) -> int:
         ...
+class Spread:
+    """
+    How NearPlane with k > 0 chooses its k waypoints.
+    
+    Members:
+    
+      Even : Evenly by index (Table 2 as the paper describes it).
+    
+      Adaptive : Greedily where the slerp between keys departs most from the demonstrations' mean.
+    """
+    Adaptive: typing.ClassVar[Spread]
+    Even: typing.ClassVar[Spread]
+    __members__: typing.ClassVar[dict[str, Spread]]
+    @typing.overload
+    def __eq__(self, other: Spread) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Spread) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class CriticalOrientations:
     """
     Critical orientations: waypoint indices and their averages.
@@ -1075,7 +1150,10 @@ class Collision:
     body : str
         The carried component's name ("tile" when unnamed) or a robot link name.
     obstacle : str
-        The obstacle's name.
+        The obstacle's name, or the robot link that ``body`` is inside (kind "robot" or "self").
+    kind : str
+        "obstacle" (a world box), "robot" (the carried component inside a robot link) or "self"
+        (a robot link inside another, non-adjacent one).
     """
     def __repr__(self) -> str:
         ...
@@ -1084,6 +1162,9 @@ class Collision:
         ...
     @property
     def fraction(self) -> float:
+        ...
+    @property
+    def kind(self) -> str:
         ...
     @property
     def obstacle(self) -> str:
@@ -1125,6 +1206,40 @@ class SweepReport:
     @property
     def min_distance(self) -> float:
         ...
+class TubeCollision:
+    """
+    A slab of the cylinder that meets an obstacle.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def obstacle(self) -> str:
+        ...
+    @property
+    def section(self) -> int:
+        """
+        the slab from this section to the next
+        """
+class TubeReport:
+    """
+    The tube check: the generalized cylinder's slabs against the obstacles.
+    
+    Attributes
+    ----------
+    collision_free : bool
+    collisions : list of TubeCollision
+        Every (slab, obstacle) that meets, by section.
+    """
+    def __bool__(self) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def collision_free(self) -> bool:
+        ...
+    @property
+    def collisions(self) -> list[TubeCollision]:
+        ...
 class Scene:
     """
     The FCL collision scene: static obstacle boxes (grid tees, slab, ducts, pipes), the carried
@@ -1160,6 +1275,15 @@ class Scene:
         -------
         Collision or None
         """
+    def check_cylinder(self, gc: GeneralizedCylinder, boundary_samples: typing.SupportsInt | typing.SupportsIndex = 12) -> TubeReport:
+        """
+        The tube check: every slab between consecutive sections of ``gc`` (the convex hull of
+        ``boundary_samples`` boundary points of its two sections) against the obstacles.
+        
+        Returns
+        -------
+        TubeReport
+        """
     def check_pose(self, tool_pose: typing.Any) -> typing.Any:
         """
         Collision of the carried component at a tool pose (7,) in the world frame.
@@ -1183,7 +1307,7 @@ class Scene:
         """
     def set_carried(self, component_in_tool_frame: OrientedBox) -> None:
         """
-        Sets the carried component (the tile); its pose is relative to the tool frame (tool0).
+        Sets the carried component (the tile); its pose is relative to the tool frame (the tip, tcp).
         """
     def set_robot(self, robot: Robot) -> None:
         """
@@ -1224,6 +1348,14 @@ class Scene:
     def has_robot(self) -> bool:
         ...
     @property
+    def holding_links(self) -> list[str]:
+        """
+        Links the carried component may touch (the tool that holds it).
+        """
+    @holding_links.setter
+    def holding_links(self, arg1: collections.abc.Sequence[str]) -> None:
+        ...
+    @property
     def obstacles(self) -> list[OrientedBox]:
         """
         The obstacle boxes, in order added.
@@ -1235,6 +1367,14 @@ class Scene:
         """
     @resolution.setter
     def resolution(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def robot_checks(self) -> bool:
+        """
+        Check the carried component against the robot and robot self-collision.
+        """
+    @robot_checks.setter
+    def robot_checks(self, arg1: bool) -> None:
         ...
 class Method:
     """
@@ -1394,7 +1534,8 @@ class PlannerOptions:
     Options of Planner.plan. Every field is a keyword of the constructor.
     
     method : Method or "GC" | "GCO" | "GCT" | "GCOT"
-    policy, k : critical-orientation policy (CriticalPolicy) and, for NearPlane, k spread evenly (0 = all)
+    policy, k : critical-orientation policy (CriticalPolicy) and, for NearPlane, k of them (0 = all)
+    spread : how NearPlane chooses its k (Spread.Even or Spread.Adaptive)
     plane_point, plane_normal : the installation plane (world frame)
     component_half_diagonal : half the carried component's largest bounding-box diagonal (m)
     insertion_window : (begin, end) fractions of the sections searched for the insertion point
@@ -1409,6 +1550,7 @@ class PlannerOptions:
     """
     continuous: bool
     policy: CriticalPolicy
+    spread: Spread
     validate: bool
     def __init__(self, **kwargs) -> None:
         ...
@@ -1446,13 +1588,13 @@ class PlannerOptions:
     def connection_spacing(self) -> float:
         ...
     @connection_spacing.setter
-    def connection_spacing(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def connection_spacing(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def coplanar_tolerance(self) -> float:
         ...
     @coplanar_tolerance.setter
-    def coplanar_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def coplanar_tolerance(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def follow_guide(self) -> bool:
@@ -1468,7 +1610,7 @@ class PlannerOptions:
         index of the corrective demonstration (-1: none)
         """
     @guide.setter
-    def guide(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def guide(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def ik_max_iterations(self) -> int:
@@ -1588,8 +1730,20 @@ class StageTimes:
     def reproduce_ms(self) -> float:
         ...
     @property
+    def total_ms(self) -> float:
+        """
+        plan_ms + validation_ms
+        """
+    @property
+    def tube_ms(self) -> float:
+        """
+        the tube check (inside validation_ms)
+        """
+    @property
     def validation_ms(self) -> float:
-        ...
+        """
+        the whole validation: tube check plus sweep
+        """
 class Plan:
     """
     A planned, validated trajectory (see Planner.plan).
@@ -1643,7 +1797,7 @@ class Plan:
     @property
     def poses(self) -> numpy.typing.NDArray[numpy.float64]:
         """
-        (N, 7) tool0 poses (x, y, z, qx, qy, qz, qw), world frame
+        (N, 7) tcp poses (x, y, z, qx, qy, qz, qw), world frame
         """
     @property
     def similarity_ratio(self) -> float:
@@ -1659,6 +1813,30 @@ class Plan:
     @property
     def times(self) -> StageTimes:
         ...
+    @property
+    def tube(self) -> TubeReport:
+        """
+        TubeReport: the cylinder against the obstacles, checked before IK
+        """
+class StartCheck:
+    """
+    A start pose's configuration and its robot contacts.
+    """
+    def __bool__(self) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def ik(self) -> IkResult:
+        ...
+    @property
+    def possible(self) -> bool:
+        ...
+    @property
+    def robot_contact(self) -> typing.Any:
+        """
+        Collision of kind 'robot' or 'self' at the start, or None
+        """
 class Planner:
     """
     The GCO planner for one robot in one scene (paper Figs. 9, 13, 14, 16).
@@ -1670,6 +1848,16 @@ class Planner:
     """
     def __init__(self, robot: Robot, scene: Scene) -> None:
         ...
+    def check_start(self, start: typing.Any, options: PlannerOptions = ..., seed_q: typing.Any = None) -> StartCheck:
+        """
+        Where the robot stands at a start tool pose (7,), as plan() starts from it, and whether that is
+        physically possible: the full-pose IK (``ik``) and any contact of the carried component with the
+        robot or of the robot with itself there (``robot_contact``, a Collision or None).
+        
+        Returns
+        -------
+        StartCheck (``possible`` is True when IK converged and nothing is inside the robot)
+        """
     def plan(self, demonstrations: AlignedSet, start: typing.Any, target: typing.Any, options: PlannerOptions = ..., seed_q: typing.Any = None) -> Plan:
         """
         Plan from a start tool pose (7,) to a target tool pose (7,).
@@ -1712,11 +1900,12 @@ def average_quaternion(q: typing.Any, weights: typing.Any = None) -> numpy.typin
     Parameters
     ----------
     q : (N, 4) array of quaternions (x, y, z, w); rows are normalised, signs do not matter.
-    weights : (N,) array of positive weights, optional (default all 1).
+        Or (S, K, 4): S sets of K, averaged in one call (the GIL released).
+    weights : (N,) array of positive weights, optional (default all 1); (S, K) with sets.
     
     Returns
     -------
-    (4,) array
+    (4,) array, or (S, 4) for sets (row s exactly the average of set s alone)
         The unit eigenvector of the largest eigenvalue of M = Σ w_i q_i q_iᵀ, with w >= 0.
     
     Raises
@@ -1728,7 +1917,7 @@ def connect_start(demonstrations: AlignedSet, start: typing.Any, spacing: typing
     """
     Straight lines from the start pose (7,) to every demonstration's first sample, prepended.
     """
-def critical_orientations(gc: GeneralizedCylinder, policy: CriticalPolicy = CriticalPolicy.Single, k: typing.SupportsInt | typing.SupportsIndex = 0, plane_point: typing.Any = ..., plane_normal: typing.Any = ..., component_half_diagonal: typing.SupportsFloat | typing.SupportsIndex = 0.0, window_begin: typing.SupportsFloat | typing.SupportsIndex = 0.05, window_end: typing.SupportsFloat | typing.SupportsIndex = 0.95, trajectory: typing.Any = None) -> CriticalOrientations:
+def critical_orientations(gc: GeneralizedCylinder, policy: CriticalPolicy = CriticalPolicy.Single, k: typing.SupportsInt | typing.SupportsIndex = 0, plane_point: typing.Any = ..., plane_normal: typing.Any = ..., component_half_diagonal: typing.SupportsFloat | typing.SupportsIndex = 0.0, window_begin: typing.SupportsFloat | typing.SupportsIndex = 0.05, window_end: typing.SupportsFloat | typing.SupportsIndex = 0.95, trajectory: typing.Any = None, spread: Spread = Spread.Even, profile_start: typing.Any = None, profile_final: typing.Any = None) -> CriticalOrientations:
     """
     Critical orientations (paper Fig. 13 and Table 2).
     
@@ -1749,27 +1938,36 @@ def critical_orientations(gc: GeneralizedCylinder, policy: CriticalPolicy = Crit
         Insertion-point search window (fractions of the sections).
     trajectory : (r, 3) array or Reproduction, optional
         Waypoints covering the last r sections (default: the axis Γ). Indices refer to it.
+    spread : Spread
+        NearPlane with k > 0: Even, or Adaptive (see place_keys).
+    profile_start, profile_final : (4,) quaternions, optional
+        Adaptive only: the profile's first and last keys (default identity).
     
     Returns
     -------
     CriticalOrientations
         ``indices`` (k,), ``orientations`` (k, 4), ``insertion``.
     """
-def dtw(a: typing.Any, b: typing.Any, band: typing.SupportsInt | typing.SupportsIndex = -1) -> tuple[float, numpy.typing.NDArray[numpy.int64]]:
+def dtw(a: typing.Any, b: typing.Any, band: typing.SupportsInt | typing.SupportsIndex = -1, angle_scale: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> tuple[float, numpy.typing.NDArray[numpy.int64]]:
     """
-    Exact dynamic time warping on positions (Euclidean local cost).
+    Exact dynamic time warping on positions or poses.
+    
+    Local cost, summed along the path: |p_a - p_b| (Euclidean distance; dtaidistance and tslearn
+    instead take the root of the summed squared distances), plus angle_scale * angle(q_a, q_b) for
+    poses: orientation weighted as preprocessing weighs arc length (metres per radian).
     
     Parameters
     ----------
-    a : (N, 3) array
-    b : (M, 3) array
+    a : (N, 3) positions or (N, 7) poses (x, y, z, qx, qy, qz, qw)
+    b : (M, 3) or (M, 7), as a
     band : int, default -1
         Sakoe-Chiba half-width |i - j| <= max(band, |N - M|); < 0 for none.
+    angle_scale : float, metres per radian (default PreprocessOptions().angle_scale); poses only
     
     Returns
     -------
     cost : float
-        Sum of distances along the path.
+        Sum of local costs along the path.
     path : (K, 2) int64 array
         Index pairs (i in a, j in b) from (0, 0) to (N - 1, M - 1).
     """
@@ -1790,6 +1988,14 @@ def orientation_profile(n: typing.SupportsInt | typing.SupportsIndex, start: typ
     """
     (n, 4) orientation per waypoint: slerp between ``start`` at 0, the critical orientations at their
     indices, and ``final`` at n - 1 (quaternions x, y, z, w; consecutive rows share a hemisphere).
+    """
+def place_keys(reference: typing.Any, candidates: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], k: typing.SupportsInt | typing.SupportsIndex, start: typing.Any, final: typing.Any, forced: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> list[int]:
+    """
+    Adaptive key placement for a slerp profile over len(reference) waypoints.
+    
+    Keys start as ``start`` at 0, ``final`` at the last waypoint and the reference at ``forced``;
+    then, k times, the candidate where the slerp between its neighbouring keys departs most from
+    its reference orientation (N, 4) becomes a key. Returns the chosen and forced indices, sorted.
     """
 def preprocess(demos: typing.Any, options: typing.Any = None) -> Preprocessed:
     """
@@ -1898,6 +2104,14 @@ def time_parameterize(q: typing.Any, velocity_limits: typing.Any, acceleration_l
     Returns
     -------
     (N,) times in seconds, t[0] = 0, non-decreasing
+    """
+def timed_trajectory(q: typing.Any, velocity_limits: typing.Any, acceleration_limits: typing.Any, velocity_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> Trajectory:
+    """
+    time_parameterize with the velocity and acceleration at every waypoint (gco.Trajectory).
+    
+    The velocity at a waypoint is the time-weighted mean of its two segments' velocities (zero at
+    both ends), the acceleration their difference over the half segments around it: within
+    velocity_limits and acceleration_limits (x velocity_scale, x velocity_scale^2).
     """
 def translate_to_target(demonstrations: AlignedSet, target: typing.Any) -> AlignedSet:
     """

@@ -33,13 +33,6 @@ def _plan_all(planner, aligned, starts, target, options, order):
     return {i: planner.plan(aligned, starts[i], target, options) for i in order}
 
 
-# The thread_local IK workspace in robot.cpp carries state from one call to the next (issue 12);
-# the perf work (issue 16) removes it. Until then both tests reproduce the reported differences.
-CALL_HISTORY = pytest.mark.xfail(reason="IK workspace state carries over between calls "
-                                 "(robot.cpp thread_local); fixed by issue 16", strict=False)
-
-
-@CALL_HISTORY
 def test_threads_and_call_history_give_the_serial_bits(setup):
     site, planner, aligned, starts, target = setup
     options = planner_options("GCOT", site, 3)
@@ -86,7 +79,6 @@ def _without_timings(results):
     return out
 
 
-@CALL_HISTORY
 def test_experiment_results_do_not_depend_on_jobs():
     site = load_worksite()
     skills = learn_bundle(gco.demos.default_bundle())
