@@ -86,6 +86,15 @@ def _experiment(args) -> int:
         run_robustness(starts=args.starts, seed=args.seed, jobs=args.jobs, scene_path=args.scene,
                        bundle_dir=args.demos, out=args.out, quiet=args.quiet)
         return 0
+    if args.name == "asbuilt":
+        from .experiments.asbuilt import run_asbuilt
+
+        if args.methods:
+            raise ValueError("--methods does not apply to asbuilt (GCOT blind and with sensing)")
+        run_asbuilt(starts=args.starts, seed=args.seed, jobs=args.jobs, scene_path=args.scene,
+                    bundle_dir=args.demos, out=args.out, quiet=args.quiet,
+                    executor=args.executor, address=args.address)
+        return 0
     _print_preprocess(args.demos)
     run_experiment(args.name, starts=args.starts, seed=args.seed, jobs=args.jobs,
                    scene_path=args.scene, bundle_dir=args.demos, out=args.out,
@@ -318,10 +327,12 @@ def main(argv: list[str] | None = None) -> int:
 
     e = sub.add_parser("experiment", help="reproduce the paper's Tables 1-3 (phase1, table2, "
                        "phase2)")
-    e.add_argument("name", choices=("phase1", "table2", "phase2", "hitl", "robustness"),
+    e.add_argument("name", choices=("phase1", "table2", "phase2", "hitl", "robustness", "asbuilt"),
                    help="phase1, table2, phase2 (the paper's tables), hitl (obstacle scenes, "
-                   "refinement) or robustness (spoilt demonstrations, robust steps on and off; "
-                   "--demos: the set to spoil, default data/demos_ideal)")
+                   "refinement), robustness (spoilt demonstrations, robust steps on and off; "
+                   "--demos: the set to spoil, default data/demos_ideal) or asbuilt (GCOT on "
+                   "as-built grids of the scene's [tolerance] at 0, 2, 5, 10 mm, blind and "
+                   "with the target cell measured; --starts per target cell, default 3)")
     e.add_argument("--jobs", type=bounded_int(1, MAX_JOBS), default=1,
                    help=f"parallel processes, or CPUs of a local Ray instance, at most {MAX_JOBS} "
                    "(default 1)")

@@ -62,13 +62,23 @@ class World:
         Open the PyBullet GUI (needs a display); DIRECT (headless) otherwise.
     time_step : float
         Physics step, s.
+    as_built : gco.asbuilt.AsBuilt, optional
+        The real site this world is (its grid, plane and tile, :meth:`Worksite.as_built`);
+        outcomes are judged against its cells. Default: the design. A world is one site: a
+        case with another draw builds its own world.
     """
 
-    def __init__(self, worksite: Worksite, gui: bool = False, time_step: float = 1.0 / 240.0):
+    def __init__(self, worksite: Worksite, gui: bool = False, time_step: float = 1.0 / 240.0,
+                 as_built=None):
         import pybullet as p
 
         self.p = p
         self.ws = worksite
+        self.as_built = as_built
+        self.tile_size = (np.asarray(worksite.tile_size, float) if as_built is None
+                          else np.asarray(as_built.tile_size, float))
+        self.plane_height = worksite.plane_height + (0.0 if as_built is None
+                                                     else as_built.plane_offset)
         self.time_step = time_step
         if gui:
             if not has_display():  # PyBullet would end the whole process instead of failing
@@ -82,7 +92,7 @@ class World:
         if gui:  # building with the GUI drawing each new body takes ~0.4 s a box
             self._call(p.configureDebugVisualizer, p.COV_ENABLE_RENDERING, 0)
         self.static: dict[int, str] = {}
-        for name, size, pose7 in worksite.boxes():
+        for name, size, pose7 in worksite.boxes(as_built):
             self.static[self._box(size, pose7, mass=0.0, rgba=self._colour(name))] = name
         if worksite.platform_size is not None:
             ps = worksite.platform_size
@@ -116,7 +126,7 @@ class World:
         from .timing import limits_of
 
         self.limits = limits_of(worksite.urdf, worksite.robot())  # the robot description's
-        self.tile = self._box(worksite.tile_size, self._tool_tile_pose(), mass=worksite.tile_mass,
+        self.tile = self._box(self.tile_size, self._tool_tile_pose(), mass=worksite.tile_mass,
                               rgba=[0.93, 0.92, 0.86, 1])
         self._call(p.changeDynamics, self.tile, -1, lateralFriction=0.6)
         self.constraint: int | None = None
@@ -170,6 +180,12 @@ class World:
 
     def __exit__(self, *exc):
         self.close()
+
+    def seat(self, cell: tuple[int, int]) -> np.ndarray:
+        """The seated tile pose in `cell` of this world's site (the design's without a draw)."""
+        if self.as_built is None:
+            return self.ws.cell_target(*cell)[0]
+        return self.as_built.cell_target(self.ws, *cell)
 
     # --- state ------------------------------------------------------------------------------
     def set_joints(self, q: Sequence[float]) -> None:
@@ -303,8 +319,8 @@ class World:
         if times is None:
             times = time_parameterize(q_path, self.limits, velocity_scale)
         times = np.asarray(times, float)
-        target_tile, _ = self.ws.cell_target(*target_cell)
-        half = self.ws.tile_size / 2
+        target_tile = self.seat(target_cell)
+        half = self.tile_size / 2
         corners = np.array([[sx * half[0], sy * half[1], -half[2]]
                             for sx in (-1, 1) for sy in (-1, 1)])
 
@@ -350,8 +366,8 @@ class World:
         self._retreat(robot, forces)
         for _ in range(int(settle_time / self.time_step)):
             self._call(p.stepSimulation)
-        out = classify_outcome(contacts, self.tile_pose(), target_tile, self.ws.tile_size,
-                               self.ws.plane_height, level_tilt)
+        out = classify_outcome(contacts, self.tile_pose(), target_tile, self.tile_size,
+                               self.plane_height, level_tilt)
         out.max_tile_height = max_low
         out.duration = float(times[-1])
         return out
@@ -500,7 +516,7 @@ def execute_tool_path(world: World, robot, poses: np.ndarray, target_cell, seed_
     ik = robot.inverse_kinematics_path(poses, np.asarray(seed_q, float),
                                        options=_core().IkOptions(rng_seed=int(rng_seed)))
     if not ik.ok():
-        target_tile, _ = world.ws.cell_target(*target_cell)
+        target_tile = world.seat(target_cell)
         return Outcome(status=IK_FAILED, target_tile_pose=target_tile,
                        ik_failure=int(ik.first_failure),
                        message=f"IK failed at waypoint {ik.first_failure}: "

@@ -5,7 +5,9 @@ tile, the robot on its platform and the obstacles. :func:`load_worksite` validat
 (unknown keys, non-positive sizes, a tile that cannot rest on the flanges, too few cells: a
 ``ValueError`` naming the key) and returns a :class:`Worksite`. :meth:`Worksite.boxes` is the
 single list of static bodies that the PyBullet world (:mod:`gco.sim`) and the FCL scene
-(:meth:`Worksite.fcl_scene`) are both built from.
+(:meth:`Worksite.fcl_scene`) are both built from. Its optional ``[tolerance]`` table says how
+far a real site departs from the drawing (:mod:`gco.asbuilt`); ``boxes(as_built=...)`` builds
+one drawn site, which only the judging PyBullet world uses.
 
 Geometry of a tee (exposed T, inverted): a flange ``tee_width`` wide and ``flange_thickness``
 thick whose underside is the grid plane, and a web ``web_thickness`` wide rising to
@@ -25,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from ._pose import compose, inverse, pose, quat_rpy
+from .asbuilt import AsBuilt, Tolerance
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -151,6 +154,8 @@ class Worksite:
     demonstration_cells: list[tuple[int, int]]
     target_cells: list[tuple[int, int]]
     obstacles: list[Box] = field(default_factory=list)
+    #: The [tolerance] table: how far a real site departs from this design (gco.asbuilt).
+    tolerance: Tolerance = field(default_factory=Tolerance)
 
     # --- derived geometry -------------------------------------------------------------------
     @property
@@ -236,10 +241,12 @@ class Worksite:
             raise ValueError(f"cell ({row}, {col}) outside the {self.rows} x {self.cols} grid")
 
     # --- the one description of the static world --------------------------------------------
-    def boxes(self) -> list[Box]:
+    def boxes(self, as_built: AsBuilt | None = None) -> list[Box]:
         """Every static body: flanges and webs of every tee, the slab, the obstacles.
 
-        Each entry is (name, size (3,), pose (7,)) with the box centred at the pose."""
+        Each entry is (name, size (3,), pose (7,)) with the box centred at the pose. With
+        `as_built` (a gco.asbuilt.AsBuilt of this worksite) the grid's boxes are where that
+        site has them; without, as designed."""
         lo, hi = self.extent
         span = hi - lo
         mid = (lo + hi) / 2.0
@@ -263,7 +270,14 @@ class Worksite:
         out.append((SLAB, np.array([span[0] + 1.0, span[1] + 1.0, self.slab_thickness]),
                     pose([mid[0], mid[1], self.slab_height + self.slab_thickness / 2.0])))
         out.extend((n, s.copy(), p.copy()) for n, s, p in self.obstacles)
+        if as_built is not None:
+            out = [as_built.place(b, self.plane_height) for b in out]
         return out
+
+    def as_built(self, key=(), tolerance: Tolerance | None = None) -> AsBuilt:
+        """One as-built site of this worksite drawn from `tolerance` (default: its own
+        [tolerance] table), seeded by the table's seed and `key` (gco.asbuilt.AsBuilt.draw)."""
+        return AsBuilt.draw(self, self.tolerance if tolerance is None else tolerance, key)
 
     def oriented_boxes(self):
         """boxes() as gco.OrientedBox values (needs the compiled core)."""
@@ -286,9 +300,12 @@ class Worksite:
         robot.base_pose = self.base_pose
         return robot
 
-    def fcl_scene(self, robot=None, carry_tile: bool = True, clearance: float = 0.0):
-        """gco.Scene (FCL) with every box of boxes(), the tile carried at the tcp and, if given,
-        the robot's link shapes. `clearance` (m) grows every building-services obstacle (not
+    def fcl_scene(self, robot=None, carry_tile: bool = True, clearance: float = 0.0,
+                  as_built: AsBuilt | None = None):
+        """gco.Scene (FCL) with every box of boxes(as_built), the tile carried at the tcp and,
+        if given, the robot's link shapes. The planner's scene is the design, or a measured
+        cell's estimate (gco.sensing.CellEstimate.as_built); never a drawn site, which only
+        the judging PyBullet world sees. `clearance` (m) grows every building-services obstacle (not
         the grid, not the slab: :func:`is_structure`) on each side, so a plan validated in the
         scene passes them with at least that margin (:data:`DEFAULT_CLEARANCE` for plans that
         are approved and executed); the grid is never grown, the tile passes the opening with
@@ -298,7 +315,7 @@ class Worksite:
         if not (clearance >= 0.0 and math.isfinite(clearance)):
             raise ValueError(f"clearance must be a finite number >= 0, got {clearance}")
         scene = _core.Scene()
-        for name, size, p in self.boxes():
+        for name, size, p in self.boxes(as_built):
             if not is_structure(name):
                 size = np.asarray(size, float) + 2.0 * clearance
             scene.add_obstacle(_core.OrientedBox(name, np.asarray(size, float),
@@ -339,7 +356,7 @@ def load_worksite(path: str | Path | None = None) -> Worksite:
 
 def parse_worksite(raw: dict, path: Path) -> Worksite:
     """Validates an already-parsed TOML table (see load_worksite)."""
-    known = set(_SCHEMA) | {"obstacles"}
+    known = set(_SCHEMA) | {"obstacles", "tolerance"}
     for key in raw:
         if key not in known:
             raise ValueError(f"unknown key '{key}' (expected one of {sorted(known)})")
@@ -440,6 +457,11 @@ def parse_worksite(raw: dict, path: Path) -> Worksite:
         rpy = np.radians(vals["rpy"])
         obstacles.append((vals["name"], vals["size"], pose(vals["position"], quat_rpy(*rpy))))
 
+    raw_tol = raw.get("tolerance", {})
+    if not isinstance(raw_tol, dict):
+        raise ValueError("'tolerance' must be a table")
+    tolerance = Tolerance.from_table(raw_tol)
+
     return Worksite(
         path=path.resolve(), module=g["module"], rows=g["rows"], cols=g["cols"],
         origin=g["origin"], plane_height=g["plane_height"], tee_width=g["tee_width"],
@@ -449,5 +471,5 @@ def parse_worksite(raw: dict, path: Path) -> Worksite:
         urdf=urdf, base_link=r.get("base_link", "base_link"), tip_link=r.get("tip_link", "tcp"),
         base_pose=base_pose, platform_size=r.get("platform_size"),
         demonstration_cells=cells.get("demonstration", []), target_cells=cells.get("targets", []),
-        obstacles=obstacles,
+        obstacles=obstacles, tolerance=tolerance,
     )

@@ -53,6 +53,9 @@ class Result:
     refinement: list | None = None
     rounds: int = 0
     demonstrate_s: float = 0.0
+    # Measured cells only (None otherwise, and left out of as_dict()): the estimate's error
+    # against the real cell (gco.sensing.CellEstimate.error) and the measurement itself.
+    sensing: dict | None = None
 
     @property
     def predicted(self) -> bool:
@@ -63,5 +66,7 @@ class Result:
         if self.refinement is None:
             for k in ("refinement", "rounds", "demonstrate_s"):
                 del d[k]
+        if self.sensing is None:
+            del d["sensing"]
         d["case"] = self.case.as_dict()
         return d

@@ -60,18 +60,20 @@ class Context:
         self._demonstrator = None
         self._fresh = True
 
-    def start_case(self) -> None:
+    def start_case(self, as_built=None) -> None:
         """A fresh PyBullet world (and expert) for the next case: PyBullet carries state from
         one execution into the next (the contact cache), so a reused world made a case's
         outcome depend on the cases its process ran before (--jobs 1 and 2 differed in the
-        volumetric differences and even the first contact). ~0.07 s a case."""
-        if self._fresh:
+        volumetric differences and even the first contact). ~0.07 s a case. `as_built` (a
+        gco.asbuilt.AsBuilt) is the case's own site; default the design."""
+        if self._fresh and as_built is None:
             self._fresh = False
             return
         from ..sim import World
 
+        self._fresh = False
         self.world.close()
-        self.world = World(self.worksite)
+        self.world = World(self.worksite, as_built=as_built)
         if self._demonstrator is not None:
             self._demonstrator.close()
 
@@ -88,9 +90,11 @@ class Context:
 _CONTEXTS: dict = {}
 
 
-def context(case: Case, settings: Settings) -> Context:
+def context(case: Case, settings: Settings, as_built=None) -> Context:
     """This process's context for a case (its own scene, else the experiment's), with a fresh
-    world: a case's result depends on the case alone, not on where or after what it ran."""
+    world: a case's result depends on the case alone, not on where or after what it ran.
+    `as_built(worksite)`, if given, is the case's as-built site (gco.asbuilt.AsBuilt) the world
+    is built as."""
     scene = case.scene if case.scene is not None else settings.scene_path
     key = (str(scene), str(settings.bundle()), float(settings.clearance),
            float(settings.expert_clearance))
@@ -98,7 +102,7 @@ def context(case: Case, settings: Settings) -> Context:
         _CONTEXTS[key] = Context(scene, settings.bundle(), settings.clearance,
                                  settings.expert_clearance)
     ctx = _CONTEXTS[key]
-    ctx.start_case()
+    ctx.start_case(None if as_built is None else as_built(ctx.worksite))
     return ctx
 
 

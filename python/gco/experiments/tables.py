@@ -141,18 +141,22 @@ def _near_plane_count(plan, options) -> int:
 
 
 def plan_and_execute(case: Case, ctx, execute: bool = True, skills: dict | None = None,
-                     adjust=None) -> Result:
+                     adjust=None, method: str | None = None, target_tool=None,
+                     planner=None) -> Result:
     """Plans one case with the context's planner and executes it in its PyBullet world (a plan
     predicted to collide too; one whose IK failed is not executed). `skills` replaces the
     context's, `adjust(options)` changes the method's planner options, and a method name may
-    end in ``/<setting>`` (the robustness experiment's variants of one method)."""
+    end in ``/<setting>`` (the robustness experiment's variants of one method); `method`
+    (default: the case's), `target_tool` (default: the drawn cell's) and `planner` (default:
+    the context's) replace the case's."""
     ws = ctx.worksite
     skill = (skills if skills is not None else ctx.skills)[case.skill_cell]
-    _, target_tool = ws.cell_target(*case.target_cell)
-    options = planner_options(case.method.partition("/")[0], ws, case.seed)
+    if target_tool is None:
+        _, target_tool = ws.cell_target(*case.target_cell)
+    options = planner_options((method or case.method).partition("/")[0], ws, case.seed)
     if adjust is not None:
         adjust(options)
-    plan = ctx.planner.plan(skill.aligned, case.start, target_tool, options)
+    plan = (planner or ctx.planner).plan(skill.aligned, case.start, target_tool, options)
     times = plan.times.as_dict()
     if options.policy == _core.CriticalPolicy.NearPlane and options.k > 0:
         # k as a count and as a fraction of this plan's near-plane set (the bundles differ).
