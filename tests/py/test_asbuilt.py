@@ -224,3 +224,15 @@ def test_the_asbuilt_experiment_runs_and_sensing_fixes_a_far_off_grid(tmp_path):
     sensed = [c for c in data["cases"] if c["case"]["method"] == "GCOT+sensing@10mm"]
     assert sensed and all("sensing" in c for c in sensed)
     assert all(c["sensing"]["horizontal"] < 0.002 for c in sensed)
+
+
+def test_a_reused_context_builds_each_case_its_own_site(worksite):
+    from gco.experiments.records import Case
+    from gco.experiments.runner import Settings, context
+
+    case = Case(0, "GCOT@10mm", (3, 5), CELL, np.zeros(7), 0)
+    far = AsBuilt.rigid(worksite, (0.01, 0.0), 0.0, 0.0)
+    ctx = context(case, Settings(), as_built=lambda ws: far)
+    assert ctx.world.seat(CELL)[0] == pytest.approx(worksite.cell_target(*CELL)[0][0] + 0.01)
+    ctx = context(case, Settings())  # the next case, on the design: no draw left behind
+    assert np.allclose(ctx.world.seat(CELL), worksite.cell_target(*CELL)[0])
