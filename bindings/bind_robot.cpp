@@ -239,6 +239,25 @@ Returns
 (7,) or (N, 7) array of poses (x, y, z, qx, qy, qz, qw)
 )doc")
       .def(
+          "jacobian",
+          [](const Robot& r, const py::handle& q) {
+            return r.jacobian(joints_arg(r, q, "q"));
+          },
+          py::arg("q"), R"doc(
+The geometric Jacobian of the tool tip at q in the world frame, (6, dof): rows 0-2 the tip's
+linear velocity (m/s), rows 3-5 its angular velocity (rad/s), per unit joint rate.
+)doc")
+      .def(
+          "manipulability",
+          [](const Robot& r, const py::handle& q, double length) {
+            return r.manipulability(joints_arg(r, q, "q"), length);
+          },
+          py::arg("q"), py::arg("length") = 1.0, R"doc(
+Yoshikawa's manipulability sqrt(det(J J^T)) of jacobian(q), its linear rows divided by
+`length` (m): with the arm's size (e.g. reach) it has no unit, so one threshold serves any
+arm. 0 at a singularity. ValueError for a length that is not finite and > 0.
+)doc")
+      .def(
           "inverse_kinematics",
           [](const Robot& r, const py::handle& target, const py::handle& seed,
              const std::optional<IkOptions>& options, const py::kwargs& flat) {

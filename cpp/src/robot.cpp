@@ -751,6 +751,28 @@ std::vector<Pose> Robot::forward_kinematics(const Eigen::MatrixXd& q) const {
   return out;
 }
 
+Eigen::MatrixXd Robot::jacobian(const Eigen::VectorXd& q) const {
+  check_q(q, dof(), "joint vector q");
+  Eigen::MatrixXd J(6, dof());
+  chain_at(*model_, q.data(), &J);
+  // chain_at's Jacobian is in the base frame (reference point the tip): rotate both halves.
+  const Eigen::Matrix3d R = to_rigid(base_).R;
+  J.topRows<3>() = R * J.topRows<3>();
+  J.bottomRows<3>() = R * J.bottomRows<3>();
+  return J;
+}
+
+double Robot::manipulability(const Eigen::VectorXd& q, double length) const {
+  if (!(std::isfinite(length) && length > 0.0)) {
+    throw std::invalid_argument("manipulability length must be finite and > 0, got " +
+                                std::to_string(length));
+  }
+  Eigen::MatrixXd J = jacobian(q);
+  J.topRows<3>() /= length;
+  const double d = (J * J.transpose()).determinant();
+  return std::sqrt(std::max(d, 0.0));  // rounding can give -1e-30 at a singularity
+}
+
 IkResult Robot::inverse_kinematics(const Pose& target, const Eigen::VectorXd& seed,
                                    const IkOptions& options) const {
   check_pose(target, "IK target");

@@ -313,6 +313,17 @@ class Robot:
         -------
         (7,) or (N, 7) array of poses (x, y, z, qx, qy, qz, qw)
         """
+    def jacobian(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        The geometric Jacobian of the tool tip at q in the world frame, (6, dof): rows 0-2 the tip's
+        linear velocity (m/s), rows 3-5 its angular velocity (rad/s), per unit joint rate.
+        """
+    def manipulability(self, q: typing.Any, length: typing.SupportsFloat = 1.0) -> float:
+        """
+        Yoshikawa's manipulability sqrt(det(J J^T)) of jacobian(q), its linear rows divided by
+        `length` (m): with the arm's size (e.g. reach) it has no unit, so one threshold serves any
+        arm. 0 at a singularity. ValueError for a length that is not finite and > 0.
+        """
     def inverse_kinematics(self, target: typing.Any, seed: typing.Any = None, *, options: IkOptions | None = None, **kwargs) -> IkResult:
         """
         Joint values reaching the tool pose `target`, from `seed` (default: nominal_configuration()).

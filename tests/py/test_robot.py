@@ -272,3 +272,37 @@ def test_ik_options_are_a_class_and_the_flat_keywords_deprecated_aliases(loaded)
         gco.IkOptions(bogus=1)
     with pytest.raises(TypeError):
         robot.inverse_kinematics(target, q0, options={"restarts": 3})
+
+
+def test_jacobian_is_the_derivative_of_fk_in_the_world_and_manipulability_yoshikawas(loaded):
+    """Against independent truths: central differences of FK (a moved and turned base, random
+    configurations), and sqrt(det(J J^T)) by numpy with the linear rows over the length."""
+    from gco._pose import quat_conj, quat_mul
+
+    robot = copy.copy(loaded.robot)
+    robot.base_pose = np.array([0.5, -1.0, 0.3, *p.getQuaternionFromEuler([0.1, -0.2, 0.7])])
+    h = 1e-6
+    for q in random_configurations(robot, 20, seed=4):
+        J = np.zeros((6, robot.dof))
+        for j in range(robot.dof):
+            a, b = q.copy(), q.copy()
+            a[j] -= h
+            b[j] += h
+            pa, pb = robot.forward_kinematics(a), robot.forward_kinematics(b)
+            J[:3, j] = (pb[:3] - pa[:3]) / (2 * h)
+            dr = quat_mul(pb[3:], quat_conj(pa[3:]))
+            J[3:, j] = 2 * dr[:3] * np.sign(dr[3]) / (2 * h)
+        np.testing.assert_allclose(robot.jacobian(q), J, atol=1e-7)
+        Js = robot.jacobian(q)
+        Js[:3] /= robot.reach
+        assert robot.manipulability(q, robot.reach) == pytest.approx(
+            np.sqrt(max(np.linalg.det(Js @ Js.T), 0.0)), rel=1e-9, abs=1e-15)
+    singular = np.asarray(robot.nominal_configuration(), float)  # straight wrist: a4 || a6
+    # sqrt of a determinant that rounds to ~1e-17 instead of 0
+    best = max(robot.manipulability(q) for q in random_configurations(robot, 20, seed=4))
+    assert robot.manipulability(singular) < 1e-6 < 1e-3 < best
+    for bad in (0.0, -1.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="length"):
+            robot.manipulability(q, bad)
+    with pytest.raises(ValueError):
+        robot.jacobian(np.zeros(robot.dof + 1))

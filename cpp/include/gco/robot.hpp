@@ -107,6 +107,16 @@ class Robot {
   /// One pose per row of q (N × dof).
   std::vector<Pose> forward_kinematics(const Eigen::MatrixXd& q) const;
 
+  /// The geometric Jacobian of the tip at q in the world frame (6 × dof): rows 0-2 the tip
+  /// point's linear velocity (m/s), rows 3-5 the angular velocity (rad/s), per unit joint rate.
+  /// Same exceptions as forward_kinematics.
+  Eigen::MatrixXd jacobian(const Eigen::VectorXd& q) const;
+  /// Yoshikawa's manipulability sqrt(det(J Jᵀ)) of jacobian(q) with its linear rows divided by
+  /// `length` (m): with a length of the arm's size (e.g. reach()) the measure has no unit, so
+  /// one threshold serves arms of any size. 0 at a singularity (and always with fewer than 6
+  /// joints). Throws std::invalid_argument for a length that is not finite and > 0.
+  double manipulability(const Eigen::VectorXd& q, double length = 1.0) const;
+
   /// Solves for the tip pose `target` (world frame) from `seed` (clamped into the limits).
   /// Never returns a silent wrong answer: anything but Converged says why.
   IkResult inverse_kinematics(const Pose& target, const Eigen::VectorXd& seed,
