@@ -16,7 +16,7 @@ from gco.worksite import load_worksite
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "examples_out")
 ws = load_worksite()                                   # assets/scenes/ceiling_t24.toml
 cell = (2, 5)                                          # a cell nobody demonstrated
-skill_cell = ws.demonstration_cell_for(*cell)          # (3, 5): same side of the robot
+skill_cell = ws.skill_choice(*cell).cell              # (3, 5): nearest in bearing and reach
 skill = learn(load_demonstrations(default_bundle())[skill_cell], skill_cell)
 _, target = ws.cell_target(*cell)
 robot = ws.robot()

@@ -50,6 +50,22 @@ def _strip(ws, demo, cell, path) -> None:
     print(f"strip of the first demonstration ({out.status}) written to {path}")
 
 
+def _check_scene(args) -> int:
+    from .scenecheck import check_scene
+    from .worksite import load_worksite
+
+    ws = load_worksite(args.scene)
+    checks = check_scene(ws, args.min_manipulability)
+    if not checks:
+        raise ValueError(f"{ws.path}: the scene lists no [cells] to check")
+    for c in checks:
+        print(c)
+    bad = [c for c in checks if not c.ok]
+    print(f"{len(checks) - len(bad)} of {len(checks)} cells pass"
+          + (f"; failing: {', '.join(str(c.cell) for c in bad)}" if bad else ""))
+    return 1 if bad else 0
+
+
 def _record(args) -> int:
     from .teleop import run
     from .worksite import load_worksite
@@ -177,7 +193,12 @@ def _plan(args) -> int:
     cell = tuple(args.cell)
     ws.cell_center(*cell)
     raw = load_demonstrations(args.demos or default_bundle())
-    skill_cell = tuple(args.skill_cell) if args.skill_cell else ws.demonstration_cell_for(*cell)
+    choice = None
+    if args.skill_cell:
+        skill_cell = tuple(args.skill_cell)
+    else:
+        choice = ws.skill_choice(*cell, cells=sorted(raw))
+        skill_cell = choice.cell
     if skill_cell not in raw:
         raise ValueError(f"no demonstrations for cell {skill_cell} in the bundle "
                          f"(cells: {sorted(raw)})")
@@ -217,7 +238,8 @@ def _plan(args) -> int:
             demonstrator.close()
     plan = res.plan
     t = plan.times
-    print(f"plan {args.method} for cell {cell} (skill of {skill_cell}) from "
+    chosen = choice if choice is not None else f"skill of cell {skill_cell} (--skill-cell)"
+    print(f"plan {args.method} for cell {cell}, {chosen}, from "
           f"{np.round(start[:3], 3).tolist()}: {plan.status.name}, {len(plan.poses)} waypoints, "
           f"start {plan.start_case.name}, insertion at {plan.insertion}, "
           f"{len(plan.critical_indices)} critical orientations, plan {t.plan_ms:.1f} ms, "
@@ -238,7 +260,8 @@ def _plan(args) -> int:
         approved = True if ask_in_loop else decide(plan)
     rec = plan_record(plan, ws, cell, start, robot=robot,
                       extra=dict(approved=bool(approved), skill_cell=list(skill_cell),
-                                 refinement=res.as_dict()))
+                                 refinement=res.as_dict(),
+                                 **({} if choice is None else {"skill_choice": choice.as_dict()})))
     save_plan(args.out, rec)
     print(f"wrote {args.out} (approved: {'yes' if approved else 'no'})")
     return 0 if (plan.status == _core.PlanStatus.Ok and approved) else 1
@@ -374,6 +397,17 @@ def main(argv: list[str] | None = None) -> int:
                    "execution as a PNG strip (Fig. 24) to this path")
     g.set_defaults(func=_generate_demos)
 
+    from .scenecheck import MIN_MANIPULABILITY
+
+    cs = sub.add_parser("check-scene", help="check every [cells] entry of a scene: IK and "
+                        "manipulability at the seat, no link in the grid at the seat and at the "
+                        "demonstration start; exit 0 when all pass, 1 when some fail, 2 on bad input")
+    cs.add_argument("scene", help="worksite TOML")
+    cs.add_argument("--min-manipulability", type=bounded_float(0, 1), default=MIN_MANIPULABILITY,
+                    help="floor of the seat's manipulability (Yoshikawa's, linear rows over the "
+                    f"arm's reach; default {MIN_MANIPULABILITY})")
+    cs.set_defaults(func=_check_scene)
+
     r = sub.add_parser("record", help="record a demonstration with the keyboard (PyBullet GUI)")
     r.add_argument("--scene", default=None, help="worksite TOML (default ceiling_t24.toml)")
     r.add_argument("--cell", type=_cell, required=True, help="target cell ROW,COL")
@@ -390,7 +424,7 @@ def main(argv: list[str] | None = None) -> int:
     pl.add_argument("--start", type=_pose7, default=None, help="start tool pose x,y,z[,qx,qy,qz,"
                     "qw] (default: sampled outside the cylinder from --seed)")
     pl.add_argument("--skill-cell", type=_cell, default=None, help="demonstration cell to adapt "
-                    "(default: the one on the same side of the robot)")
+                    "(default: the one nearest the target in bearing and reach from the robot base)")
     pl.add_argument("--method", default="GCOT", choices=("GC", "GCO", "GCO-1", "GCO-near",
                     "GCO-every", "GCT", "GCOT"), help="method (default GCOT)")
     pl.add_argument("--seed", type=seed, default=0, help="seed of the start sampler, the planner "

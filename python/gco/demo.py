@@ -11,7 +11,7 @@ import numpy as np
 
 from . import _core
 from .demos import default_bundle, load_demonstrations
-from .skill import learn, nearest_skill, planner_options
+from .skill import learn, planner_options, skill_choice
 from .starts import phase1_starts, phase2_starts
 
 
@@ -36,14 +36,15 @@ def run_demo(out: str | Path = "out", scene_path=None, bundle_dir=None, seed: in
     cell = tuple(cell) if cell is not None else tuple(ws.target_cells[0])
     if cell in skills:
         raise ValueError(f"cell {cell} was demonstrated; pick a new target cell")
-    skill = nearest_skill(skills, ws, cell)
+    choice = skill_choice(skills, ws, cell)
+    skill = skills[choice.cell]
     _, target_tool = ws.cell_target(*cell)
     robot = ws.robot()
     planner = _core.Planner(robot, ws.fcl_scene(robot))
     start = phase2_starts(ws, cell, 1, seed, planner=planner)[0]
     plan = planner.plan(skill.aligned, start, target_tool, planner_options("GCOT", ws, seed))
     t = plan.times
-    say(f"target cell {cell}, skill of cell {skill.cell}, start {np.round(start[:3], 3).tolist()}"
+    say(f"target cell {cell}, {choice}, start {np.round(start[:3], 3).tolist()}"
         f" ({plan.start_case.name})")
     say(f"plan: {plan.status.name}, {len(plan.poses)} waypoints, insertion at {plan.insertion}, "
         f"{len(plan.critical_indices)} critical orientations, eta {plan.similarity_ratio:.3f}")

@@ -47,6 +47,7 @@ collision free in the obstacle scene grown by a clearance and seats the tile in 
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -60,6 +61,17 @@ EXPERT_STREAM = 0x6578_7065  # "expe": spawn key that separates the expert's ran
 #: Experiment samplers should stay out of it (or at least use their own seed streams).
 START_REGION = {"radius": (0.10, 0.30), "angle": (-0.6, 0.6), "depth": (0.26, 0.34)}
 RATE = 50.0                  # Hz, recording rate
+
+
+class _Middle:
+    """Stands in for a numpy Generator and draws the middle of every range (random(): 0.5)."""
+
+    def uniform(self, low=0.0, high=1.0, size=None):
+        mid = (np.asarray(low, float) + np.asarray(high, float)) / 2
+        return float(mid) if size is None else np.full(size, mid)
+
+    def random(self, size=None):
+        return 0.5 if size is None else np.full(size, 0.5)
 
 
 @dataclass
@@ -115,6 +127,11 @@ class Expert:
     def tool_orientation(self, u: np.ndarray, yaw: float, theta: float) -> np.ndarray:
         """Tile yawed by `yaw`, then tilted by theta about u (the robot's side up)."""
         return quat_mul(quat_axis_angle(u, theta), quat_axis_angle((0, 0, 1), yaw))
+
+    def nominal_draw(self, cell: tuple[int, int]) -> ExpertParams:
+        """The draw at the middle of every range of :meth:`draw` (no pauses): the expert's
+        typical demonstration of `cell`, e.g. for checking a scene before drawing at all."""
+        return self.draw(_Middle(), cell)
 
     # --- random draw ------------------------------------------------------------------------
     def draw(self, rng: np.random.Generator, cell: tuple[int, int]) -> ExpertParams:
@@ -259,6 +276,33 @@ class DemonstrationFailed(RuntimeError):
     pass
 
 
+_AT_WAYPOINT = re.compile(r" at waypoint (\d+)$")
+
+
+def rejection_summary(attempts: "list[Attempt]", most: int = 3) -> str:
+    """What rejected the draws, the most frequent first: each distinct reason (the check's
+    detail without its waypoint) with the waypoints it happened at and how many of the draws,
+    e.g. "link_3 hits cross_tee_4_flange at waypoint 0 in 25 of 25 draws"."""
+    rejected = [a for a in attempts if a.stage != "kept"]
+    if not rejected:
+        return "no draw was tried"
+    groups: dict[str, list[int]] = {}
+    for a in rejected:
+        detail = a.detail or a.stage
+        m = _AT_WAYPOINT.search(detail)
+        key = detail[:m.start()] if m else detail
+        groups.setdefault(key, []).append(int(m.group(1)) if m else -1)
+    parts = []
+    for key, wps in sorted(groups.items(), key=lambda kv: -len(kv[1]))[:most]:
+        at = sorted({w for w in wps if w >= 0})
+        where = ("" if not at else f" at waypoint {at[0]}" if len(at) == 1
+                 else f" at waypoints {at[0]}-{at[-1]}")
+        parts.append(f"{key}{where} in {len(wps)} of {len(rejected)} draws")
+    if len(groups) > most:
+        parts.append(f"{len(groups) - most} other reasons")
+    return "; ".join(parts)
+
+
 def _ik_options(seed: int):
     from . import _core
 
@@ -294,7 +338,7 @@ class VerifiedExpert(Expert):
         try:
             return seed_configuration(self.robot, self.ws, tool_pose, seed)
         except RuntimeError as exc:
-            raise DemonstrationFailed(str(exc)) from None
+            raise DemonstrationFailed(f"ik: {exc}") from None
 
     def check(self, cell, T: np.ndarray, P: np.ndarray, seed: int = 0):
         """Runs every check; returns (joint path, outcome) or raises DemonstrationFailed with
@@ -306,8 +350,9 @@ class VerifiedExpert(Expert):
         q_seed = self.seed_configuration(P[0], seed)
         ik = self.robot.inverse_kinematics_path(P, q_seed, options=_ik_options(seed))
         if not ik.ok():
-            raise DemonstrationFailed(f"ik: waypoint {ik.first_failure}: "
-                                      f"{ik.status[ik.first_failure]}")
+            status = ik.status[ik.first_failure]
+            raise DemonstrationFailed(f"ik: IK {getattr(status, 'name', status)} "
+                                      f"at waypoint {ik.first_failure}")
         q = np.asarray(ik.q)
         rep = self.scene.sweep_joints(q, True, False)
         if not rep.collision_free:
@@ -343,9 +388,12 @@ class VerifiedExpert(Expert):
                 people[id(prm)] = hd
                 yield prm, T, P
 
+        before = len(self.attempts)
         found = self.first_verified(cell, candidates(), rng)
         if found is None:
-            raise DemonstrationFailed(f"no verified demonstration for cell {cell} in {max_attempts} draws")
+            raise DemonstrationFailed(f"no verified demonstration for cell {tuple(cell)} in "
+                                      f"{max_attempts} draws: "
+                                      + rejection_summary(self.attempts[before:]))
         prm, T, P, out, _ = found
         self.attempts.append(Attempt(prm, "kept", f"vd {out.volumetric_difference * 1e6:.2f} cm^3"))
         if id(prm) in people:  # what the tracker records of the verified motion
@@ -493,12 +541,14 @@ class ObstacleAwareExpert(VerifiedExpert):
                 prm, vp = self.draw_from(rng, cell, start_pose, self.routes[k % len(self.routes)])
                 yield (prm, *self.path_from(cell, prm, start_pose, vp, rng))
 
+        before = len(self.attempts)
         found = self.first_verified(cell, candidates(), rng)
         if found is not None:
             _, T, P, out, tried = found
             return T, P, out, tried
         raise DemonstrationFailed(f"no collision-free demonstration for cell {tuple(cell)} from "
-                                  f"{np.round(start_pose[:3], 3).tolist()} in {max_attempts} draws")
+                                  f"{np.round(start_pose[:3], 3).tolist()} in {max_attempts} draws: "
+                                  + rejection_summary(self.attempts[before:]))
 
 
 def _lowest_z(size, at) -> float:

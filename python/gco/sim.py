@@ -524,17 +524,24 @@ def execute_tool_path(world: World, robot, poses: np.ndarray, target_cell, seed_
     return world.execute(np.asarray(ik.q), target_cell, robot=robot, **execute_kwargs)
 
 
+def a1_seed(robot, worksite: Worksite, tool_pose: np.ndarray) -> np.ndarray:
+    """The robot's nominal configuration with a1 turned toward the tool pose: the IK seed of
+    :func:`seed_configuration`."""
+    q0 = np.asarray(robot.nominal_configuration(), float).copy()
+    d = np.asarray(tool_pose, float)[:2] - worksite.base_pose[:2]
+    # a1 turns about -z in the KUKA convention; the base yaw rotates the whole arm
+    yaw = 2.0 * math.atan2(worksite.base_pose[5], worksite.base_pose[6])
+    q0[0] = -(math.atan2(d[1], d[0]) - yaw)
+    q0[0] = (q0[0] + math.pi) % (2 * math.pi) - math.pi
+    return q0
+
+
 def seed_configuration(robot, worksite: Worksite, tool_pose: np.ndarray, rng_seed: int = 0) -> np.ndarray:
     """Joint values reaching `tool_pose`, solved from the robot's nominal configuration with a1
     turned toward the target, so every path starts in the same (elbow-up) arm posture.
     RuntimeError when IK does not converge."""
     tool_pose = np.asarray(tool_pose, float)
-    q0 = np.asarray(robot.nominal_configuration(), float).copy()
-    d = tool_pose[:2] - worksite.base_pose[:2]
-    # a1 turns about -z in the KUKA convention; the base yaw rotates the whole arm
-    yaw = 2.0 * math.atan2(worksite.base_pose[5], worksite.base_pose[6])
-    q0[0] = -(math.atan2(d[1], d[0]) - yaw)
-    q0[0] = (q0[0] + math.pi) % (2 * math.pi) - math.pi
+    q0 = a1_seed(robot, worksite, tool_pose)
     res = robot.inverse_kinematics(tool_pose, q0,
                                    options=_core().IkOptions(rng_seed=int(rng_seed) % (2**63)))
     if not res.ok():

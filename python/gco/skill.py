@@ -1,9 +1,10 @@
 """A skill: what is learnt from the demonstrations of one target cell, and how it is planned.
 
 :func:`learn` preprocesses (RDP, resampling, DTW) and encodes the generalized cylinder of one
-cell's demonstrations; :func:`nearest_skill` picks the skill to adapt for a new target cell;
-:func:`planner_options` builds the :class:`gco.PlannerOptions` of a method name of the paper's
-tables (GC, GCT, GCOT, GCO-<k>, GCO-<k>-adaptive) for a worksite.
+cell's demonstrations; :func:`nearest_skill` picks the skill to adapt for a new target cell
+(nearest in bearing and reach from the robot base); :func:`planner_options` builds the
+:class:`gco.PlannerOptions` of a method name of the paper's tables (GC, GCT, GCOT, GCO-<k>,
+GCO-<k>-adaptive) for a worksite.
 """
 
 from __future__ import annotations
@@ -47,12 +48,17 @@ def learn_bundle(bundle: str | Path) -> dict[tuple[int, int], Skill]:
 
 
 def nearest_skill(skills: dict[tuple[int, int], Skill], worksite, cell) -> Skill:
-    """The skill to adapt for a target cell: the demonstration cell on the same side of the
-    robot (Worksite.demonstration_cell_for), since the tile is tilted toward the robot."""
-    demo_cell = worksite.demonstration_cell_for(*cell)
-    if demo_cell not in skills:
-        raise ValueError(f"no demonstrations for cell {demo_cell} (needed for target {tuple(cell)})")
-    return skills[demo_cell]
+    """The skill to adapt for a target cell: the one whose demonstration cell is nearest the
+    target in bearing and reach from the robot base (:meth:`Worksite.skill_choice`, among the
+    cells that have demonstrations), since the tile is tilted toward the robot."""
+    return skills[skill_choice(skills, worksite, cell).cell]
+
+
+def skill_choice(skills, worksite, cell):
+    """The :class:`gco.worksite.SkillChoice` of :func:`nearest_skill` (what to report)."""
+    if not skills:
+        raise ValueError(f"no demonstrations to adapt for target {tuple(cell)}")
+    return worksite.skill_choice(*cell, cells=sorted(skills))
 
 
 def planner_options(method: str, worksite, seed: int = 0) -> "_core.PlannerOptions":

@@ -128,6 +128,58 @@ def is_structure(name: str) -> bool:
     return is_grid(name) or name == SLAB
 
 
+def nearest_in_bearing_and_reach(base_xy, target_xy, candidates_xy) -> tuple[int, float, float, float]:
+    """The candidate nearest the target as the robot at `base_xy` sees them: by the
+    difference in bearing (how far a1 turns between them, dtheta) and in reach (how much the
+    arm stretches, dr), combined as the distance the wrist travels between them in the base's
+    polar frame, ``hypot(dr, r_mean * dtheta)`` (r_mean: the mean of the two reaches), so no
+    weight is chosen. A demonstration moved by translation keeps its orientations in the
+    world; seen from the robot it turns by dtheta (the tile, tilted toward the robot where it
+    was demonstrated, is tilted dtheta off that at the target) and stretches by dr. Depends on
+    relative bearings and distances only: the same choice when base and cells are rotated
+    together about the base, or moved together, or whatever the base's own yaw.
+
+    Returns (index, signed dtheta rad (target minus candidate, in (-pi, pi]), signed dr m,
+    cost m); the first candidate wins a tie. ValueError without candidates."""
+    base = np.asarray(base_xy, float)[:2]
+    t = np.asarray(target_xy, float)[:2] - base
+    best = None
+    for k, c in enumerate(candidates_xy):
+        d = np.asarray(c, float)[:2] - base
+        dtheta = math.atan2(t[1], t[0]) - math.atan2(d[1], d[0])
+        dtheta = math.pi - (math.pi - dtheta) % (2 * math.pi)  # into (-pi, pi]
+        rt, rd = math.hypot(t[0], t[1]), math.hypot(d[0], d[1])
+        cost = math.hypot(rt - rd, 0.5 * (rt + rd) * dtheta)
+        if best is None or cost < best[3]:
+            best = (k, dtheta, rt - rd, cost)
+    if best is None:
+        raise ValueError("no candidate cell to choose from")
+    return best
+
+
+@dataclass(frozen=True)
+class SkillChoice:
+    """Which demonstration cell's skill a target cell adapts, and how far off it is from the
+    robot's view: bearing (degrees, target minus skill cell) and reach (m) differences and
+    their combined distance (m, :func:`nearest_in_bearing_and_reach`)."""
+
+    target: tuple[int, int]
+    cell: tuple[int, int]
+    bearing_difference: float
+    reach_difference: float
+    distance: float
+
+    def as_dict(self) -> dict:
+        return {"target": list(self.target), "skill_cell": list(self.cell),
+                "bearing_difference_deg": round(self.bearing_difference, 3),
+                "reach_difference_m": round(self.reach_difference, 4),
+                "distance_m": round(self.distance, 4)}
+
+    def __str__(self) -> str:
+        return (f"skill of cell {self.cell} ({self.bearing_difference:+.1f} deg in bearing, "
+                f"{self.reach_difference:+.3f} m in reach from the base)")
+
+
 @dataclass(frozen=True)
 class Worksite:
     """A validated worksite. Lengths in metres, the world frame z up."""
@@ -217,24 +269,32 @@ class Worksite:
             return row, col
         return None
 
-    def robot_side(self, row: int, col: int) -> int:
-        """Which side of the robot the cell is on, as the quarter turn k (0: +x, 1: +y, 2: -x,
-        3: -y) of the direction from the robot base to the cell centre. The expert tilts the
-        tile toward the robot, so demonstrations transfer between cells on the same side."""
-        c = self.cell_center(row, col)
-        d = c[:2] - self.base_pose[:2]
-        return int(round(math.atan2(d[1], d[0]) / (math.pi / 2))) % 4
+    def bearing_and_reach(self, row: int, col: int) -> tuple[float, float]:
+        """(bearing, reach) of the cell centre from the robot base: the angle (rad) of the
+        horizontal direction from the base to the centre, in the world frame, and its
+        horizontal distance (m), i.e. where a1 must turn and how far the arm must stretch."""
+        d = self.cell_center(row, col)[:2] - self.base_pose[:2]
+        return math.atan2(d[1], d[0]), float(math.hypot(d[0], d[1]))
+
+    def skill_choice(self, row: int, col: int,
+                     cells: "list[tuple[int, int]] | None" = None) -> "SkillChoice":
+        """The demonstration cell (among `cells`, default: the scene's demonstration cells) to
+        adapt demonstrations from for target (row, col): the one nearest in bearing and reach
+        from the robot base (:func:`nearest_in_bearing_and_reach`). ValueError when there is
+        none."""
+        self._check_cell(row, col)
+        cells = [tuple(c) for c in (self.demonstration_cells if cells is None else cells)]
+        if not cells:
+            raise ValueError(f"cell ({row}, {col}): no demonstration cell to choose a skill from")
+        base = self.base_pose[:2]
+        k, dtheta, dr, cost = nearest_in_bearing_and_reach(
+            base, self.cell_center(row, col)[:2], [self.cell_center(*c)[:2] for c in cells])
+        return SkillChoice((int(row), int(col)), (int(cells[k][0]), int(cells[k][1])),
+                           math.degrees(dtheta), dr, cost)
 
     def demonstration_cell_for(self, row: int, col: int) -> tuple[int, int]:
-        """The demonstration cell on the same side of the robot as (row, col) (the nearest one
-        when several are), to adapt demonstrations from. ValueError when there is none."""
-        side = self.robot_side(row, col)
-        same = [c for c in self.demonstration_cells if self.robot_side(*c) == side]
-        if not same:
-            raise ValueError(f"cell ({row}, {col}): no demonstration cell on the same side of the "
-                             f"robot (side {side}); demonstration cells: {self.demonstration_cells}")
-        here = self.cell_center(row, col)
-        return min(same, key=lambda c: float(np.linalg.norm(self.cell_center(*c) - here)))
+        """The demonstration cell of :meth:`skill_choice` (row, col)."""
+        return self.skill_choice(row, col).cell
 
     def _check_cell(self, row: int, col: int) -> None:
         if not (0 <= row < self.rows and 0 <= col < self.cols):

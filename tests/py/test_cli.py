@@ -12,7 +12,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 ENV = dict(os.environ, PYTHONPATH=str(ROOT / "python"))
 SUBCOMMANDS = ("generate-demos", "record", "plan", "preview", "execute", "export", "experiment",
-               "demo")
+               "demo", "check-scene")
 
 
 def gco(*args, stdin=None, timeout=120):

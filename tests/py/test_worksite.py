@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from gco._pose import pose, quat_axis_angle, quat_mul
 from gco.sim import World
@@ -265,16 +267,77 @@ def test_robot_reaches_every_cell_with_manipulability(ws):
             assert _manipulability(robot, q) > 0.05, (cell, dz, tilt)
 
 
-def test_every_target_has_a_demonstration_cell_on_its_side(ws):
-    sides = {ws.robot_side(*c) for c in ws.demonstration_cells}
-    assert len(sides) == 3
-    for t in ws.target_cells:
-        d = ws.demonstration_cell_for(*t)
-        assert ws.robot_side(*d) == ws.robot_side(*t)
-    behind = [(r, c) for r in range(ws.rows) for c in range(ws.cols)
-              if ws.robot_side(r, c) not in sides]
+def test_every_target_adapts_its_groups_demonstration_cell(ws):
+    """The scene's groups (its [cells] comment): +x of the robot demo (3, 5), +y (5, 3), -y (1, 3)."""
+    groups = {(3, 5): [(2, 5), (4, 5), (3, 6), (2, 6)], (5, 3): [(5, 2), (5, 4), (6, 3)],
+              (1, 3): [(1, 2), (1, 4), (0, 3)]}
+    for demo, targets in groups.items():
+        for t in targets:
+            choice = ws.skill_choice(*t)
+            assert choice.cell == demo, t
+            assert abs(choice.bearing_difference) < 45.0
     with pytest.raises(ValueError, match="no demonstration cell"):
-        ws.demonstration_cell_for(*behind[0])
+        ws.skill_choice(3, 6, cells=[])
+
+
+def test_a_moved_and_turned_base_chooses_by_bearing_and_reach(tmp_path):
+    """Issue 13's case: base at (0.4, 0.3), yaw 30 degrees, the default cells. By the quarter
+    turn of the bearing, (5, 2) (138 degrees from the base) had no demonstration cell and
+    (2, 5) (-61 degrees) got (1, 3)'s skill (-105 degrees) instead of (3, 5)'s (-31)."""
+    path = _variant(tmp_path, r"^base_position = .*$", "base_position = [0.4, 0.3, 0.60]")
+    path.write_text(re.sub(r"^base_yaw = .*$", "base_yaw = 30.0", path.read_text(), flags=re.M))
+    moved = load_worksite(path)
+    assert moved.skill_choice(2, 5).cell == (3, 5)
+    c = moved.skill_choice(5, 2)
+    assert c.cell == (5, 3)
+    theta, r = moved.bearing_and_reach(5, 2)
+    theta_d, r_d = moved.bearing_and_reach(5, 3)
+    assert c.bearing_difference == pytest.approx(math.degrees(theta - theta_d))
+    assert c.reach_difference == pytest.approx(r - r_d)
+    assert "(5, 3)" in str(c) and "deg in bearing" in str(c)
+    # the base's own yaw changes no bearing difference: the same choice at yaw 0
+    unturned = load_worksite(_variant(tmp_path, r"^base_position = .*$",
+                                      "base_position = [0.4, 0.3, 0.60]"))
+    cells = [(r, c) for r in range(moved.rows) for c in range(moved.cols)]
+    assert [moved.skill_choice(*t) for t in cells] == [unturned.skill_choice(*t) for t in cells]
+
+
+def _ranked(base, target, cands):
+    from gco.worksite import nearest_in_bearing_and_reach
+
+    costs = [nearest_in_bearing_and_reach(base, target, [c])[3] for c in cands]
+    return nearest_in_bearing_and_reach(base, target, cands), sorted(costs)
+
+
+@given(st.integers(0, 2**32 - 1), st.floats(-math.pi, math.pi), st.integers(1, 6))
+@settings(max_examples=300, deadline=None)
+def test_the_skill_choice_is_invariant_when_base_and_cells_rotate_together(seed, angle, n):
+    """A property over random bases, cells and rotations about the base (and translations of
+    the whole): only relative bearings and reaches count. Near ties (where rounding may pick
+    either) are left out."""
+    rng = np.random.default_rng(seed)
+    base = rng.uniform(-3, 3, 2)
+    target = base + rng.uniform(-3, 3, 2)
+    cands = [base + rng.uniform(-3, 3, 2) for _ in range(n)]
+    (k, dth, dr, cost), costs = _ranked(base, target, cands)
+    assume(n == 1 or costs[1] - costs[0] > 1e-9 * (1 + costs[1]))
+    R = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
+    shift = rng.uniform(-5, 5, 2)
+    moved = lambda p: base + shift + R @ (np.asarray(p) - base)  # noqa: E731
+    k2, dth2, dr2, cost2 = _ranked(moved(base), moved(target), [moved(c) for c in cands])[0]
+    assert k2 == k
+    assert dth2 == pytest.approx(dth, abs=1e-9)
+    assert dr2 == pytest.approx(dr, abs=1e-9)
+    assert cost2 == pytest.approx(cost, abs=1e-9)
+    # and against the definition: the polar distance to the chosen one is the least
+    rt = np.linalg.norm(target - base)
+    polar = []
+    for c in cands:
+        rc = np.linalg.norm(c - base)
+        d = math.atan2(*(target - base)[::-1]) - math.atan2(*(c - base)[::-1])
+        d = (d + math.pi) % (2 * math.pi) - math.pi
+        polar.append(math.hypot(rt - rc, (rt + rc) / 2 * d))
+    assert polar[k] == pytest.approx(min(polar), abs=1e-9)
 
 
 def test_bundled_demonstrations_transfer_to_their_targets(ws):

@@ -30,7 +30,8 @@ import numpy as np
 from .. import _core
 from ..atomic import write_json
 from ..refine import DEFAULT_SHIFT_RATIO, refine
-from ..skill import learn, nearest_skill, planner_options
+from ..scenecheck import usable_cells
+from ..skill import learn, planner_options, skill_choice
 from ..starts import clear_starts
 from ..worksite import DEFAULT_CLEARANCE, SCENES_DIR, load_worksite
 from .records import Case, Result
@@ -81,8 +82,10 @@ def run_hitl_case(case: Case, settings: Settings) -> list[Result]:
 
 def hitl_cases(scenes: Sequence[str | Path], starts: int, seed: int, bundle_dir,
                cells: dict | None = None, clearance: float = DEFAULT_CLEARANCE,
-               follow_guide: bool = True) -> list[Case]:
-    """The cases of every scene: affected cells x `starts` starts."""
+               follow_guide: bool = True, skipped: list | None = None) -> list[Case]:
+    """The cases of every scene: affected cells x `starts` starts. Cells that fail the scene
+    check (:mod:`gco.scenecheck`) are skipped with a warning, their checks appended to
+    `skipped` as (scene file name, CellCheck)."""
     from ..demos import load_demonstrations
 
     raw = load_demonstrations(bundle_dir)
@@ -98,9 +101,13 @@ def hitl_cases(scenes: Sequence[str | Path], starts: int, seed: int, bundle_dir,
         robot = ws.robot()
         planner = _core.Planner(robot, ws.fcl_scene(robot, clearance=clearance))
         mine = scene_obstacles(ws) - plain
-        for cell in (cells or {}).get(path.name, ws.target_cells):
-            cell = tuple(cell)
-            skill = nearest_skill(skills, ws, cell)
+        listed = [tuple(c) for c in (cells or {}).get(path.name, ws.target_cells)]
+        usable, bad = usable_cells(ws, listed, "target")
+        if skipped is not None:
+            skipped.extend((path.name, c) for c in bad)
+        for cell in usable:
+            choice = skill_choice(skills, ws, cell)
+            skill = skills[choice.cell]
             _, target = ws.cell_target(*cell)
             ss = clear_starts(ws, cell, starts, seed, planner=planner)
             hit = False
@@ -115,7 +122,7 @@ def hitl_cases(scenes: Sequence[str | Path], starts: int, seed: int, bundle_dir,
                 continue
             for k, st in enumerate(ss):
                 out.append(Case(len(out), method, skill.cell, cell, st, seed * 100_003 + k,
-                                scene=str(path)))
+                                scene=str(path), skill_choice=choice.as_dict()))
     return out
 
 
@@ -184,8 +191,9 @@ def run_hitl(starts: int | None = None, seed: int = 0, jobs: int = 1, bundle_dir
     settings = Settings(bundle_dir=None if bundle_dir is None else str(bundle_dir),
                         clearance=clearance, expert_clearance=expert_clearance,
                         max_rounds=max_rounds, shift_ratio=shift_ratio, follow_guide=follow_guide)
+    skipped: list = []
     cases = hitl_cases(scenes or HITL_SCENES, starts or 10, seed, settings.bundle(),
-                       clearance=clearance, follow_guide=follow_guide)
+                       clearance=clearance, follow_guide=follow_guide, skipped=skipped)
     if not cases:
         raise ValueError("no target cell of the given scenes is affected by their obstacles")
     progress = None if quiet else Progress("hitl")
@@ -203,6 +211,8 @@ def run_hitl(starts: int | None = None, seed: int = 0, jobs: int = 1, bundle_dir
             "expert_clearance": expert_clearance,
             "shift_ratio": shift_ratio, "follow_guide": follow_guide, "hitl": summary,
             "methods": methods,
+            "skipped_cells": {"count": len(skipped),
+                              "cells": [dict(c.as_dict(), scene=name) for name, c in skipped]},
             "cases": [r.as_dict() for r in results]}
     if out:
         write_json(out, data)

@@ -13,7 +13,8 @@ class Case:
     """One planning + execution case: a method, a target cell, a start and its seed.
 
     `scene` is the worksite file of the case (None: the experiment's own scene); the skill of
-    `skill_cell` is adapted to `target_cell`."""
+    `skill_cell` is adapted to `target_cell`, chosen as `skill_choice` says
+    (:meth:`gco.worksite.SkillChoice.as_dict`; None when the case uses its own cell's skill)."""
 
     index: int
     method: str
@@ -22,9 +23,12 @@ class Case:
     start: np.ndarray          # tcp pose (7,)
     seed: int
     scene: str | None = None
+    skill_choice: dict | None = None
 
     def as_dict(self) -> dict:
         d = asdict(self)
+        if self.skill_choice is None:
+            del d["skill_choice"]
         d["skill_cell"] = list(self.skill_cell)
         d["target_cell"] = list(self.target_cell)
         d["start"] = [float(v) for v in self.start]

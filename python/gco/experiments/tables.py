@@ -28,7 +28,8 @@ import numpy as np
 
 from .. import _core
 from ..atomic import write_json
-from ..skill import learn_bundle, nearest_skill, planner_options
+from ..scenecheck import skipped_record, usable_cells
+from ..skill import learn_bundle, planner_options, skill_choice
 from ..starts import case_seed, phase1_starts, phase2_starts
 from .records import Case, Result
 from .runner import Progress, Settings, context, run_cases
@@ -103,20 +104,21 @@ def phase2_cases(skills: dict, worksite, methods: Iterable[str], starts: int = 1
                  planner=None, rejected: list | None = None) -> list[Case]:
     if planner is None:
         worksite, planner = _start_checker(worksite)
-    targets = list(targets or worksite.target_cells)
+    targets = list(worksite.target_cells if targets is None else targets)
     used = set(skills)
     for t in targets:
         if tuple(t) in used:
             raise ValueError(f"target cell {tuple(t)} was used by a demonstration")
     cases: list[Case] = []
     for cell in targets:
-        skill = nearest_skill(skills, worksite, cell)
+        choice = skill_choice(skills, worksite, cell)
         drawn = phase2_starts(worksite, tuple(cell), starts, seed, planner=planner)
         if rejected is not None:
             rejected.extend(drawn.rejections)
         for k, start in enumerate(drawn):
             for m in methods:
-                cases.append(Case(len(cases), m, skill.cell, tuple(cell), start, case_seed(seed, k)))
+                cases.append(Case(len(cases), m, choice.cell, tuple(cell), start,
+                                  case_seed(seed, k), skill_choice=choice.as_dict()))
     return cases
 
 
@@ -262,17 +264,27 @@ def run_experiment(name: str, starts: int | None = None, seed: int = 0, jobs: in
     robot = worksite.robot()
     planner = _core.Planner(robot, worksite.fcl_scene(robot))
     rejected: list[str] = []
+    if name not in ("phase1", "table2", "phase2"):
+        raise ValueError(f"unknown experiment '{name}' (phase1, table2, phase2)")
+    # Cells the robot cannot seat a tile in or start under (gco check-scene) are skipped with
+    # a warning and counted, rather than failing mid-run.
+    if name == "phase2":
+        targets, skipped = usable_cells(worksite, worksite.target_cells, "target")
+    else:
+        kept, skipped = usable_cells(worksite, sorted(skills), "demonstration")
+        skills = {c: skills[c] for c in kept}
     if name == "phase1":
         cases = phase1_cases(skills, methods or PHASE1_METHODS, starts or 50, seed, planner,
                              worksite, rejected)
     elif name == "table2":
         cases = phase1_cases(skills, methods or TABLE2_METHODS, starts or 50, seed, planner,
                              worksite, rejected)
-    elif name == "phase2":
-        cases = phase2_cases(skills, worksite, methods or PHASE2_METHODS, starts or 10, seed,
-                             planner=planner, rejected=rejected)
     else:
-        raise ValueError(f"unknown experiment '{name}' (phase1, table2, phase2)")
+        cases = phase2_cases(skills, worksite, methods or PHASE2_METHODS, starts or 10, seed,
+                             targets=targets, planner=planner, rejected=rejected)
+    if not cases:
+        raise RuntimeError(f"{name}: every cell failed the scene check (gco check-scene "
+                           f"{worksite.path.name}), nothing to run")
     progress = None if quiet else Progress(name)
     results = run_cases(run_table_case, cases, settings, jobs, progress, executor=executor,
                         address=address)
@@ -283,6 +295,7 @@ def run_experiment(name: str, starts: int | None = None, seed: int = 0, jobs: in
               f"the robot or the robot in itself at the start), redrawn")
     data = {"experiment": name, "seed": seed, "methods": summary,
             "rejected_starts": {"count": len(rejected), "reasons": rejected},
+            "skipped_cells": skipped_record(skipped),
             "paper": PAPER.get(name, {}), "cases": [r.as_dict() for r in results]}
     if out:
         write_json(out, data)
