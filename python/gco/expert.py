@@ -299,7 +299,8 @@ def rejection_summary(attempts: "list[Attempt]", most: int = 3) -> str:
                  else f" at waypoints {at[0]}-{at[-1]}")
         parts.append(f"{key}{where} in {len(wps)} of {len(rejected)} draws")
     if len(groups) > most:
-        parts.append(f"{len(groups) - most} other reasons")
+        n = len(groups) - most
+        parts.append(f"{n} other reason{'s' if n > 1 else ''}")
     return "; ".join(parts)
 
 

@@ -101,6 +101,7 @@ def test_the_rejection_summary_counts_reasons_and_waypoints():
     assert text.startswith("link_3 hits cross_tee_4_flange at waypoint 0 in 20 of 23 draws; ")
     assert "tile hits main_tee_3_web at waypoints 40-90 in 2 of 23 draws" in text
     assert "IK MaxIterations at waypoint 7 in 1 of 23 draws" in text
+    assert rejection_summary(a, most=2).endswith("; 1 other reason")
     assert rejection_summary([]) == "no draw was tried"
 
 
