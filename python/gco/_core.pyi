@@ -313,17 +313,6 @@ class Robot:
         -------
         (7,) or (N, 7) array of poses (x, y, z, qx, qy, qz, qw)
         """
-    def jacobian(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
-        """
-        The geometric Jacobian of the tool tip at q in the world frame, (6, dof): rows 0-2 the tip's
-        linear velocity (m/s), rows 3-5 its angular velocity (rad/s), per unit joint rate.
-        """
-    def manipulability(self, q: typing.Any, length: typing.SupportsFloat = 1.0) -> float:
-        """
-        Yoshikawa's manipulability sqrt(det(J J^T)) of jacobian(q), its linear rows divided by
-        `length` (m): with the arm's size (e.g. reach) it has no unit, so one threshold serves any
-        arm. 0 at a singularity. ValueError for a length that is not finite and > 0.
-        """
     def inverse_kinematics(self, target: typing.Any, seed: typing.Any = None, *, options: IkOptions | None = None, **kwargs) -> IkResult:
         """
         Joint values reaching the tool pose `target`, from `seed` (default: nominal_configuration()).
@@ -356,9 +345,20 @@ class Robot:
         -------
         PathIkResult with q (N, dof), status per waypoint, residuals, first_failure, max_joint_step.
         """
+    def jacobian(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        The geometric Jacobian of the tool tip at q in the world frame, (6, dof): rows 0-2 the tip's
+        linear velocity (m/s), rows 3-5 its angular velocity (rad/s), per unit joint rate.
+        """
     def link_poses(self, q: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
         """
         (L, 7) world poses of collision_links() at joint values q (dof,).
+        """
+    def manipulability(self, q: typing.Any, length: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> float:
+        """
+        Yoshikawa's manipulability sqrt(det(J J^T)) of jacobian(q), its linear rows divided by
+        `length` (m): with the arm's size (e.g. reach) it has no unit, so one threshold serves any
+        arm. 0 at a singularity. ValueError for a length that is not finite and > 0.
         """
     def nominal_configuration(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
