@@ -3,9 +3,9 @@
 For each demonstration and target cell, the robot must (1) reach the seated tool pose by
 full-pose IK, (2) with a manipulability above a floor there (no near-singular seat), (3) without
 a link in the grid or the slab there, nor the tile in a link or a link in another, and (4) make
-the scripted expert's typical demonstration of the cell from its start to the tilted tile under
-the opening (:meth:`gco.expert.Expert.nominal_draw`, the middle of every range the expert
-draws from) with IK along it and no link and no tile in the grid or the slab, swept. The
+the scripted expert's typical demonstration of the cell (:meth:`gco.expert.Expert.nominal_draw`,
+the middle of every range the expert draws from) with IK along all of it, and no link and no
+tile in the grid or the slab, swept, from its start to the tilted tile under the opening. The
 computation is the C++ core's: :meth:`gco.Planner.check_start` (IK from the pose's seed,
 tile-in-robot and self contacts), :meth:`gco.Scene.check_configuration` and
 :meth:`gco.Scene.sweep_joints` (links and tile against the structure), IK paths and
@@ -90,22 +90,31 @@ class SceneChecker:
         return out
 
     def _approach(self, cell, out: CellCheck) -> None:
-        """The expert's typical demonstration from its start to the tilted tile under the cell
-        (below the grid, before the tile enters it), as the expert samples it: IK along it and
-        every link and the tile clear of the structure, swept."""
+        """The expert's typical demonstration of the cell, as the expert samples it: IK along
+        all of it (an arm that cannot follow it through the insertion fails there, not in the
+        middle of an experiment), and every link and the tile clear of the structure, swept,
+        from its start to the tilted tile under the cell (below the grid; through the opening
+        the expert's own draws decide)."""
         prm = self.expert.nominal_draw(cell)
-        frames = self.expert.keyframes(cell, prm)[:3]  # start, level under the cell, tilted
+        frames = self.expert.keyframes(cell, prm)
         _, P = self.expert.nominal_path(cell, prm, noise=False, frames=frames)
+        # start, level under the cell, tilted: the same samples as the whole path's first ones
+        approach = len(self.expert.nominal_path(cell, prm, noise=False, frames=frames[:3])[1])
         before = len(out.problems)
         q0 = self._stand(P[0], "the demonstration start", out, carry=True)
-        if len(out.problems) > before:  # said already; the sweep would repeat it
+        if len(out.problems) > before:  # said already; the path would repeat it
             return
         ik = self.robot.inverse_kinematics_path(P, q0, options=_core.IkOptions())
+        q = np.asarray(ik.q)
         if not ik.ok():
-            out.problems.append(f"IK fails on the demonstration's approach (waypoint "
-                                f"{ik.first_failure} of {len(P)}: {ik.status[ik.first_failure].name})")
+            k = int(ik.first_failure)
+            where = "on the approach" if k < approach else "through the opening or seating"
+            out.problems.append(f"IK fails along the expert's typical demonstration (waypoint "
+                                f"{k} of {len(P)}, {where}: {ik.status[k].name})")
+            approach = min(approach, k)
+        if approach < 2:
             return
-        rep = self.structure[True].sweep_joints(np.asarray(ik.q), True, False)
+        rep = self.structure[True].sweep_joints(q[:approach], True, False)
         if not rep.collision_free:
             c = rep.first
             out.problems.append(f"on the demonstration's approach (waypoint {c.waypoint} of "
