@@ -25,6 +25,7 @@ def _generate_demos(args) -> int:
     output_file(args.strip, "--strip")
     ws = load_worksite(args.scene)
     cells = args.cells if args.cells else None
+    _warn_failing(ws, cells or ws.demonstration_cells, "demonstration")
     try:
         demos, cells, names = generate_demos(ws, args.seed, cells=cells, per_cell=args.per_cell,
                                              out_dir=args.out, human=args.human)
@@ -35,6 +36,17 @@ def _generate_demos(args) -> int:
     if args.strip:
         _strip(ws, demos[0], cells[0], args.strip)
     return 0
+
+
+def _warn_failing(ws, cells, role: str) -> None:
+    """A warning on stderr for each cell the scene check (gco check-scene) fails."""
+    from .scenecheck import SceneChecker
+
+    checker = SceneChecker(ws)
+    for cell in cells:
+        c = checker.check(tuple(cell), role)
+        if not c.ok:
+            print(f"warning: {c} (gco check-scene)", file=sys.stderr)
 
 
 def _strip(ws, demo, cell, path) -> None:
@@ -192,6 +204,7 @@ def _plan(args) -> int:
     ws = load_worksite(args.scene)
     cell = tuple(args.cell)
     ws.cell_center(*cell)
+    _warn_failing(ws, [cell], "target")
     raw = load_demonstrations(args.demos or default_bundle())
     choice = None
     if args.skill_cell:

@@ -51,6 +51,10 @@ def test_an_unreachable_cell_is_named_with_why(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "target cell (6, 6): IK fails at the seat" in out
     assert "failing: (6, 6)" in out
+    # planning for it warns first, with the same words
+    main(["plan", "--scene", str(path), "--cell", "6,6", "--out", str(tmp_path / "p.json"),
+          "--approve", "yes"])
+    assert "warning: target cell (6, 6): IK fails at the seat" in capsys.readouterr().err
 
 
 def test_a_seat_that_puts_a_link_in_the_grid_is_named(tmp_path):
@@ -128,3 +132,25 @@ def test_the_expert_says_what_rejected_its_draws_under_a_low_grid(tmp_path):
     # the most frequent reason comes first and its count is what the attempts recorded
     assert sum(a.detail.startswith(f"{m.group(1)} hits {m.group(2)} ")
                for a in expert.attempts) == int(m.group(3))
+
+
+@pytest.mark.slow
+def test_a_moved_and_turned_base_runs_phase2_or_skips_cleanly(tmp_path, capsys):
+    """Issue 13's base at (0.4, 0.3) m, yaw 30 degrees, with the default cells: no error mid-run;
+    every target either has its cases (with the skill choice recorded) or is skipped with why."""
+    from gco.experiments import run_experiment
+
+    path = _scene(tmp_path, base_position="base_position = [0.4, 0.3, 0.60]",
+                  base_yaw="base_yaw = 30.0")
+    ws = load_worksite(path)
+    data = run_experiment("phase2", starts=1, scene_path=path, methods=["GCOT"], quiet=True)
+    skipped = {tuple(c["cell"]): c["problems"] for c in data["skipped_cells"]["cells"]}
+    assert data["skipped_cells"]["count"] == len(skipped)
+    assert all(skipped.values())
+    run = {tuple(c["case"]["target_cell"]): c["case"]["skill_choice"] for c in data["cases"]}
+    assert set(run) | set(skipped) == set(ws.target_cells) and not set(run) & set(skipped)
+    for cell, choice in run.items():
+        assert tuple(choice["skill_cell"]) == ws.skill_choice(*cell).cell
+    err = capsys.readouterr().err
+    for cell in skipped:
+        assert f"warning: skipping target cell {cell}" in err
