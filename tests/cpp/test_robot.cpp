@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <random>
@@ -186,6 +187,42 @@ TEST_P(RobotSuite, BasePoseMovesEverythingRigidly) {
     const Eigen::Isometry3d back = base.isometry() * hand_fk(GetParam(), r.q);
     EXPECT_LT((back.translation() - p.position).norm(), 1e-6);
   }
+}
+
+TEST_P(RobotSuite, JacobianIsTheWorldDerivativeOfTheHandProduct) {
+  // Central differences of the independent hand FK under a moved, turned base.
+  Robot moved = *robot_;
+  Pose base;
+  base.position = Eigen::Vector3d(0.4, 0.3, 0.6);
+  base.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.52, Eigen::Vector3d::UnitZ()));
+  moved.set_base_pose(base);
+  std::mt19937_64 rng(11);
+  const double h = 1e-6;
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::VectorXd q = random_q(*robot_, rng);
+    const Eigen::MatrixXd J = moved.jacobian(q);
+    ASSERT_EQ(J.rows(), 6);
+    ASSERT_EQ(J.cols(), 6);
+    for (int j = 0; j < 6; ++j) {
+      Eigen::VectorXd a = q, b = q;
+      a(j) -= h;
+      b(j) += h;
+      const Eigen::Isometry3d Ta = base.isometry() * hand_fk(GetParam(), a);
+      const Eigen::Isometry3d Tb = base.isometry() * hand_fk(GetParam(), b);
+      const Eigen::Vector3d v = (Tb.translation() - Ta.translation()) / (2 * h);
+      const Eigen::AngleAxisd w(Tb.linear() * Ta.linear().transpose());
+      EXPECT_LT((J.col(j).head<3>() - v).norm(), 1e-7) << "joint " << j;
+      EXPECT_LT((J.col(j).tail<3>() - w.angle() * w.axis() / (2 * h)).norm(), 1e-7) << "joint " << j;
+    }
+    Eigen::MatrixXd Js = J;
+    Js.topRows<3>() /= moved.reach();
+    const double expected = std::sqrt(std::max(0.0, (Js * Js.transpose()).determinant()));
+    EXPECT_NEAR(moved.manipulability(q, moved.reach()), expected, 1e-12 + 1e-9 * expected);
+  }
+  const Eigen::VectorXd q = robot_->nominal_configuration();
+  EXPECT_THROW(moved.manipulability(q, 0.0), std::invalid_argument);
+  EXPECT_THROW(moved.manipulability(q, std::nan("")), std::invalid_argument);
+  EXPECT_THROW(moved.jacobian(Eigen::VectorXd::Zero(5)), std::invalid_argument);
 }
 
 TEST_P(RobotSuite, IkRoundTripTenThousandFromNominal) {
