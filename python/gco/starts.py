@@ -4,9 +4,10 @@ Their random stream is separate from the expert's (see :mod:`gco.expert`): spawn
 :data:`EXPERIMENT_STREAM`, entropy the seed and the sampler's own key.
 
 Given a planner, a sampler draws only physically possible starts: a draw where the robot,
-standing at the start as the plan would (:meth:`gco.Planner.check_start`), has the tile inside
-one of its links or a link inside another is rejected and redrawn, and counted
-(:attr:`Starts.rejected`).
+standing at the start as the plan would (:meth:`gco.Planner.check_start`), cannot reach it
+(IK fails: with the base near the cell, a start on the robot's side can lie over the robot),
+has the tile inside one of its links or a link inside another is rejected and redrawn, and
+counted (:attr:`Starts.rejected`).
 """
 
 from __future__ import annotations
@@ -45,6 +46,20 @@ def robot_contact(planner, worksite, start, seed: int = 0):
     return planner.check_start(np.asarray(start, float), planner_options("GCO", worksite, seed)).robot_contact
 
 
+def start_problem(planner, worksite, start, seed: int = 0) -> str | None:
+    """Why the robot cannot stand at `start` as a plan seeded with `seed` would: IK fails
+    there (the plan would fail at its first waypoint), or the tile is in the robot or the
+    robot in itself. None when it can."""
+    from .skill import planner_options
+
+    st = planner.check_start(np.asarray(start, float), planner_options("GCO", worksite, seed))
+    if not st.ik.ok():
+        return f"IK fails at the start ({st.ik.status.name})"
+    if st.robot_contact is not None:
+        return f"{st.robot_contact.body} inside {st.robot_contact.obstacle}"
+    return None
+
+
 def _draw(count: int, seed: int, draw, planner, worksite) -> Starts:
     out = Starts()
     limit = 100 * count + 100
@@ -52,12 +67,12 @@ def _draw(count: int, seed: int, draw, planner, worksite) -> Starts:
         pose = draw()
         if pose is None:
             continue
-        contact = None if planner is None else robot_contact(planner, worksite, pose,
+        problem = None if planner is None else start_problem(planner, worksite, pose,
                                                              case_seed(seed, len(out)))
-        if contact is None:
+        if problem is None:
             out.append(pose)
             continue
-        out.rejections.append(f"{contact.body} inside {contact.obstacle}")
+        out.rejections.append(problem)
         if out.rejected > limit:
             raise ValueError(f"fewer than {count} physically possible starts in {limit} draws "
                              f"(last: {out.rejections[-1]})")

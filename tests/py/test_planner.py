@@ -115,6 +115,33 @@ def test_bad_input_raises_value_error(site, skills, planner):
         planner.plan(aligned, target, target, o)
 
 
+def test_start_samplers_reject_starts_out_of_the_robots_reach(tmp_path):
+    """With the base beside a cell (0.6 m from (2, 5), turned 135 degrees), phase-2 starts on
+    the robot's side lie over the robot, where IK fails: rejected and redrawn, with why, so no
+    case fails at its first waypoint."""
+    import re
+
+    from gco.starts import case_seed, phase2_starts
+    from gco.worksite import DEFAULT_SCENE, load_worksite
+
+    text = DEFAULT_SCENE.read_text()
+    text = re.sub(r"^base_position = .*$", "base_position = [0.6, -0.6, 0.60]", text, flags=re.M)
+    text = re.sub(r"^base_yaw = .*$", "base_yaw = 135.0", text, flags=re.M)
+    path = tmp_path / "beside.toml"
+    path.write_text(text.replace('"../urdf/', f'"{DEFAULT_SCENE.parent.parent}/urdf/'))
+    ws = load_worksite(path)
+    robot = ws.robot()
+    planner = gco.Planner(robot, ws.fcl_scene(robot))
+    drawn = phase2_starts(ws, (2, 5), 4, 0, planner=planner)
+    assert any(r.startswith("IK fails at the start") for r in drawn.rejections)
+    for k, s in enumerate(drawn):
+        o = planner_options("GCO", ws, case_seed(0, k))
+        assert planner.check_start(s, o).ik.ok()
+    unchecked = phase2_starts(ws, (2, 5), 4, 0)  # the same stream without the check
+    assert any(not planner.check_start(s, planner_options("GCO", ws, case_seed(0, k))).ik.ok()
+               for k, s in enumerate(unchecked))
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_start_samplers_never_return_a_physically_impossible_start(worksite, planner, skills, seed):
     """Property over seeds and every target cell: each drawn start, stood at as plan() does,

@@ -291,8 +291,8 @@ def run_experiment(name: str, starts: int | None = None, seed: int = 0, jobs: in
     summary = summarize(results)
     if not quiet:
         print(format_table(name, summary))
-        print(f"starts: {len(rejected)} draws rejected as physically impossible (the tile in "
-              f"the robot or the robot in itself at the start), redrawn")
+        print(f"starts: {len(rejected)} draws rejected as physically impossible (out of reach, "
+              f"the tile in the robot or the robot in itself at the start), redrawn")
     data = {"experiment": name, "seed": seed, "methods": summary,
             "rejected_starts": {"count": len(rejected), "reasons": rejected},
             "skipped_cells": skipped_record(skipped),
