@@ -224,6 +224,7 @@ def test_the_asbuilt_experiment_runs_and_sensing_fixes_a_far_off_grid(tmp_path):
     sensed = [c for c in data["cases"] if c["case"]["method"] == "GCOT+sensing@10mm"]
     assert sensed and all("sensing" in c for c in sensed)
     assert all(c["sensing"]["horizontal"] < 0.002 for c in sensed)
+    assert data["skipped_cells"] == {"count": 0, "cells": []}
 
 
 def test_a_reused_context_builds_each_case_its_own_site(worksite):

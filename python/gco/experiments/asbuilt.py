@@ -28,6 +28,7 @@ import numpy as np
 
 from .. import _core
 from ..atomic import write_json
+from ..scenecheck import skipped_record, usable_cells
 from ..skill import learn_bundle
 from .records import Case, Result
 from .runner import Progress, Settings, context, run_cases
@@ -96,7 +97,7 @@ def asbuilt_cases(skills, worksite, levels: Sequence[float], starts: int, seed: 
         for level in levels:
             for sensing in (False, True):
                 cases.append(Case(len(cases), method_name(level, sensing), c.skill_cell,
-                                  c.target_cell, c.start, c.seed))
+                                  c.target_cell, c.start, c.seed, skill_choice=c.skill_choice))
     return cases
 
 
@@ -165,6 +166,12 @@ def run_asbuilt(starts: int | None = None, seed: int = 0, jobs: int = 1, scene_p
     settings = Settings(scene_path=None if scene_path is None else str(scene_path),
                         bundle_dir=None if bundle_dir is None else str(bundle_dir))
     skills = learn_bundle(settings.bundle())
+    # cells the robot cannot seat a tile in or start under are skipped and counted
+    targets, skipped = usable_cells(worksite, worksite.target_cells if targets is None
+                                    else [tuple(c) for c in targets], "target")
+    if not targets:
+        raise RuntimeError(f"asbuilt: every target cell failed the scene check (gco check-scene "
+                           f"{worksite.path.name}), nothing to run")
     cases = asbuilt_cases(skills, worksite, levels, starts or 3, seed, targets)
     progress = None if quiet else Progress("asbuilt")
     results = run_cases(run_asbuilt_case, cases, settings, jobs, progress, executor=executor,
@@ -178,6 +185,7 @@ def run_asbuilt(starts: int | None = None, seed: int = 0, jobs: int = 1, scene_p
                               grid_rotation_deg=float(np.degrees(t.grid_rotation)),
                               plane_height=t.plane_height, tile_size=t.tile_size, seed=t.seed),
             "methods": summary, "sensing_error": errors,
+            "skipped_cells": skipped_record(skipped),
             "cases": [r.as_dict() for r in results]}
     if not quiet:
         print(format_asbuilt(summary, errors, levels))
