@@ -149,4 +149,5 @@ def test_robustness_sweep_writes_its_table_json_and_plot(tmp_path):
     assert robust["cases"] == raw["cases"] == 3
     assert robust["success"] == 3 and raw["success"] < 3
     assert json.loads(out.read_text())["cases"][0]["kind"] == "outlier4"
+    assert data["skipped_cells"] == {"count": 0, "cells": []}
     assert out.with_suffix(".png").stat().st_size > 5_000

@@ -30,6 +30,7 @@ import numpy as np
 from .. import _core, human
 from ..atomic import write_json
 from ..demos import _demonstration, load_bundle, save_set
+from ..scenecheck import SceneChecker, skipped_record, usable_cells
 from ..skill import learn, learn_bundle
 from .records import Case, Result
 from .runner import Progress, Settings, context, run_cases
@@ -146,6 +147,13 @@ def run_robustness(starts: int | None = None, seed: int = 0, jobs: int = 1, scen
     sweep = sweep or SWEEP
     root = Path(work_dir) if work_dir else Path(tempfile.mkdtemp(prefix="gco_robustness_"))
     starts1, starts2 = (starts or 5), (starts or 3)
+    # cells the robot cannot seat a tile in or start under are skipped and counted
+    checker = SceneChecker(worksite)
+    targets, skipped = usable_cells(worksite, worksite.target_cells, "target", checker=checker)
+    targets = targets[:3]
+    demo_cells, bad = usable_cells(worksite, sorted({tuple(c) for c in bundle.cells}),
+                                   "demonstration", checker=checker)
+    skipped += bad
     cases, where = [], []
     for kind, levels in sweep.items():
         for level in levels:
@@ -156,6 +164,7 @@ def run_robustness(starts: int | None = None, seed: int = 0, jobs: int = 1, scen
                 skills = learn_bundle(directory)
             except ValueError:  # no consensus: robust learning refuses (its cases say so)
                 skills = {c: learn(d, c, _RAW) for c, d in _load(directory).items()}
+            skills = {c: sk for c, sk in skills.items() if c in demo_cells}
             batch = []
             for method in methods:
                 for setting in SETTINGS:
@@ -164,7 +173,7 @@ def run_robustness(starts: int | None = None, seed: int = 0, jobs: int = 1, scen
                         batch += phase1_cases(skills, [name], starts1, seed)
                     else:
                         batch += phase2_cases(skills, worksite, [name], starts2, seed,
-                                              targets=list(worksite.target_cells)[:3])
+                                              targets=targets)
             for c in batch:
                 c.index = len(cases)
                 cases.append(c)
@@ -189,6 +198,7 @@ def run_robustness(starts: int | None = None, seed: int = 0, jobs: int = 1, scen
                              setting="raw" if method.endswith("/raw") else "robust",
                              success_rate=s["success_rate"], cases=s["cases"]))
     data = {"experiment": "robustness", "seed": seed, "methods": methods_out, "sweep": rows,
+            "skipped_cells": skipped_record(skipped),
             "cases": [dict(r.as_dict(), kind=labels[r.case.index][0],
                            level=labels[r.case.index][1]) for r in results]}
     if not quiet:
