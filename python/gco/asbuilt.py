@@ -245,6 +245,7 @@ class AsBuilt:
 
     def opening(self, ws: Worksite, row: int, col: int) -> np.ndarray:
         """(x, y) widths (m) of the real cell's clear opening between its flanges."""
+        module = np.broadcast_to(np.asarray(ws.module, float), (2,))  # square or [x, y]
         return np.array([
-            ws.module + self.cross_offset[col + 1] - self.cross_offset[col] - ws.tee_width,
-            ws.module + self.main_offset[row + 1] - self.main_offset[row] - ws.tee_width])
+            module[0] + self.cross_offset[col + 1] - self.cross_offset[col] - ws.tee_width,
+            module[1] + self.main_offset[row + 1] - self.main_offset[row] - ws.tee_width])

@@ -186,14 +186,14 @@ def measure_cell(sensor: RangeSensor, ws, cell: tuple[int, int], standoff: float
         raise ValueError("standoff, spacing must be > 0 and window > spacing")
     c = np.asarray(ws.cell_center(*cell), float)
     sensor_pose = pose([c[0], c[1], c[2] - standoff])
-    half = ws.opening / 2.0
+    half = np.broadcast_to(np.asarray(ws.opening, float), (2,)) / 2.0  # square or [x, y]
     lateral = np.arange(-window, window + spacing / 2, spacing)  # outward from the drawn edge
     # Each (edge, line): beams aimed at the drawn plane along the outward axis.
     segments = []
     for name, axis, sign in (("left", 0, -1), ("right", 0, 1), ("bottom", 1, -1), ("top", 1, 1)):
         for v in line_offsets:
             aim = np.zeros((len(lateral), 3))
-            aim[:, axis] = sign * (half + lateral)
+            aim[:, axis] = sign * (half[axis] + lateral)
             aim[:, 1 - axis] = v
             aim[:, 2] = standoff
             segments.append((name, axis, sign, v, aim / np.linalg.norm(aim, axis=1)[:, None]))
