@@ -237,3 +237,13 @@ def test_a_reused_context_builds_each_case_its_own_site(worksite):
     assert ctx.world.seat(CELL)[0] == pytest.approx(worksite.cell_target(*CELL)[0][0] + 0.01)
     ctx = context(case, Settings())  # the next case, on the design: no draw left behind
     assert np.allclose(ctx.world.seat(CELL), worksite.cell_target(*CELL)[0])
+
+
+def test_the_planners_scene_has_the_measured_cell_where_it_was_measured(worksite):
+    site = AsBuilt.rigid(worksite, (0.006, -0.004), math.radians(0.1), 0.003)
+    est, seat = _measure(worksite, site, range_noise=0.0, pose_noise=0.0)
+    measured = est.as_built(worksite)
+    # the grid as measured (the design moved and turned as a whole about the drawn cell)
+    # seats the tile where the measurement says, which is where the real cell seats it
+    assert np.allclose(measured.cell_target(worksite, *CELL), est.seat(worksite), atol=1e-9)
+    assert np.allclose(est.seat(worksite)[:3], seat[:3], atol=SPACING)
