@@ -12,8 +12,10 @@ one drawn site, which only the judging PyBullet world uses.
 Geometry of a tee (exposed T, inverted): a flange ``tee_width`` wide and ``flange_thickness``
 thick whose underside is the grid plane, and a web ``web_thickness`` wide rising to
 ``tee_depth`` above the grid plane. Main tees run along x, cross tees along y, one on every
-module line. Cell (row, col) has its centre at
-``origin + ((col + 0.5) * module, (row + 0.5) * module)``.
+module line. The module is (x, y): one number for square cells, ``[x, y]`` for rectangular
+ones (a 600 x 1200 or 24 x 48 in grid), and the tile's ``size = [x, y, thickness]`` lies with its
+x side along the cell's x side. Cell (row, col) has its centre at
+``origin + ((col + 0.5) * module_x, (row + 0.5) * module_y)``.
 """
 
 from __future__ import annotations
@@ -49,7 +51,7 @@ MAX_GRID_SIDE = 200
 MAX_GRID_CELLS = 2500
 
 _SCHEMA: dict[str, dict[str, str]] = {
-    "grid": {"module": "pos", "rows": "int", "cols": "int", "origin": "vec2",
+    "grid": {"module": "pos_or_vec2pos", "rows": "int", "cols": "int", "origin": "vec2",
              "plane_height": "num", "tee_width": "pos", "tee_depth": "pos",
              "flange_thickness": "pos", "web_thickness": "pos"},
     "slab": {"height": "num", "thickness": "pos"},
@@ -85,6 +87,19 @@ def _check_value(key: str, kind: str, value: Any) -> Any:
         if not isinstance(value, str) or not value:
             raise ValueError(f"{key}: expected a non-empty string, got {value!r}")
         return value
+    if kind == "pos_or_vec2pos":  # one number (square cells) or [x, y]
+        if isinstance(value, list):
+            if len(value) != 2:
+                raise ValueError(f"{key}: expected a number or a list of 2 numbers [x, y], "
+                                 f"got {value!r}")
+            arr = np.array([num(v) for v in value])
+            if np.any(arr <= 0):
+                raise ValueError(f"{key}: every size must be > 0, got {value!r}")
+            return arr
+        v = num(value)
+        if v <= 0:
+            raise ValueError(f"{key}: must be > 0, got {v}")
+        return np.array([v, v])
     if kind in ("vec2", "vec3", "vec3pos"):
         n = 2 if kind == "vec2" else 3
         if not isinstance(value, list) or len(value) != n:
@@ -185,7 +200,7 @@ class Worksite:
     """A validated worksite. Lengths in metres, the world frame z up."""
 
     path: Path
-    module: float
+    module: np.ndarray        # (x, y) tee centre line to tee centre line
     rows: int
     cols: int
     origin: np.ndarray
@@ -211,14 +226,19 @@ class Worksite:
 
     # --- derived geometry -------------------------------------------------------------------
     @property
-    def opening(self) -> float:
-        """Clear opening between flanges."""
+    def opening(self) -> np.ndarray:
+        """Clear opening between flanges, (x, y)."""
         return self.module - self.tee_width
 
     @property
-    def bearing(self) -> float:
-        """How far the tile rests on each flange."""
-        return (float(self.tile_size[0]) - self.opening) / 2.0
+    def bearing(self) -> np.ndarray:
+        """How far the tile rests on each flange, (x, y)."""
+        return (np.asarray(self.tile_size[:2], float) - self.opening) / 2.0
+
+    @property
+    def square(self) -> bool:
+        """Square cells and a square tile (the tile looks the same turned by 90 degrees)."""
+        return bool(self.module[0] == self.module[1] and self.tile_size[0] == self.tile_size[1])
 
     @property
     def seated_height(self) -> float:
@@ -239,14 +259,14 @@ class Worksite:
     def extent(self) -> tuple[np.ndarray, np.ndarray]:
         """(x, y) of the grid's lower and upper corners."""
         lo = self.origin.copy()
-        hi = self.origin + np.array([self.cols * self.module, self.rows * self.module])
+        hi = self.origin + np.array([self.cols * self.module[0], self.rows * self.module[1]])
         return lo, hi
 
     def cell_center(self, row: int, col: int) -> np.ndarray:
         """(x, y, z) of the cell centre on the grid plane."""
         self._check_cell(row, col)
-        x = self.origin[0] + (col + 0.5) * self.module
-        y = self.origin[1] + (row + 0.5) * self.module
+        x = self.origin[0] + (col + 0.5) * self.module[0]
+        y = self.origin[1] + (row + 0.5) * self.module[1]
         return np.array([x, y, self.plane_height])
 
     def cell_target(self, row: int, col: int) -> tuple[np.ndarray, np.ndarray]:
@@ -263,8 +283,8 @@ class Worksite:
 
     def cell_of(self, x: float, y: float) -> tuple[int, int] | None:
         """The cell whose footprint contains (x, y), or None outside the grid."""
-        col = math.floor((x - self.origin[0]) / self.module)
-        row = math.floor((y - self.origin[1]) / self.module)
+        col = math.floor((x - self.origin[0]) / self.module[0])
+        row = math.floor((y - self.origin[1]) / self.module[1])
         if 0 <= row < self.rows and 0 <= col < self.cols:
             return row, col
         return None
@@ -316,13 +336,13 @@ class Worksite:
         z_web = self.plane_height + tf + web_h / 2.0
         out: list[Box] = []
         for k in range(self.rows + 1):  # main tees along x, at y = origin_y + k * module
-            y = lo[1] + k * self.module
+            y = lo[1] + k * self.module[1]
             out.append((f"main_tee_{k}_flange", np.array([span[0] + tw, tw, tf]),
                         pose([mid[0], y, z_flange])))
             out.append((f"main_tee_{k}_web", np.array([span[0] + tw, ww, web_h]),
                         pose([mid[0], y, z_web])))
         for k in range(self.cols + 1):  # cross tees along y
-            x = lo[0] + k * self.module
+            x = lo[0] + k * self.module[0]
             out.append((f"cross_tee_{k}_flange", np.array([tw, span[1] + tw, tf]),
                         pose([x, mid[1], z_flange])))
             out.append((f"cross_tee_{k}_web", np.array([ww, span[1] + tw, web_h]),
@@ -448,29 +468,31 @@ def parse_worksite(raw: dict, path: Path) -> Worksite:
     if g["rows"] * g["cols"] > MAX_GRID_CELLS:
         raise ValueError(f"grid: rows x cols must be at most {MAX_GRID_CELLS} cells, got "
                          f"{g['rows']} x {g['cols']}")
-    if g["tee_width"] >= g["module"]:
+    module = g["module"]
+    if g["tee_width"] >= module.min():
         raise ValueError("grid.tee_width: must be smaller than grid.module")
     if g["flange_thickness"] >= g["tee_depth"]:
         raise ValueError("grid.flange_thickness: must be smaller than grid.tee_depth")
     if g["web_thickness"] >= g["tee_width"]:
         raise ValueError("grid.web_thickness: must be smaller than grid.tee_width")
     size = t["size"]
-    if abs(size[0] - size[1]) > 1e-9:
-        raise ValueError(f"tile.size: the tile must be square in x and y, got {list(size)}")
-    if size[0] > g["module"]:
-        raise ValueError(f"tile.size: {size[0]} is larger than the module {g['module']}")
-    between_webs = g["module"] - g["web_thickness"]
-    if size[0] >= between_webs:
-        raise ValueError(f"tile.size: {size[0]} does not fit between the webs "
-                         f"({between_webs:.4f} apart)")
-    opening = g["module"] - g["tee_width"]
-    if size[0] <= opening:
-        raise ValueError(f"tile.size: {size[0]} is not larger than the opening {opening:.4f}: "
-                         "it would fall through instead of resting on the flanges")
+    for axis, name in ((0, "x"), (1, "y")):  # the tile's x side lies along the cell's x side
+        side, m = float(size[axis]), float(module[axis])
+        if side > m:
+            raise ValueError(f"tile.size: {side} ({name}) is larger than the module {m} ({name})")
+        between_webs = m - g["web_thickness"]
+        if side >= between_webs:
+            raise ValueError(f"tile.size: {side} ({name}) does not fit between the webs "
+                             f"({between_webs:.4f} apart)")
+        opening = m - g["tee_width"]
+        if side <= opening:
+            raise ValueError(f"tile.size: {side} ({name}) is not larger than the opening "
+                             f"{opening:.4f}: it would fall through instead of resting on the "
+                             "flanges")
     if size[2] >= g["tee_depth"] * 4:
         raise ValueError(f"tile.size: thickness {size[2]} implausible for the tee depth")
     slab = v["slab"]
-    if slab["height"] <= g["plane_height"] + g["tee_depth"] + size[0] / 2:
+    if slab["height"] <= g["plane_height"] + g["tee_depth"] + min(size[0], size[1]) / 2:
         raise ValueError("slab.height: the plenum is too shallow to tilt a tile above the grid")
 
     r = v["robot"]
@@ -523,7 +545,7 @@ def parse_worksite(raw: dict, path: Path) -> Worksite:
     tolerance = Tolerance.from_table(raw_tol)
 
     return Worksite(
-        path=path.resolve(), module=g["module"], rows=g["rows"], cols=g["cols"],
+        path=path.resolve(), module=module, rows=g["rows"], cols=g["cols"],
         origin=g["origin"], plane_height=g["plane_height"], tee_width=g["tee_width"],
         tee_depth=g["tee_depth"], flange_thickness=g["flange_thickness"],
         web_thickness=g["web_thickness"], slab_height=slab["height"],

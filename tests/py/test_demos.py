@@ -142,7 +142,7 @@ def test_bundled_set_is_three_cells_by_four_and_ends_seated():
             # clearance horizontally, on or above the flanges, plus the tracker's noise (<= 1 mm
             # sigma, 4 sigma allowed).
             end = np.asarray(d.positions[-1]) - tool[:3]
-            clearance = (ws.module - ws.web_thickness - float(ws.tile_size[0])) / 2.0
+            clearance = (ws.module - ws.web_thickness - ws.tile_size[:2]) / 2.0
             assert np.all(np.abs(end[:2]) <= clearance + 4e-3), end
             assert -4e-3 <= end[2] <= 10e-3, end
             # starts level, under the grid, tile top at least 0.25 m below the grid plane
