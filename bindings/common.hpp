@@ -76,5 +76,6 @@ void bind_orientation(py::module_& m);
 void bind_scene(py::module_& m);
 void bind_volume(py::module_& m);
 void bind_planner(py::module_& m);
+void bind_passage(py::module_& m);
 
 }  // namespace gco::bindings

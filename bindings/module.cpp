@@ -13,4 +13,5 @@ PYBIND11_MODULE(_core, m) {
   bind_volume(m);  // before the scene: its signatures name OrientedBox
   bind_scene(m);
   bind_planner(m);
+  bind_passage(m);
 }

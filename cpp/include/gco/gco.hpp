@@ -6,6 +6,7 @@
 #include "gco/preprocessing.hpp"
 #include "gco/robot.hpp"
 #include "gco/volume.hpp"
+#include "gco/passage.hpp"
 #include "gco/scene.hpp"
 #include "gco/generalized_cylinder.hpp"
 #include "gco/orientation.hpp"
