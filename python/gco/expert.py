@@ -89,6 +89,7 @@ class ExpertParams:
     pauses: np.ndarray    # idle seconds after each keyframe
     jitter: float         # hand jitter amplitude (m)
     orientation_noise: float  # recording noise (rad)
+    roll: float = 0.0     # roll about the tile's length (rad): rectangular tiles slid lengthwise
 
 
 def expert_rng(seed: int, cell: tuple[int, int]) -> np.random.Generator:
@@ -124,6 +125,73 @@ class Expert:
         u = np.array([math.sin(a), -math.cos(a), 0.0])
         return u, n, beta_t
 
+    def sides(self, beta_t: float) -> tuple[float, float, float, float]:
+        """(chord, length, opening along the chord, opening across it) for the robot's side
+        beta_t: the tile's edges lie along u and n (its yaw is the twist), so the side along n
+        (the way it slides) is its x side when the robot is along x of the cell, else its y side.
+        Square tiles in square cells give chord == length."""
+        k = int(round(beta_t / (math.pi / 2))) % 2  # 0: n along x, 1: n along y
+        size, opening = self.ws.tile_size, self.ws.opening
+        return (float(size[1 - k]), float(size[k]), float(opening[1 - k]), float(opening[k]))
+
+    def rolls(self, cell: tuple[int, int]) -> bool:
+        """True when the tile slides toward the robot along its longer side. Twisted, such a
+        tile drifts sideways as it slides, (length / 2) / cos(theta1) sin(psi) by the end of the
+        pivot: for a 2 x 4 ft tile more than half the 2 ft opening, so the arm would meet the
+        long tees. The expert then rolls it about its length instead (psi = 0): it crosses with
+        its long edges, spanning chord cos(roll) + thickness sin(roll) across (gco.minimum_roll),
+        and slides straight toward the robot."""
+        _, _, beta_t = self.cell_axes(cell, 0.0)
+        chord, length, _, _ = self.sides(beta_t)
+        return length > chord
+
+    def check_passage(self, cell: tuple[int, int]) -> None:
+        """ValueError when the expert's habit cannot pass this cell's opening: twisted (TWIST at
+        TILT), the tile's slice through the tees (gco.slice_fits) would not fit at either end
+        of the habit's twist at its least tilt (the slice only narrows as the tilt grows);
+        rolled, not even on edge."""
+        from . import _core
+
+        _, _, beta_t = self.cell_axes(cell, 0.0)
+        chord, _, o_u, o_n = self.sides(beta_t)
+        if self.rolls(cell):
+            try:
+                _core.minimum_roll(chord, float(self.ws.tile_size[2]), o_u)
+            except RuntimeError as exc:
+                raise ValueError(f"cell {tuple(cell)}: {exc}") from None
+            return
+        width = _core.slice_width(float(self.ws.tile_size[2]), math.radians(self.TILT[0]),
+                                  self.ws.tee_depth)
+        for twist in self.TWIST:
+            if not _core.slice_fits(chord, width, math.radians(twist), [o_u, o_n]):
+                raise ValueError(
+                    f"cell {tuple(cell)}: the tile's {chord:.4f} m side across the robot's "
+                    f"direction cannot pass the {o_u:.4f} x {o_n:.4f} m opening twisted "
+                    f"{twist:g} degrees at a {self.TILT[0]:g} degree tilt (the expert twists "
+                    f"{self.TWIST[0]:g}-{self.TWIST[1]:g} degrees); use cells whose direction "
+                    "from the robot runs along the tile's long side")
+
+    def band_shift(self, beta_t: float, theta1: float, psi: float) -> float:
+        """Offset (m, toward the robot) of the band of a twisted rectangular tile. At the end of
+        the pivot the arm crosses the grid plane (length / 2 + 4 mm / sin(theta1)) / cos(theta1)
+        past the band, along n (psi off the robot's direction); this keeps that crossing as far
+        inside the near flange as for a tile whose length is its chord (exactly 0 for a square
+        tile in a square cell)."""
+        chord, length, o_u, o_n = self.sides(beta_t)
+        return (o_n - o_u) / 2.0 - (length - chord) / 2.0 / math.cos(theta1) * math.cos(psi)
+
+    #: a rolled tile: degrees of roll beyond the least that fits, and how far (m) inside the
+    #: near flange the arm crosses the grid plane at the end of the pivot (a twisted square
+    #: tile's 70-86 mm)
+    ROLL_MARGIN = (4.0, 8.0)
+    #: ... and its tilt (degrees) when its lower edge leaves the flanges: the tool, at the
+    #: tile's centre, is then (length / 2) sin(theta1) above the grid plane and the arm under
+    #: it leans sideways with the roll, so a long tile eases further than a twisted one; not
+    #: below 12: the rolled long edge, (chord / 2) sin(roll) under the middle of the tile, would
+    #: dip into the near tee's web (seen at 10)
+    ROLL_EASE = (12.0, 15.0)
+    ARM_INSIDE = (0.19, 0.21)
+
     def tool_orientation(self, u: np.ndarray, yaw: float, theta: float) -> np.ndarray:
         """Tile yawed by `yaw`, then tilted by theta about u (the robot's side up)."""
         return quat_mul(quat_axis_angle(u, theta), quat_axis_angle((0, 0, 1), yaw))
@@ -133,14 +201,20 @@ class Expert:
         typical demonstration of `cell`, e.g. for checking a scene before drawing at all."""
         return self.draw(_Middle(), cell)
 
+    #: the habit: twist and insertion tilt (degrees)
+    TWIST = (36.0, 44.0)
+    TILT = (42.0, 50.0)
+
     # --- random draw ------------------------------------------------------------------------
     def draw(self, rng: np.random.Generator, cell: tuple[int, int]) -> ExpertParams:
+        self.check_passage(cell)
         rng.random()  # (was the twist's sign; kept so the other draws stay as they were)
-        psi = self.twist_sign * math.radians(rng.uniform(36.0, 44.0))
-        theta0 = math.radians(rng.uniform(42.0, 50.0))
+        psi = self.twist_sign * math.radians(rng.uniform(*Expert.TWIST))
+        theta0 = math.radians(rng.uniform(*Expert.TILT))
         theta1 = math.radians(rng.uniform(21.0, 24.0))
         band = np.array([rng.uniform(-0.053, -0.037), rng.uniform(-0.024, -0.012)])
-        u, n, _ = self.cell_axes(cell, psi)
+        u, n, beta_t = self.cell_axes(cell, psi)
+        band[0] += self.band_shift(beta_t, theta1, psi)
         c = self.ws.cell_center(*cell)
         r = rng.uniform(*START_REGION["radius"])
         ang = rng.uniform(*START_REGION["angle"])
@@ -148,21 +222,39 @@ class Expert:
         depth = rng.uniform(*START_REGION["depth"])
         start = c + r * dirn
         start[2] = self.ws.plane_height - depth - float(self.ws.tile_size[2])
-        return ExpertParams(
+        prm = ExpertParams(
             psi=psi, theta0=theta0, theta1=theta1, band=band, start=start,
             start_yaw=math.radians(rng.uniform(-8.0, 8.0)), hover=rng.uniform(0.012, 0.025),
             speed=rng.uniform(0.8, 1.25), pauses=rng.uniform(0, 1, 9) * (rng.random(9) < 0.35),
             jitter=rng.uniform(0.0005, 0.0015), orientation_noise=math.radians(rng.uniform(0.05, 0.2)))
+        if self.rolls(cell):
+            self._roll(prm, rng, beta_t)
+        return prm
+
+    def _roll(self, prm: ExpertParams, rng: np.random.Generator, beta_t: float) -> None:
+        """Turns a draw into the rolled insertion (see rolls): no twist, a roll in the habit's
+        direction, and the band on the cell's centre line, placed so the arm crosses the grid
+        plane ARM_INSIDE inside the near flange at the end of the pivot."""
+        from . import _core
+
+        chord, length, o_u, o_n = self.sides(beta_t)
+        least = _core.minimum_roll(chord, float(self.ws.tile_size[2]), o_u)
+        prm.psi = 0.0
+        prm.roll = self.twist_sign * (least + math.radians(rng.uniform(*self.ROLL_MARGIN)))
+        prm.theta1 = math.radians(rng.uniform(*self.ROLL_EASE))
+        reach = (length / 2 + 0.004 / math.sin(prm.theta1)) / math.cos(prm.theta1)
+        prm.band = np.array([o_n / 2 - reach - rng.uniform(*self.ARM_INSIDE),
+                             rng.uniform(-0.002, 0.002)])
 
     # --- the motion -------------------------------------------------------------------------
     def keyframes(self, cell: tuple[int, int], prm: ExpertParams) -> list[tuple[np.ndarray, float]]:
         """Tool0 keyframes (pose, duration of the segment that ends there, s)."""
         ws = self.ws
-        half = float(ws.tile_size[0]) / 2
         t_tile = float(ws.tile_size[2])
         z0 = ws.plane_height
         c = ws.cell_center(*cell)
         u, n, beta_t = self.cell_axes(cell, prm.psi)
+        half = self.sides(beta_t)[1] / 2  # half the tile's side along n, the way it slides
         yaw = prm.psi  # the tile's edges along u and n
         z = np.array([0.0, 0.0, 1.0])
         # the band point, in grid-aligned axes: e0 toward the robot, e_par along the tees
@@ -175,15 +267,25 @@ class Expert:
         def d(theta):
             return math.cos(theta) * n + math.sin(theta) * z
 
+        if prm.roll == 0.0:
+            def orient(theta):
+                return self.tool_orientation(u, yaw, theta)
+            corner = 0.0
+        else:  # rolled about its length (n), then tilted about u
+            def orient(theta):
+                return quat_mul(quat_axis_angle(u, theta), quat_axis_angle(n, prm.roll))
+            # how far a corner lies beyond the middle of its edge, up or down
+            corner = self.sides(beta_t)[0] / 2 * abs(math.sin(prm.roll))
+
         def at_band(w, theta):
-            return pose(B - w * d(theta), self.tool_orientation(u, yaw, theta))
+            return pose(B - w * d(theta), orient(theta))
 
         th0, th1 = prm.theta0, prm.theta1
         gap = 0.03
-        w_start = (half * math.sin(th0) + t_tile * math.cos(th0) + gap) / math.sin(th0)
+        w_start = (half * math.sin(th0) + t_tile * math.cos(th0) + gap + corner) / math.sin(th0)
         p_tilted = at_band(w_start, th0)
         # level directly under the tilted pose, deep enough to tilt in place
-        p_level = pose(p_tilted[:3], self.tool_orientation(u, yaw, 0.0))
+        p_level = pose(p_tilted[:3], orient(0.0))
         frames = [(pose(prm.start, quat_axis_angle(z, prm.start_yaw)), 0.0),
                   (p_level, 2.5), (p_tilted, 2.0)]
         # insertion: slide at theta0 until the tool is at the grid plane ...
@@ -195,16 +297,18 @@ class Expert:
             frames.append((at_band(s * w_end, th0 + (th1 - th0) * s), 0.8))
         # raise the lower edge above the webs, easing the tilt (the lower edge stays put)
         L0 = B - w_end * d(th1) + (-half) * d(th1)  # lower edge point now
-        e_top = ws.web_top + prm.hover - L0[2]
+        e_top = ws.web_top + prm.hover + corner - L0[2]
         th_r = th1 * 0.6
         for k in range(1, 3):
             s = k / 2
             th = th1 + (th_r - th1) * s
             L = L0 + np.array([0, 0, e_top * s])
-            frames.append((pose(L + half * d(th), self.tool_orientation(u, yaw, th)), 0.8))
-        # level while moving over the cell (the tile is above the webs now), then untwist
+            frames.append((pose(L + half * d(th), orient(th)), 0.8))
+        # level while moving over the cell (the tile is above the webs now), then untwist; a
+        # rolled tile levels and unrolls at once (rolled at hover its corner is in the webs)
         hover_z = ws.web_top + prm.hover
-        frames.append((pose([c[0], c[1], hover_z], self.tool_orientation(u, yaw, 0.0)), 2.0))
+        level = orient(0.0) if prm.roll == 0.0 else np.array([0.0, 0.0, 0.0, 1.0])
+        frames.append((pose([c[0], c[1], hover_z], level), 2.0))
         frames.append((pose([c[0], c[1], hover_z], [0, 0, 0, 1]), 1.2))
         _, tool_target = ws.cell_target(*cell)
         frames.append((pose([c[0], c[1], tool_target[2] + 0.004], [0, 0, 0, 1]), 1.5))
@@ -498,9 +602,10 @@ class ObstacleAwareExpert(VerifiedExpert):
         prm.start = np.asarray(start_pose[:3], float).copy()
         # More twist and a flatter tilt keep the tile lower over the robot's side of the cell
         # (under a duct); the check below decides whether a draw still passes the opening.
-        prm.psi = self.twist_sign * math.radians(rng.uniform(*self.TWIST))
-        prm.theta0 = math.radians(rng.uniform(*self.TILT))
-        prm.band = np.array([rng.uniform(-0.055, -0.035), rng.uniform(-0.026, -0.010)])
+        if not self.rolls(cell):  # (a rolled tile keeps its draw: see Expert.rolls)
+            prm.psi = self.twist_sign * math.radians(rng.uniform(*self.TWIST))
+            prm.theta0 = math.radians(rng.uniform(*self.TILT))
+            prm.band = np.array([rng.uniform(-0.055, -0.035), rng.uniform(-0.026, -0.010)])
         prm.hover = rng.uniform(0.012, 0.028)
         if route == 0:
             return prm, []

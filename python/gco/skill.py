@@ -74,7 +74,7 @@ def planner_options(method: str, worksite, seed: int = 0) -> "_core.PlannerOptio
     o.plane_point = [0.0, 0.0, worksite.plane_height]
     o.plane_normal = [0.0, 0.0, 1.0]
     # Half the largest diagonal of the tile's bounding box (the paper's near-plane rule).
-    o.component_half_diagonal = float(np.linalg.norm(worksite.tile_size)) / 2.0
+    o.component_half_diagonal = _core.component_half_diagonal(worksite.tile_size)
     o.insertion_window = INSERTION_WINDOW
     # Goal anchoring's equivalent seated yaws: a square tile looks the same turned by 90°.
     sx, sy = (float(v) for v in worksite.tile_size[:2])
