@@ -41,6 +41,12 @@ The minimum tilt at which a tile (chord, length, thickness) twisted by ``twist``
 opening (along the chord's axis, across it) through tees ``tee_depth`` deep, and the height above
 the grid plane of a rigid slide at that tilt. RuntimeError when no tilt passes.
 )doc");
+  m.def("minimum_roll", &minimum_roll, py::arg("chord"), py::arg("thickness"), py::arg("opening"),
+        R"doc(
+The smallest roll (rad) about a tile's length at which its cross-section spans at most
+``opening``: chord cos + thickness sin <= opening; 0 when the chord fits unrolled. RuntimeError
+when the thickness alone exceeds the opening.
+)doc");
   m.def(
       "component_half_diagonal",
       [](const py::handle& size) { return component_half_diagonal(vector_arg(size, "size", 3)); },

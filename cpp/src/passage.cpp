@@ -52,6 +52,19 @@ double passage_height(double length, double thickness, double tee_depth, double 
   return tee_depth + length * std::sin(tilt) + thickness * std::cos(tilt);
 }
 
+double minimum_roll(double chord, double thickness, double opening) {
+  require_positive(chord, "chord");
+  require_positive(thickness, "thickness");
+  require_positive(opening, "opening");
+  if (chord <= opening) return 0.0;
+  if (thickness > opening) {
+    throw std::runtime_error("minimum_roll: a tile " + std::to_string(thickness) +
+                             " m thick does not fit a " + std::to_string(opening) +
+                             " m opening at any roll");
+  }
+  return std::atan2(thickness, chord) + std::acos(opening / std::hypot(chord, thickness));
+}
+
 double component_half_diagonal(const Eigen::Vector3d& size) {
   for (int i = 0; i < 3; ++i) require_positive(size[i], "box edge");
   return 0.5 * std::sqrt(size.x() * size.x() + size.y() * size.y() + size.z() * size.z());

@@ -68,6 +68,16 @@ TEST(Passage, HeightClosedForm) {
   EXPECT_THROW(gco::passage_height(1.2, 0.016, 0.038, -0.1), std::invalid_argument);
 }
 
+TEST(Passage, MinimumRoll) {
+  EXPECT_NEAR(gco::minimum_roll(0.6, 1e-12, 0.3), kPi / 3, 1e-9);  // thin: acos(0.3 / 0.6)
+  EXPECT_EQ(gco::minimum_roll(0.5, 0.02, 0.6), 0.0);                // fits unrolled
+  const double phi = gco::minimum_roll(0.60325, 0.015875, 0.5858);
+  EXPECT_NEAR(0.60325 * std::cos(phi) + 0.015875 * std::sin(phi), 0.5858, 1e-12);
+  EXPECT_LT(0.60325 * std::cos(phi - 1e-6) + 0.015875 * std::sin(phi - 1e-6) - 0.5858, 1e-6);
+  EXPECT_GT(0.60325 * std::cos(phi - 1e-6) + 0.015875 * std::sin(phi - 1e-6), 0.5858);
+  EXPECT_THROW(gco::minimum_roll(0.6, 0.4, 0.3), std::runtime_error);
+}
+
 TEST(Passage, HalfDiagonal) {
   EXPECT_NEAR(gco::component_half_diagonal({0.3, 0.4, 1.2}), 0.65, 1e-15);  // 3-4-12-13
   EXPECT_THROW(gco::component_half_diagonal({0.3, 0.0, 1.2}), std::invalid_argument);

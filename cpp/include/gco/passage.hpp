@@ -44,6 +44,14 @@ Passage opening_passage(const Eigen::Vector3d& tile, const Eigen::Vector2d& open
 /// is at the top of a tee of depth `tee_depth`: tee_depth + length sin θ + thickness cos θ.
 double passage_height(double length, double thickness, double tee_depth, double tilt);
 
+/// The smallest roll φ (rad) about the tile's length at which its cross-section (chord,
+/// thickness) spans at most `opening` across the length: chord cos φ + thickness sin φ ≤
+/// opening, φ = atan2(t, c) + acos(opening / hypot(c, t)); 0 when the chord fits unrolled.
+/// Rolled, a tile slid along its length crosses the opening with its long edges, so its span
+/// across does not depend on the tilt. Throws std::invalid_argument for non-positive or
+/// non-finite sizes, std::runtime_error when even on edge (thickness > opening) it does not fit.
+double minimum_roll(double chord, double thickness, double opening);
+
 /// Half the diagonal of a box of these edge lengths (m): the near-plane rule's
 /// component_half_diagonal (a waypoint that far from the plane can have the box in it, whichever
 /// way a square or rectangular tile is turned). Throws std::invalid_argument for a
