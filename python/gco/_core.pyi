@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AlignedSet', 'AlignmentReference', 'Collision', 'CriticalOrientations', 'CriticalPolicy', 'Demonstration', 'GeneralizedCylinder', 'IkOptions', 'IkResult', 'IkStatus', 'Method', 'OrientedBox', 'PathIkResult', 'Plan', 'PlanStatus', 'Planner', 'PlannerOptions', 'PreprocessOptions', 'PreprocessReport', 'Preprocessed', 'Reproduction', 'Robot', 'Scene', 'Smoothed', 'Spread', 'StageTimes', 'StartCase', 'StartCheck', 'SweepReport', 'Trajectory', 'TubeCollision', 'TubeReport', 'align', 'average_quaternion', 'connect_start', 'critical_orientations', 'dtw', 'insertion_point', 'intersection_volume', 'orientation_profile', 'place_keys', 'preprocess', 'rdp_keypoints', 'remove_idle', 'reproduce', 'resample', 'smooth', 'time_parameterize', 'timed_trajectory', 'translate_to_target', 'volumetric_difference', 'volumetric_threshold']
+__all__: list[str] = ['AlignedSet', 'AlignmentReference', 'Collision', 'CriticalOrientations', 'CriticalPolicy', 'Demonstration', 'GeneralizedCylinder', 'IkOptions', 'IkResult', 'IkStatus', 'Method', 'OrientedBox', 'Passage', 'PathIkResult', 'Plan', 'PlanStatus', 'Planner', 'PlannerOptions', 'PreprocessOptions', 'PreprocessReport', 'Preprocessed', 'Reproduction', 'Robot', 'Scene', 'Smoothed', 'Spread', 'StageTimes', 'StartCase', 'StartCheck', 'SweepReport', 'Trajectory', 'TubeCollision', 'TubeReport', 'align', 'average_quaternion', 'component_half_diagonal', 'connect_start', 'critical_orientations', 'dtw', 'insertion_point', 'intersection_volume', 'minimum_roll', 'opening_passage', 'orientation_profile', 'passage_height', 'place_keys', 'preprocess', 'rdp_keypoints', 'remove_idle', 'reproduce', 'resample', 'slice_fits', 'slice_width', 'smooth', 'time_parameterize', 'timed_trajectory', 'translate_to_target', 'volumetric_difference', 'volumetric_threshold']
 class Demonstration:
     """
     A demonstration: timed tool poses in the world frame.
@@ -1891,6 +1891,22 @@ class Planner:
         """
         a copy of the planner's FCL scene
         """
+class Passage:
+    """
+    A tile's passage through a grid opening at one twist.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def height(self) -> float:
+        """
+        Height (m) above the grid plane a rigid slide at that tilt needs
+        """
+    @property
+    def minimum_tilt(self) -> float:
+        """
+        The smallest tilt (rad) whose slice through the tees fits the opening
+        """
 def align(demos: typing.Any, reference: AlignmentReference = AlignmentReference.Medoid, band: typing.SupportsInt | typing.SupportsIndex = -1) -> tuple[AlignedSet, numpy.typing.NDArray[numpy.float64], int]:
     """
     Aligns demonstrations that already have the same length n onto a reference by DTW.
@@ -1923,6 +1939,11 @@ def average_quaternion(q: typing.Any, weights: typing.Any = None) -> numpy.typin
     ------
     ValueError
         Empty set, zero, negative or non-finite weights, zero or non-finite quaternions.
+    """
+def component_half_diagonal(size: typing.Any) -> float:
+    """
+    Half the diagonal of a box of these edge lengths (m): the near-plane rule's
+    ``component_half_diagonal``, for square and rectangular tiles alike.
     """
 def connect_start(demonstrations: AlignedSet, start: typing.Any, spacing: typing.SupportsFloat | typing.SupportsIndex) -> AlignedSet:
     """
@@ -1995,10 +2016,27 @@ def intersection_volume(a: OrientedBox, b: OrientedBox) -> float:
     Box ``a`` is clipped as a convex polyhedron by the six half-spaces of ``b``; the volume of the
     result follows from the divergence theorem. Touching boxes give 0.
     """
+def minimum_roll(chord: typing.SupportsFloat | typing.SupportsIndex, thickness: typing.SupportsFloat | typing.SupportsIndex, opening: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    The smallest roll (rad) about a tile's length at which its cross-section spans at most
+    ``opening``: chord cos + thickness sin <= opening; 0 when the chord fits unrolled. RuntimeError
+    when the thickness alone exceeds the opening.
+    """
+def opening_passage(tile: typing.Any, opening: typing.Any, tee_depth: typing.SupportsFloat | typing.SupportsIndex, twist: typing.SupportsFloat | typing.SupportsIndex) -> Passage:
+    """
+    The minimum tilt at which a tile (chord, length, thickness) twisted by ``twist`` (rad) passes an
+    opening (along the chord's axis, across it) through tees ``tee_depth`` deep, and the height above
+    the grid plane of a rigid slide at that tilt. RuntimeError when no tilt passes.
+    """
 def orientation_profile(n: typing.SupportsInt | typing.SupportsIndex, start: typing.Any, critical: CriticalOrientations, final: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 4]"]:
     """
     (n, 4) orientation per waypoint: slerp between ``start`` at 0, the critical orientations at their
     indices, and ``final`` at n - 1 (quaternions x, y, z, w; consecutive rows share a hemisphere).
+    """
+def passage_height(length: typing.SupportsFloat | typing.SupportsIndex, thickness: typing.SupportsFloat | typing.SupportsIndex, tee_depth: typing.SupportsFloat | typing.SupportsIndex, tilt: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    Height (m) above the grid plane of a tile (length, thickness) tilted by ``tilt`` with its near
+    edge at the top of the tees: tee_depth + length sin(tilt) + thickness cos(tilt).
     """
 def place_keys(reference: typing.Any, candidates: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], k: typing.SupportsInt | typing.SupportsIndex, start: typing.Any, final: typing.Any, forced: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> list[int]:
     """
@@ -2094,6 +2132,17 @@ def resample(demo: Demonstration, n: typing.SupportsInt | typing.SupportsIndex =
     ValueError
         n < 2, n smaller than the number of key points, a key point out of range, non-integer key
         points, negative angle_scale.
+    """
+def slice_fits(chord: typing.SupportsFloat | typing.SupportsIndex, width: typing.SupportsFloat | typing.SupportsIndex, twist: typing.SupportsFloat | typing.SupportsIndex, opening: typing.Any) -> bool:
+    """
+    True when a slice chord x width, twisted by ``twist`` (rad) from the opening's first axis, fits
+    the opening (along that axis, across it): chord cos + width sin <= opening[0] and
+    chord sin + width cos <= opening[1].
+    """
+def slice_width(thickness: typing.SupportsFloat | typing.SupportsIndex, tilt: typing.SupportsFloat | typing.SupportsIndex, layer: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    Width (m) of a tilted tile's slice through a horizontal layer of height ``layer``:
+    thickness / sin(tilt) + layer / tan(tilt). ValueError unless 0 < tilt <= pi/2.
     """
 def smooth(demo: Demonstration, max_period: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> Smoothed:
     """
