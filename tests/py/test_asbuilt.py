@@ -130,7 +130,7 @@ def test_a_drawn_cell_is_midway_between_its_moved_tees(worksite):
     site = dataclasses.replace(site, cross_offset=site.cross_offset + np.eye(worksite.cols + 1)[5] * 0.004)
     c = site.cell_center(worksite, *CELL)
     assert c[0] - worksite.cell_center(*CELL)[0] == pytest.approx(0.002)  # its left tee moved
-    assert site.opening(worksite, *CELL)[0] == pytest.approx(worksite.opening - 0.004)
+    assert site.opening(worksite, *CELL)[0] == pytest.approx(worksite.opening[0] - 0.004)
 
 
 # --------------------------------------------------------------------------- sensing
@@ -154,7 +154,7 @@ def test_sensing_recovers_a_known_cell_offset_exactly_without_noise(worksite):
     est0, seat0 = _measure(worksite, AsBuilt.design(worksite), range_noise=0.0, pose_noise=0.0)
     assert est0.error(worksite, seat0)["horizontal"] <= SPACING
     assert est.opening == pytest.approx(est0.opening, abs=SPACING)
-    assert est0.opening == pytest.approx([worksite.opening] * 2, abs=0.005)
+    assert est0.opening == pytest.approx(worksite.opening, abs=0.005)
 
 
 def test_sensing_recovers_a_known_cell_offset_within_the_modelled_noise(worksite):
