@@ -101,20 +101,16 @@ class SimulatedLineLaser:
         d = np.asarray(directions, float)
         if d.ndim != 2 or d.shape[1] != 3 or not np.all(np.isfinite(d)):
             raise ValueError(f"directions: expected finite (N, 3), got {d.shape}")
+        if np.any(np.linalg.norm(d, axis=1) < 1e-12):
+            raise ValueError("directions: a zero direction")
         self._hold_scan_pose(sensor_pose)
         origin = sensor_pose[:3] + self.rng.normal(0.0, self.pose_noise, 3)
         world_d = np.array([quat_rotate(sensor_pose[3:], v / np.linalg.norm(v)) for v in d])
         ends = origin + world_d * self.max_range
         out = np.full(len(d), np.nan)
-        batch = 8192  # PyBullet's limit per call is larger; keep calls modest
-        for s in range(0, len(d), batch):
-            hits = w._call(w.p.rayTestBatch, [list(origin)] * len(ends[s:s + batch]),
-                           ends[s:s + batch].tolist())
-            for i, h in enumerate(hits):
-                body, frac = h[0], h[2]
-                if body < 0 or body in (w.robot, w.tile):  # nothing, or its own arm
-                    continue
-                out[s + i] = frac * self.max_range
+        for i, (body, frac) in enumerate(w.ray_test(origin, ends)):
+            if body >= 0 and body not in (w.robot, w.tile):  # not nothing, not its own arm
+                out[i] = frac * self.max_range
         noisy = out + self.rng.normal(0.0, self.range_noise, len(out))
         return np.where(np.isfinite(out), noisy, np.nan)
 

@@ -258,6 +258,17 @@ class World:
                 out.append((name, min(pt[8] for pt in pts)))
         return out
 
+    def ray_test(self, origin, ends: np.ndarray) -> list[tuple[int, float]]:
+        """PyBullet's ``rayTestBatch`` from one origin to each of `ends` (N, 3): (body id, hit
+        fraction) per ray, body -1 when it hits nothing (the simulated sensor's beams)."""
+        hits = []
+        ends = np.asarray(ends, float)
+        for s in range(0, len(ends), 8192):  # well within PyBullet's batch limit
+            chunk = ends[s:s + 8192]
+            hits += [(h[0], h[2]) for h in self._call(self.p.rayTestBatch,
+                                                      [list(origin)] * len(chunk), chunk.tolist())]
+        return hits
+
     def tile_collides(self, tile_pose: np.ndarray, penetration: float = 0.0) -> bool:
         """True when the tile at `tile_pose` touches (penetration = 0) or penetrates deeper
         than `penetration` (m) any static body."""
