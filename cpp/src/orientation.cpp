@@ -138,6 +138,7 @@ Quaternions average_quaternions(
   for (Eigen::Index s = 0; s < sets; ++s) {
     // The same accumulation and eigen-solver as one call: the batch equals the loop bit for bit.
     Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
+    const double scale = weighted ? weights.row(s).cwiseAbs().maxCoeff() : 1.0;
     for (Eigen::Index i = 0; i < k; ++i) {
       const double w = weighted ? weights(s, i) : 1.0;
       if (!std::isfinite(w) || !(w > 0.0)) {
@@ -146,7 +147,7 @@ Quaternions average_quaternions(
                                     std::to_string(w));
       }
       try {
-        accumulate(M, q.row(s).segment<4>(4 * i).transpose(), w, i);
+        accumulate(M, q.row(s).segment<4>(4 * i).transpose(), w / scale, i);
       } catch (const std::invalid_argument& e) {
         throw std::invalid_argument("average_quaternion: set " + std::to_string(s) + ": " + e.what());
       }
