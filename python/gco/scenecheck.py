@@ -95,7 +95,11 @@ class SceneChecker:
         middle of an experiment), and every link and the tile clear of the structure, swept,
         from its start to the tilted tile under the cell (below the grid; through the opening
         the expert's own draws decide)."""
-        prm = self.expert.nominal_draw(cell)
+        try:
+            prm = self.expert.nominal_draw(cell)
+        except ValueError as exc:  # the expert's motion cannot pass this cell's opening
+            out.problems.append(str(exc).removeprefix(f"cell {cell}: "))
+            return
         frames = self.expert.keyframes(cell, prm)
         _, P = self.expert.nominal_path(cell, prm, noise=False, frames=frames)
         # start, level under the cell, tilted: the same samples as the whole path's first ones

@@ -183,6 +183,16 @@ def test_the_expert_refuses_a_cell_its_long_side_cannot_cross(ws):
         ex.draw(expert_rng(0, cell), cell)
 
 
+def test_check_scene_names_a_cell_the_tile_cannot_cross_from_the_robot(ws):
+    from gco.scenecheck import SceneChecker
+
+    checker = SceneChecker(ws)
+    assert checker.check(ws.target_cells[0]).ok
+    bad = checker.check((2, 5))  # along +x of the robot
+    assert not bad.ok and any("cannot pass" in p for p in bad.problems), bad.problems
+    assert str(bad).startswith("target cell (2, 5): the tile's 1.212")
+
+
 def test_band_shift_is_zero_for_square_tiles(worksite):
     from gco.expert import Expert
 
