@@ -5,7 +5,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 BUILD := build/py
 JOBS ?= 2
-EXTRAS ?= test
+EXTRAS ?= test,cluster
 APT_PACKAGES := g++ cmake ninja-build libeigen3-dev libfcl-dev libccd-dev liborocos-kdl-dev \
                 liburdfdom-dev libgtest-dev xvfb xdotool \
                 libgl1-mesa-dri
@@ -87,7 +87,7 @@ BENCH_APT := python3-pykdl
 bench: setup
 	@dpkg-query -W -f='$${Status}' $(BENCH_APT) 2>/dev/null | grep -q "ok installed" || \
 	  { $(SUDO) apt-get update && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y $(BENCH_APT); }
-	$(MAKE) install EXTRAS=test,bench
+	$(MAKE) install EXTRAS=test,cluster,bench
 	for b in bench/*.py; do $(PY) $$b || exit 1; done
 
 clean:
