@@ -189,6 +189,20 @@ Returns
 Collision or None
 )doc")
       .def(
+          "check_robot_clearance",
+          [](const Scene& s, const py::handle& q, double clearance) {
+            return optional_collision(s.check_robot_clearance(q_arg(q), clearance));
+          },
+          py::arg("q"), py::arg("clearance"), R"doc(
+The carried component closer than ``clearance`` (m, the real shapes) to a robot link other
+than the holding links at joint values q, or a link inside another non-adjacent link: what a
+physically possible start must be free of (Planner.check_start uses it).
+
+Returns
+-------
+Collision or None
+)doc")
+      .def(
           "sweep_poses",
           [](const Scene& s, const py::handle& path, bool continuous, bool measure_distance) {
             const std::vector<Pose> poses = poses_arg(path, "tool_path");

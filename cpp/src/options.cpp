@@ -118,6 +118,9 @@ void PlannerOptions::check() const {
   positive(anchor_length, "PlannerOptions", "anchor_length");
   non_negative(anchor_hold, "PlannerOptions", "anchor_hold");
   if (seat_symmetry < 1) fail("PlannerOptions", "seat_symmetry", ">= 1", seat_symmetry);
+  if (!(start_clearance >= 0 && start_clearance <= 0.1)) {
+    fail("PlannerOptions", "start_clearance", "in [0, 0.1] m", start_clearance);
+  }
 }
 
 }  // namespace gco

@@ -263,8 +263,7 @@ StartCheck Planner::check_start(const Pose& start, const PlannerOptions& options
   StartCheck out;
   out.ik = robot_.inverse_kinematics(start, seed_q.size() ? seed_q : robot_.nominal_configuration(), full);
   if (out.ik.ok() && scene_.has_robot()) {
-    const auto contact = scene_.check_configuration(out.ik.q);
-    if (contact && contact->kind != CollisionKind::Obstacle) out.robot_contact = contact;
+    out.robot_contact = scene_.check_robot_clearance(out.ik.q, options.start_clearance);
   }
   return out;
 }

@@ -838,6 +838,35 @@ std::optional<Collision> Scene::check_configuration(const Eigen::VectorXd& q) co
   return std::nullopt;
 }
 
+std::optional<Collision> Scene::check_robot_clearance(const Eigen::VectorXd& q,
+                                                     double clearance) const {
+  if (!impl_->robot) throw std::runtime_error("Scene.check_robot_clearance: no robot (call set_robot)");
+  check_q(*impl_->robot, q, "Scene.check_robot_clearance");
+  if (!std::isfinite(clearance) || clearance < 0.0) {
+    throw std::invalid_argument("Scene.check_robot_clearance: clearance must be finite and >= 0, got " +
+                                std::to_string(clearance));
+  }
+  if (!impl_->robot_checks) return std::nullopt;
+  std::vector<Eigen::Isometry3d> world;
+  impl_->frames(to_isometry(impl_->robot->forward_kinematics(q)), impl_->robot->link_poses(q),
+                world, false);
+  for (const Pair& p : impl_->pairs) {
+    const auto a = static_cast<std::size_t>(p.first);
+    const auto b = static_cast<std::size_t>(p.second);
+    const Body& first = impl_->bodies[a];
+    // The eroded first body grown back by the tolerance is the real one; by clearance more for
+    // the carried component. Self pairs keep check_configuration's rule.
+    const double g = p.kind == CollisionKind::Robot ? impl_->tolerance + clearance : 0.0;
+    const Geometry grown = g > 0.0 ? make_geometry(first.kind, first.eroded, g) : first.eroded_geometry;
+    fcl::CollisionRequestd request;
+    fcl::CollisionResultd result;
+    fcl::collide(grown.get(), world[a], impl_->bodies[b].real_geometry.get(), world[b], request,
+                 result);
+    if (result.isCollision()) return impl_->collision(Hit{p.first, p.second, p.kind}, 0, 0.0);
+  }
+  return std::nullopt;
+}
+
 double Scene::distance_configuration(const Eigen::VectorXd& q) const {
   if (!impl_->robot) throw std::runtime_error("Scene.distance_configuration: no robot (call set_robot)");
   check_q(*impl_->robot, q, "Scene.distance_configuration");

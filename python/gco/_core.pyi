@@ -1303,6 +1303,16 @@ class Scene:
         -------
         Collision or None
         """
+    def check_robot_clearance(self, q: typing.Any, clearance: typing.SupportsFloat | typing.SupportsIndex) -> typing.Any:
+        """
+        The carried component closer than ``clearance`` (m, the real shapes) to a robot link other
+        than the holding links at joint values q, or a link inside another non-adjacent link: what a
+        physically possible start must be free of (Planner.check_start uses it).
+        
+        Returns
+        -------
+        Collision or None
+        """
     def clear_carried(self) -> None:
         ...
     def clear_robot(self) -> None:
@@ -1716,6 +1726,14 @@ class PlannerOptions:
         ...
     @shift_ratio.setter
     def shift_ratio(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def start_clearance(self) -> float:
+        """
+        m: a possible start keeps the carried component this far from the robot
+        """
+    @start_clearance.setter
+    def start_clearance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class StageTimes:
     """

@@ -6,8 +6,8 @@ Their random stream is separate from the expert's (see :mod:`gco.expert`): spawn
 Given a planner, a sampler draws only physically possible starts: a draw where the robot,
 standing at the start as the plan would (:meth:`gco.Planner.check_start`), cannot reach it
 (IK fails: with the base near the cell, a start on the robot's side can lie over the robot),
-has the tile inside one of its links or a link inside another is rejected and redrawn, and
-counted (:attr:`Starts.rejected`).
+has the tile closer than ``PlannerOptions.start_clearance`` (2 mm) to one of its links or a
+link inside another is rejected and redrawn, and counted (:attr:`Starts.rejected`).
 """
 
 from __future__ import annotations
@@ -55,8 +55,11 @@ def start_problem(planner, worksite, start, seed: int = 0) -> str | None:
     st = planner.check_start(np.asarray(start, float), planner_options("GCO", worksite, seed))
     if not st.ik.ok():
         return f"IK fails at the start ({st.ik.status.name})"
-    if st.robot_contact is not None:
-        return f"{st.robot_contact.body} inside {st.robot_contact.obstacle}"
+    c = st.robot_contact
+    if c is not None:
+        if c.kind == "robot":
+            return f"{c.body} within {_core.PlannerOptions().start_clearance * 1e3:g} mm of {c.obstacle}"
+        return f"{c.body} inside {c.obstacle}"
     return None
 
 

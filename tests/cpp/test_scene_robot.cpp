@@ -8,6 +8,7 @@
 
 #include "fixtures.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -366,4 +367,61 @@ TEST(SceneRobot, TheWristFoldedIntoTheUpperArmIsASelfCollision) {
     }
   }
   EXPECT_GT(folded, 0);
+}
+
+// ---------------------------------------------------------------- room at the start
+
+namespace {
+
+/// A 50 x 50 x 10 mm plate held at the tool, its face `gap` (m) from the side of link_3's
+/// forearm cylinder at q, parallel to it: the real distance between the two is `gap`.
+OrientedBox plate_beside_forearm(const Robot& robot, const Eigen::VectorXd& q, double gap) {
+  const auto shapes = robot.collision_shapes();
+  const auto s = *std::find_if(shapes.begin(), shapes.end(), [](const gco::LinkShape& x) {
+    return x.link == "link_3" && x.kind == gco::LinkShape::Kind::Cylinder;
+  });
+  const auto links = robot.collision_links();
+  const auto k = static_cast<std::size_t>(std::find(links.begin(), links.end(), "link_3") - links.begin());
+  const Eigen::Isometry3d cylinder = robot.link_poses(q)[k].isometry() * s.origin.isometry();
+  // The plate's z along the cylinder's y (a radial direction), centred over the axis' middle.
+  Eigen::Isometry3d plate = Eigen::Isometry3d::Identity();
+  plate.linear() << cylinder.linear().col(0), cylinder.linear().col(2), cylinder.linear().col(1);
+  plate.linear().col(1) = plate.linear().col(2).cross(plate.linear().col(0));
+  plate.translation() = cylinder * Eigen::Vector3d(0, s.size.x() + gap + 0.005, 0);
+  const Eigen::Isometry3d in_tool = robot.forward_kinematics(q).isometry().inverse() * plate;
+  return make_box("plate", {0.05, 0.05, 0.01}, in_tool.translation(),
+                  Eigen::Quaterniond(in_tool.linear()));
+}
+
+}  // namespace
+
+TEST(SceneRobot, StartClearanceKeepsTheCarriedComponentOffTheArm) {
+  const Robot robot = kr120();
+  const Eigen::VectorXd q = robot.nominal_configuration();
+  for (const double gap : {1e-3, 3e-3}) {
+    Scene scene;
+    scene.set_robot(robot);
+    scene.set_carried(plate_beside_forearm(robot, q, gap));
+    EXPECT_FALSE(scene.check_configuration(q).has_value()) << "gap " << gap;  // no penetration
+    const auto within = scene.check_robot_clearance(q, 2e-3);
+    EXPECT_EQ(within.has_value(), gap < 2e-3) << "gap " << gap;
+    if (within) {
+      EXPECT_EQ(within->kind, gco::CollisionKind::Robot);
+      EXPECT_EQ(within->obstacle, "link_3");
+    }
+    EXPECT_FALSE(scene.check_robot_clearance(q, 0.5e-3).has_value()) << "gap " << gap;
+    // The planner's start check applies PlannerOptions::start_clearance.
+    const gco::Planner planner(robot, scene);
+    gco::PlannerOptions options;
+    EXPECT_EQ(planner.check_start(robot.forward_kinematics(q), options, q).possible(), gap > 2e-3);
+    options.start_clearance = 0.0;
+    EXPECT_TRUE(planner.check_start(robot.forward_kinematics(q), options, q).possible());
+  }
+  Scene scene;
+  scene.set_robot(robot);
+  EXPECT_THROW(scene.check_robot_clearance(q, -1e-3), std::invalid_argument);
+  EXPECT_THROW(scene.check_robot_clearance(q, std::nan("")), std::invalid_argument);
+  gco::PlannerOptions bad;
+  bad.start_clearance = 0.2;
+  EXPECT_THROW(bad.check(), std::invalid_argument);
 }

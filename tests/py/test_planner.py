@@ -155,7 +155,7 @@ def test_start_samplers_never_return_a_physically_impossible_start(worksite, pla
         for k, s in enumerate(drawn):
             assert robot_contact(planner, worksite, s, case_seed(seed, k)) is None
         rejected += drawn.rejected
-        assert all(" inside " in r for r in drawn.rejections)
+        assert all(" inside " in r or " mm of " in r for r in drawn.rejections)
     for skill in skills.values():
         drawn = phase1_starts(skill, 10, seed, planner, worksite)
         for k, s in enumerate(drawn):
@@ -166,3 +166,33 @@ def test_start_samplers_never_return_a_physically_impossible_start(worksite, pla
                for s in phase2_starts(worksite, tuple(cell), 10, seed)
                if robot_contact(planner, worksite, s) is not None]
         assert bad or rejected == 0
+
+
+@pytest.mark.slow
+def test_accepted_starts_leave_the_tile_clear_of_the_arm_in_pybullet(worksite, planner):
+    """Independent truth for the start check: PyBullet, standing the arm where check_start
+    does, finds the tile no nearer any link than PlannerOptions.start_clearance minus what its
+    contact model and FCL's part by (under 1 mm on a cylinder) for every accepted start of every
+    target cell, and never the 0.5 mm penetration that would make the execution hit_robot."""
+    pytest.importorskip("pybullet")
+    from gco.sim import World
+    from gco.skill import planner_options
+    from gco.starts import case_seed, phase2_starts
+
+    world = World(worksite)
+    try:
+        p = world.p
+        nearest = []
+        for cell in worksite.target_cells:
+            for k, s in enumerate(phase2_starts(worksite, tuple(cell), 6, 5, planner=planner)):
+                st = planner.check_start(s, planner_options("GCO", worksite, case_seed(5, k)))
+                world.set_joints(np.asarray(st.ik.q))
+                world.grasp()
+                p.performCollisionDetection()
+                d = [pt[8] for pt in p.getClosestPoints(world.tile, world.robot, 0.01)
+                     if pt[4] not in world.holding]
+                nearest.append(min(d, default=0.01))
+        clearance = gco.PlannerOptions().start_clearance
+        assert min(nearest) > clearance - 1e-3, sorted(nearest)[:5]
+    finally:
+        world.close()

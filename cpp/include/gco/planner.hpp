@@ -88,6 +88,9 @@ struct PlannerOptions {
   double anchor_length = 0.10;  ///< metres of axis over which η fades to 0 (> 0)
   double anchor_hold = 0.05;    ///< metres at the end already on the anchored path (>= 0)
   int seat_symmetry = 1;        ///< equivalent yaws of the seated component (>= 1)
+  /// A start is physically possible only with the carried component at least this far (m)
+  /// from the robot's links (Scene::check_robot_clearance; check_start). Finite, in [0, 0.1].
+  double start_clearance = 2e-3;
   bool validate = true;     ///< tube check before IK, and the joint path swept through the scene
   bool continuous = true;   ///< also check between waypoints
   std::uint64_t seed = 0;   ///< first waypoint on section 1 in the Outside case; IK restarts
@@ -95,7 +98,8 @@ struct PlannerOptions {
   /// Throws std::invalid_argument naming the field and its range: every nested option
   /// (CriticalOptions, CylinderOptions, IkOptions) valid, coplanar_tolerance and
   /// connection_spacing finite and >= 0, guide >= -1, shift_ratio in [0, 1], anchor_length
-  /// finite and > 0, anchor_hold finite and >= 0, seat_symmetry >= 1.
+  /// finite and > 0, anchor_hold finite and >= 0, seat_symmetry >= 1, start_clearance in
+  /// [0, 0.1].
   void check() const;
 };
 
@@ -137,8 +141,8 @@ struct Plan {
 /// Where the robot stands at a start pose, and whether that is physically possible.
 struct StartCheck {
   IkResult ik;  ///< the full-pose IK at the start, from the seed (as plan() seeds its path)
-  /// The carried component inside the robot or the robot inside itself at ik.q (kind Robot or
-  /// Self); an obstacle contact at the start is left to the plan's validation.
+  /// The carried component closer than options.start_clearance to the robot, or the robot
+  /// inside itself, at ik.q (kind Robot or Self); obstacles are left to the plan's validation.
   std::optional<Collision> robot_contact;
   bool possible() const { return ik.ok() && !robot_contact; }
 };

@@ -151,6 +151,13 @@ class Scene {
   /// The robot's links and the carried component (if any) at joint values q. Throws
   /// std::runtime_error without a robot, std::invalid_argument for a wrong size or NaN.
   std::optional<Collision> check_configuration(const Eigen::VectorXd& q) const;
+  /// The carried component closer than `clearance` (m, real shapes) to a robot link other than
+  /// the holding links at q, or a robot link inside another non-adjacent link (as in
+  /// check_configuration). What a start needs: a tile grazing the arm is not a start a worker
+  /// would hand over, and two contact models (FCL here, the physics engine that executes) part
+  /// by a fraction of a millimetre on such a graze. Throws as check_configuration, and
+  /// std::invalid_argument for a negative or non-finite clearance.
+  std::optional<Collision> check_robot_clearance(const Eigen::VectorXd& q, double clearance) const;
 
   /// The carried component along a tool path; continuous also checks between waypoints.
   /// measure_distance = false skips SweepReport::min_distance (then NaN): the distance queries
