@@ -390,10 +390,13 @@ double GeneralizedCylinder::spline_radius(Eigen::Index s, double phi) const {
 double GeneralizedCylinder::boundary_radius(Eigen::Index s, double angle) const {
   check_section(s);
   if (!std::isfinite(angle)) throw std::invalid_argument("angle must be finite");
+  return radius_towards(s, std::cos(angle), std::sin(angle));
+}
+
+double GeneralizedCylinder::radius_towards(Eigen::Index s, double dx, double dy) const {
   const double minr = options_.minimum_radius;
   if (knots_[static_cast<std::size_t>(s)] == 0) return minr;
   const double ca = whitening_(s, 0), sa = whitening_(s, 1);
-  const double dx = std::cos(angle), dy = std::sin(angle);
   const double wx = (ca * dx + sa * dy) / whitening_(s, 2);
   const double wy = (-sa * dx + ca * dy) / whitening_(s, 3);
   const double rho = std::max(spline_radius(s, std::atan2(wy, wx)), 0.0);
@@ -401,10 +404,16 @@ double GeneralizedCylinder::boundary_radius(Eigen::Index s, double angle) const 
 }
 
 Eigen::Vector3d GeneralizedCylinder::boundary_point(Eigen::Index s, double angle) const {
-  const double r = boundary_radius(s, angle);
+  check_section(s);
+  if (!std::isfinite(angle)) throw std::invalid_argument("angle must be finite");
+  return point_towards(s, std::cos(angle), std::sin(angle));
+}
+
+Eigen::Vector3d GeneralizedCylinder::point_towards(Eigen::Index s, double dx, double dy) const {
+  const double r = radius_towards(s, dx, dy);
   return axis_.row(s).transpose() +
-         r * (std::cos(angle) * frames_.row(s).segment<3>(3).transpose() +
-              std::sin(angle) * frames_.row(s).segment<3>(6).transpose());
+         r * (dx * frames_.row(s).segment<3>(3).transpose() +
+              dy * frames_.row(s).segment<3>(6).transpose());
 }
 
 double GeneralizedCylinder::area(Eigen::Index s) const {
@@ -521,10 +530,17 @@ Positions GeneralizedCylinder::mesh(int boundary_samples) const {
                                 std::to_string(boundary_samples));
   }
   Positions out(sections() * boundary_samples, 3);
+  // The directions once (the same values boundary_point computes from the angle).
+  std::vector<double> dx(static_cast<std::size_t>(boundary_samples)), dy(dx.size());
+  for (int j = 0; j < boundary_samples; ++j) {
+    const double angle = kTwoPi * j / boundary_samples;
+    dx[static_cast<std::size_t>(j)] = std::cos(angle);
+    dy[static_cast<std::size_t>(j)] = std::sin(angle);
+  }
   for (Eigen::Index s = 0; s < sections(); ++s) {
     for (int j = 0; j < boundary_samples; ++j) {
       out.row(s * boundary_samples + j) =
-          boundary_point(s, kTwoPi * j / boundary_samples).transpose();
+          point_towards(s, dx[static_cast<std::size_t>(j)], dy[static_cast<std::size_t>(j)]).transpose();
     }
   }
   return out;

@@ -852,11 +852,26 @@ std::vector<int> Robot::collision_link_joints() const {
 }
 
 std::vector<Pose> Robot::link_poses(const Eigen::VectorXd& q) const {
+  Pose tool;
+  return link_poses(q, tool);
+}
+
+std::vector<Pose> Robot::link_poses(const Eigen::VectorXd& q, Pose& tool_pose,
+                                   Eigen::Matrix<double, 6, Eigen::Dynamic>* joint_axes) const {
   check_q(q, dof(), "joint vector q");
   const Model& m = *model_;
   std::vector<Rigid> frames(m.joints.size());
-  chain_at<Eigen::MatrixXd>(m, q.data(), nullptr, frames.data());
+  const Rigid tip = chain_at<Eigen::MatrixXd>(m, q.data(), nullptr, frames.data());
   const Rigid base = to_rigid(base_);
+  tool_pose = to_pose(base * tip);  // as forward_kinematics computes it
+  if (joint_axes) {
+    joint_axes->resize(6, static_cast<Eigen::Index>(m.joints.size()));
+    for (std::size_t k = 0; k < m.joints.size(); ++k) {
+      // The frame after the motion: its origin is on the axis, which the motion leaves fixed.
+      joint_axes->col(static_cast<Eigen::Index>(k))
+          << base.R * frames[k].p + base.p, base.R * (frames[k].R * m.joints[k].axis);
+    }
+  }
   std::vector<Pose> out;
   out.reserve(m.collision_links.size());
   for (std::size_t i = 0; i < m.collision_links.size(); ++i) {

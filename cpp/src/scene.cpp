@@ -36,10 +36,11 @@ const char* to_string(CollisionKind kind) {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kTwoPi = 6.283185307179586;
 constexpr double kJointTrust = 0.05;   // rad: joint sub-segments shorter than this use the chord bound
 constexpr double kJointMargin = 1.1;   // chord-to-arc safety factor on joint sub-segments
-constexpr int kMaxDepth = 64;          // bisection depth cap (2⁻⁶⁴ of a segment)
+constexpr int kMaxDepth = 64;
+constexpr double kExactBelow = 0.05;
+constexpr Eigen::Index kRenew = 16;   // waypoints: proofs ending this soon are renewed early  // m: clearances below this are measured by FCL's distance          // bisection depth cap (2⁻⁶⁴ of a segment)
 
 using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
 
@@ -54,6 +55,8 @@ struct Body {
   Eigen::Vector3d eroded = Eigen::Vector3d::Zero();  ///< the same, eroded by the contact tolerance
   double radius = 0.0;   ///< farthest point of the eroded primitive from its own centre
   double reach = 0.0;    ///< farthest point of the eroded primitive from its frame's origin
+  double real_reach = 0.0;  ///< the same for the real primitive
+  int joints = 0;        ///< movable joints that move it (the first `joints` of the chain)
   Geometry real_geometry, eroded_geometry;
 };
 
@@ -101,19 +104,24 @@ double bounding_radius(LinkShape::Kind kind, const Eigen::Vector3d& dims) {
   return 0.0;
 }
 
+/// Farthest point of a primitive of these dimensions from the origin of the frame it is
+/// placed in by `offset`.
+double reach_of(const Body& b, const Eigen::Vector3d& dims) {
+  if (b.kind != LinkShape::Kind::Box) return b.offset.translation().norm() + bounding_radius(b.kind, dims);
+  double reach = 0.0;  // tighter for a box: the farthest corner
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d corner((c & 1 ? 0.5 : -0.5) * dims.x(), (c & 2 ? 0.5 : -0.5) * dims.y(),
+                                 (c & 4 ? 0.5 : -0.5) * dims.z());
+    reach = std::max(reach, (b.offset * corner).norm());
+  }
+  return reach;
+}
+
 void finish_body(Body& b, double tol) {
   b.eroded = erode(b.kind, b.size, tol);
   b.radius = bounding_radius(b.kind, b.eroded);
-  b.reach = b.offset.translation().norm() + b.radius;
-  if (b.kind == LinkShape::Kind::Box) {  // tighter: the farthest corner
-    b.reach = 0.0;
-    for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d corner((c & 1 ? 0.5 : -0.5) * b.eroded.x(),
-                                   (c & 2 ? 0.5 : -0.5) * b.eroded.y(),
-                                   (c & 4 ? 0.5 : -0.5) * b.eroded.z());
-      b.reach = std::max(b.reach, (b.offset * corner).norm());
-    }
-  }
+  b.reach = reach_of(b, b.eroded);
+  b.real_reach = reach_of(b, b.size);
   b.real_radius = bounding_radius(b.kind, b.size);
   b.real_geometry = make_geometry(b.kind, b.size, 0.0);
   b.eroded_geometry = make_geometry(b.kind, b.eroded, 0.0);
@@ -248,6 +256,31 @@ bool separated(const Eigen::Isometry3d& a, const Eigen::Vector3d& ha, const Eige
   return false;
 }
 
+/// True when an axis of `box` or of the world separates every point of `a` and `b` from it by
+/// more than 1e-9 m (far beyond rounding, so GJK would find them apart too).
+bool vertices_separated(const Slab& box, const std::vector<Eigen::Vector3d>& a,
+                        const std::vector<Eigen::Vector3d>& b) {
+  constexpr double kGap = 1e-9;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(kInf), hi = -lo;  // in the box's frame
+  Eigen::Vector3d wlo = lo, whi = hi;                               // in the world
+  for (const auto* points : {&a, &b}) {
+    for (const Eigen::Vector3d& v : *points) {
+      const Eigen::Vector3d d = v - box.centre;
+      const Eigen::Vector3d local = box.axes.transpose() * d;
+      lo = lo.cwiseMin(local);
+      hi = hi.cwiseMax(local);
+      wlo = wlo.cwiseMin(d);
+      whi = whi.cwiseMax(d);
+    }
+  }
+  const Eigen::Vector3d world_half = box.axes.cwiseAbs() * box.half;
+  for (int i = 0; i < 3; ++i) {
+    if (lo(i) > box.half(i) + kGap || hi(i) < -box.half(i) - kGap) return true;
+    if (wlo(i) > world_half(i) + kGap || whi(i) < -world_half(i) - kGap) return true;
+  }
+  return false;
+}
+
 /// Half sides of the box enclosing a primitive of these dimensions (box sides / (r, l) / (r)).
 Eigen::Vector3d enclosing_half(LinkShape::Kind kind, const Eigen::Vector3d& dims) {
   switch (kind) {
@@ -256,6 +289,20 @@ Eigen::Vector3d enclosing_half(LinkShape::Kind kind, const Eigen::Vector3d& dims
     case LinkShape::Kind::Sphere: return Eigen::Vector3d::Constant(dims.x());
   }
   return Eigen::Vector3d::Zero();
+}
+
+/// Largest gap along a face normal of either box between two oriented boxes (`a` and `b` give
+/// centre and axes, ha / hb the half sides): a lower bound on their distance, ≤ 0 when no face
+/// normal separates them.
+double face_gap(const Eigen::Isometry3d& a, const Eigen::Vector3d& ha, const Eigen::Matrix3d& Rb,
+                const Eigen::Vector3d& cb, const Eigen::Vector3d& hb) {
+  const Eigen::Matrix3d C = a.linear().transpose() * Rb;
+  const Eigen::Matrix3d A = C.cwiseAbs();
+  const Eigen::Vector3d t = a.linear().transpose() * (cb - a.translation());
+  double gap = -kInf;
+  for (int i = 0; i < 3; ++i) gap = std::max(gap, std::abs(t(i)) - ha(i) - A.row(i).dot(hb));
+  for (int j = 0; j < 3; ++j) gap = std::max(gap, std::abs(t.dot(C.col(j))) - ha.dot(A.col(j)) - hb(j));
+  return gap;
 }
 
 /// Per-sweep memory of how far each body's centre may move before it can reach an obstacle:
@@ -297,6 +344,14 @@ struct Scene::Impl {
   int carried_body = -1;
   std::vector<Pair> pairs;  ///< body-body checks: carried vs robot, then self-collision
   std::vector<Slab> slabs;  ///< the obstacles again, for the cheap bounds
+  /// Conservative advancement along joint paths, per check (bodies against the obstacles,
+  /// then pairs): the joints [first, last) that move its moving body (for a pair, the deeper
+  /// body relative to the other) and that body. Empty without a robot or with a prismatic
+  /// joint (then every waypoint is checked).
+  struct Advance {
+    int first = 0, last = 0, body = -1;
+  };
+  std::vector<Advance> advance;
 
   void add(const OrientedBox& box) {
     if (box.name.empty()) throw std::invalid_argument("Scene.add_obstacle: the box needs a name");
@@ -342,7 +397,33 @@ struct Scene::Impl {
       bodies.push_back(std::move(b));
     }
     pairs.clear();
-    if (!robot_checks) return;
+    advance.clear();
+    if (robot) {
+      for (Body& b : bodies) {
+        b.joints = b.frame < 0 ? static_cast<int>(robot->dof())
+                               : link_joints[static_cast<std::size_t>(b.frame)];
+      }
+    }
+    if (robot_checks) make_pairs();
+    if (robot) make_advance();
+  }
+
+  void make_advance() {
+    if (!std::isfinite(robot->reach())) return;  // a prismatic joint
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      advance.push_back({0, bodies[i].joints, static_cast<int>(i)});
+    }
+    // A joint that moves both bodies of a pair moves them rigidly together; only the joints
+    // between them move one relative to the other (the chain is serial).
+    for (const Pair& p : pairs) {
+      const Body& a = bodies[static_cast<std::size_t>(p.first)];
+      const Body& b = bodies[static_cast<std::size_t>(p.second)];
+      advance.push_back({std::min(a.joints, b.joints), std::max(a.joints, b.joints),
+                         a.joints > b.joints ? p.first : p.second});
+    }
+  }
+
+  void make_pairs() {
     for (std::size_t j = 0; j < bodies.size(); ++j) {
       const Body& link = bodies[j];
       if (link.frame < 0 || carried_body < 0) continue;
@@ -433,38 +514,57 @@ struct Scene::Impl {
     return m;
   }
 
+  Geometry grown(std::size_t i, double g) const {
+    return g > 0.0 ? make_geometry(bodies[i].kind, bodies[i].eroded, g) : bodies[i].eroded_geometry;
+  }
+
+  /// Body i (eroded, grown by g) against the obstacles.
+  std::optional<Hit> check_body(std::size_t i, const std::vector<Eigen::Isometry3d>& world, double g,
+                                Clearance* memory) const {
+    if (surely_clear(i, world[i], g, memory)) return std::nullopt;
+    const int o = collide(grown(i, g), world[i]);
+    if (o >= 0) return Hit{static_cast<int>(i), o, CollisionKind::Obstacle};
+    return std::nullopt;
+  }
+
+  /// Pair k: its first body eroded and grown by both growths, the second real.
+  std::optional<Hit> check_pair(std::size_t k, const std::vector<Eigen::Isometry3d>& world,
+                                const std::vector<double>& grow) const {
+    const Pair& p = pairs[k];
+    const auto a = static_cast<std::size_t>(p.first);
+    const auto b = static_cast<std::size_t>(p.second);
+    const double g = grow.empty() ? 0.0 : grow[a] + grow[b];
+    // Bounding spheres, then enclosing boxes: most pairs are far apart most of the time.
+    const double gap = (world[a].translation() - world[b].translation()).norm();
+    if (gap > bodies[a].radius + g + bodies[b].real_radius) return std::nullopt;
+    if (separated(world[a], enclosing_half(bodies[a].kind, bodies[a].eroded).array() + g,
+                  world[b], enclosing_half(bodies[b].kind, bodies[b].size))) {
+      return std::nullopt;
+    }
+    fcl::CollisionRequestd request;
+    fcl::CollisionResultd result;
+    const Geometry first = grown(a, g);
+    fcl::collide(first.get(), world[a], bodies[b].real_geometry.get(), world[b], request, result);
+    if (result.isCollision()) return Hit{p.first, p.second, p.kind};
+    return std::nullopt;
+  }
+
   /// Checks the eroded bodies, each grown by grow[i] (empty: not grown), against the obstacles
   /// and (unless carried_only) the body pairs. First hit or none. `memory` (optional) lets a
-  /// path skip bodies far from every obstacle.
+  /// path skip bodies far from every obstacle. `active` (optional; bodies, then pairs) leaves
+  /// out the checks already proven clear.
   std::optional<Hit> check(const std::vector<Eigen::Isometry3d>& world, bool carried_only,
-                           const std::vector<double>& grow = {}, Clearance* memory = nullptr) const {
-    auto grown = [&](std::size_t i, double g) {
-      return g > 0.0 ? make_geometry(bodies[i].kind, bodies[i].eroded, g) : bodies[i].eroded_geometry;
-    };
+                           const std::vector<double>& grow = {}, Clearance* memory = nullptr,
+                           const std::vector<char>* active = nullptr) const {
     for (std::size_t i = 0; i < bodies.size(); ++i) {
       if (carried_only && bodies[i].frame >= 0) continue;
-      const double g = grow.empty() ? 0.0 : grow[i];
-      if (surely_clear(i, world[i], g, memory)) continue;
-      const int o = collide(grown(i, g), world[i]);
-      if (o >= 0) return Hit{static_cast<int>(i), o, CollisionKind::Obstacle};
+      if (active && !(*active)[i]) continue;
+      if (auto hit = check_body(i, world, grow.empty() ? 0.0 : grow[i], memory)) return hit;
     }
     if (carried_only) return std::nullopt;
-    for (const Pair& p : pairs) {
-      const auto a = static_cast<std::size_t>(p.first);
-      const auto b = static_cast<std::size_t>(p.second);
-      const double g = grow.empty() ? 0.0 : grow[a] + grow[b];
-      // Bounding spheres, then enclosing boxes: most pairs are far apart most of the time.
-      const double gap = (world[a].translation() - world[b].translation()).norm();
-      if (gap > bodies[a].radius + g + bodies[b].real_radius) continue;
-      if (separated(world[a], enclosing_half(bodies[a].kind, bodies[a].eroded).array() + g,
-                    world[b], enclosing_half(bodies[b].kind, bodies[b].size))) {
-        continue;
-      }
-      fcl::CollisionRequestd request;
-      fcl::CollisionResultd result;
-      const Geometry first = grown(a, g);
-      fcl::collide(first.get(), world[a], bodies[b].real_geometry.get(), world[b], request, result);
-      if (result.isCollision()) return Hit{p.first, p.second, p.kind};
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      if (active && !(*active)[bodies.size() + k]) continue;
+      if (auto hit = check_pair(k, world, grow)) return hit;
     }
     return std::nullopt;
   }
@@ -498,6 +598,7 @@ struct Scene::Impl {
     std::vector<Eigen::Isometry3d> world;
     Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
     Eigen::VectorXd q;
+    Eigen::Matrix<double, 6, Eigen::Dynamic> axes;  ///< joint axes (joint paths)
   };
 
   /// First collision strictly inside (a.t, b.t), `a` known free: conservative bisection.
@@ -506,18 +607,19 @@ struct Scene::Impl {
       const State& a, const State& b, int depth, bool carried_only,
       const std::function<State(double)>& eval,
       const std::function<std::vector<double>(const State&, const State&)>& bound,
-      Clearance& memory) const {
+      Clearance& memory, const std::vector<char>* active = nullptr) const {
     const std::vector<double> grow = bound(a, b);
     if (!grow.empty()) {
+      // Over every body, as without `active`: the inactive ones are clear all along anyway.
       const double largest = *std::max_element(grow.begin(), grow.end());
       if (largest <= resolution) return std::nullopt;
-      if (!check(a.world, carried_only, grow, &memory)) return std::nullopt;
+      if (!check(a.world, carried_only, grow, &memory, active)) return std::nullopt;
     }
     if (depth >= kMaxDepth) return std::nullopt;
     const State m = eval((a.t + b.t) / 2);
-    if (auto left = bisect(a, m, depth + 1, carried_only, eval, bound, memory)) return left;
-    if (auto hit = check(m.world, carried_only, {}, &memory)) return std::make_pair(m.t, *hit);
-    return bisect(m, b, depth + 1, carried_only, eval, bound, memory);
+    if (auto left = bisect(a, m, depth + 1, carried_only, eval, bound, memory, active)) return left;
+    if (auto hit = check(m.world, carried_only, {}, &memory, active)) return std::make_pair(m.t, *hit);
+    return bisect(m, b, depth + 1, carried_only, eval, bound, memory, active);
   }
 
   /// Runs a sweep over n waypoints. `at(i, t)` gives the state between waypoint i and i + 1.
@@ -560,6 +662,206 @@ struct Scene::Impl {
       // Noticed in path order: waypoint i − 1, then segment (i − 1, i), then waypoint i.
       if (hit) note(i, 0.0, *hit);
       previous = std::move(s);
+      previous_free = !hit;
+    }
+    report.colliding_waypoints.assign(colliding.begin(), colliding.end());
+    return report;
+  }
+
+  /// A lower bound on the distance from eroded body i to every obstacle: per obstacle the
+  /// better of the bounding sphere's and the enclosing box's face gaps.
+  double body_clearance(std::size_t i, const std::vector<Eigen::Isometry3d>& world) const {
+    const Body& b = bodies[i];
+    const Eigen::Vector3d half = enclosing_half(b.kind, b.eroded);
+    double best = kInf;
+    for (const Slab& o : slabs) {
+      const double sphere = point_distance(o, world[i].translation()) - b.radius;
+      if (sphere >= best) continue;
+      best = std::min(best, std::max(sphere, face_gap(world[i], half, o.axes, o.centre, o.half)));
+    }
+    return best;
+  }
+
+  /// The same for pair k: its first body eroded, the second real.
+  double pair_clearance(std::size_t k, const std::vector<Eigen::Isometry3d>& world) const {
+    const auto a = static_cast<std::size_t>(pairs[k].first);
+    const auto b = static_cast<std::size_t>(pairs[k].second);
+    const double sphere = (world[a].translation() - world[b].translation()).norm() -
+                          bodies[a].radius - bodies[b].real_radius;
+    return std::max(sphere, face_gap(world[a], enclosing_half(bodies[a].kind, bodies[a].eroded),
+                                     world[b].linear(), world[b].translation(),
+                                     enclosing_half(bodies[b].kind, bodies[b].size)));
+  }
+
+  /// Distance between pair k's first body (eroded) and second (real), by FCL.
+  double pair_distance(std::size_t k, const std::vector<Eigen::Isometry3d>& world) const {
+    const auto a = static_cast<std::size_t>(pairs[k].first);
+    const auto b = static_cast<std::size_t>(pairs[k].second);
+    fcl::DistanceRequestd request;
+    fcl::DistanceResultd result;
+    fcl::distance(bodies[a].eroded_geometry.get(), world[a], bodies[b].real_geometry.get(), world[b],
+                  request, result);
+    return result.min_distance;
+  }
+
+  /// sweep() for joint paths with conservative advancement. Each check (a body against the
+  /// obstacles, a pair) found clear at a waypoint gets a clearance c, a lower bound on its
+  /// distance there; it is then proven clear, between the waypoints too, for as long as its
+  /// motion bound (its joints' path length since, see prove) stays below c, and is neither checked nor
+  /// bisected again until then. Waypoints where every check is proven clear cost no forward
+  /// kinematics. The checks that do run are sweep()'s, in its order, so the verdicts agree.
+  SweepReport sweep_advancing(const Eigen::MatrixXd& q, bool continuous, bool measure_distance,
+                              const std::function<State(Eigen::Index, double)>& at,
+                              const std::function<std::vector<double>(const State&, const State&)>& bound) const {
+    const Eigen::Index n = q.rows();
+    const Eigen::Index dof = q.cols();
+    SweepReport report;
+    report.min_distance = measure_distance ? kInf : std::numeric_limits<double>::quiet_NaN();
+    std::set<Eigen::Index> colliding;
+    auto note = [&](Eigen::Index i, double fraction, const Hit& hit) {
+      colliding.insert(i);
+      if (report.collision_free) {
+        report.collision_free = false;
+        report.first = collision(hit, i, fraction);
+      }
+    };
+    // travelled(i, j): path length of joint j from waypoint 0 to waypoint i.
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> travelled(n, dof);
+    travelled.row(0).setZero();
+    for (Eigen::Index i = 1; i < n; ++i) {
+      travelled.row(i) = travelled.row(i - 1) + (q.row(i) - q.row(i - 1)).cwiseAbs();
+    }
+    const std::size_t items = bodies.size() + pairs.size();
+    // proven[k]: the last waypoint through which check k is proven clear (−1: none).
+    std::vector<Eigen::Index> proven(items, -1);
+    std::vector<double> arm(static_cast<std::size_t>(dof));
+    // Check k is clear at waypoint i with clearance c. A point x of its moving body moves at
+    // |dx/dt| ≤ Σ_j |dq_j/dt| · dist(x, axis j), and dist(x, axis j) grows by no more than x
+    // moves relative to joint j's frame, which only the joints after j do: so x moves at most
+    // M = Σ_j A_j (r_j + M_{>j}) from the waypoint, A_j the path length of joint j since and
+    // r_j the distance from axis j there. Proven through the last waypoint with M < c.
+    auto prove = [&](std::size_t k, Eigen::Index i, double clearance, const State& s) {
+      const Advance& adv = advance[k];
+      const double c = clearance - 1e-9;  // far beyond rounding
+      proven[k] = i;
+      if (!(c > 0.0)) return;
+      const Body& body = bodies[static_cast<std::size_t>(adv.body)];
+      const Eigen::Vector3d centre = s.world[static_cast<std::size_t>(adv.body)].translation();
+      for (int j = adv.first; j < adv.last; ++j) {
+        const auto axis = s.axes.col(j);
+        arm[static_cast<std::size_t>(j)] =
+            (centre - axis.head<3>()).cross(axis.tail<3>()).norm() + body.real_radius;
+      }
+      auto motion = [&](Eigen::Index e) {
+        double m = 0.0;
+        for (int j = adv.last - 1; j >= adv.first; --j) {
+          m += (travelled(e, j) - travelled(i, j)) * (arm[static_cast<std::size_t>(j)] + m);
+        }
+        return m;
+      };
+      Eigen::Index lo = i, hi = n - 1;  // the last e with motion(e) < c: motion(i) = 0
+      while (lo < hi) {
+        const Eigen::Index mid = hi - (hi - lo) / 2;
+        if (motion(mid) < c) lo = mid; else hi = mid - 1;
+      }
+      proven[k] = lo;
+      if (adv.body != carried_body || k != static_cast<std::size_t>(carried_body) || lo + 1 >= n) return;
+      // The carried body against the obstacles, the check that runs most near the grid: the
+      // bound above sums each joint's share, and the wrist's shares largely cancel in the
+      // tool's real motion. From the tool's forward kinematics at each waypoint its real
+      // displacement D from waypoint i is known exactly, so a segment stays clear while
+      // D(start) + (that bound over the segment alone) < c.
+      const Eigen::Isometry3d from = s.world[static_cast<std::size_t>(adv.body)];
+      auto displacement = [&](Eigen::Index e) {
+        const Eigen::Isometry3d at_e =
+            to_isometry(robot->forward_kinematics(Eigen::VectorXd(q.row(e).transpose()))) * body.offset;
+        return (at_e.translation() - from.translation()).norm() +
+               body.radius * rotation_angle(from.linear(), at_e.linear());
+      };
+      double d = displacement(lo);
+      for (Eigen::Index e = lo + 1; e < n; ++e) {
+        double segment = 0.0, since = 0.0;  // this segment's bound; the whole bound since i
+        for (int j = adv.last - 1; j >= adv.first; --j) {
+          const double arm_now = arm[static_cast<std::size_t>(j)] + since;  // arm at any time
+          since += (travelled(e, j) - travelled(i, j)) * arm_now;
+          segment += (travelled(e, j) - travelled(e - 1, j)) * (arm_now + segment);
+        }
+        if (!(d + segment < c)) break;
+        proven[k] = e;
+        if (e + 1 < n) d = displacement(e);
+      }
+    };
+    std::vector<char> active(items, 0);
+    std::vector<Eigen::Index> exact_after(items, 0);
+    Eigen::Index all_proven = -1;  // min over proven
+    Clearance memory = clearance();
+    State previous;
+    Eigen::Index previous_index = -1;
+    bool previous_free = false;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (i <= all_proven && !measure_distance) {
+        previous_free = true;
+        continue;
+      }
+      State s = at(i, 0.0);
+      if (measure_distance) report.min_distance = min_distance(s.world, false, report.min_distance);
+      bool any = false;
+      for (std::size_t k = 0; k < items; ++k) {
+        active[k] = proven[k] < i;
+        any = any || active[k];
+      }
+      if (!any) {
+        previous_free = true;
+        previous = std::move(s);
+        previous_index = i;
+        continue;
+      }
+      if (continuous && i > 0 && previous_free) {
+        const Eigen::Index seg = i - 1;
+        if (previous_index != seg) previous = at(seg, 0.0);
+        State start = std::move(previous);
+        start.t = 0.0;
+        State end = s;
+        end.t = 1.0;
+        auto eval = [&](double t) { return at(seg, t); };
+        if (auto inner = bisect(start, end, 0, false, eval, bound, memory, &active)) {
+          note(seg, inner->first, inner->second);
+        }
+      }
+      std::optional<Hit> hit;
+      for (std::size_t k = 0; k < items && !hit; ++k) {
+        if (!active[k]) continue;
+        const bool body = k < bodies.size();
+        hit = body ? check_body(k, s.world, 0.0, &memory) : check_pair(k - bodies.size(), s.world, {});
+        if (hit) break;
+        double c = body ? body_clearance(k, s.world) : pair_clearance(k - bodies.size(), s.world);
+        // Near contact the bounding boxes say little (a tilted tile in the opening): FCL's
+        // distance then, less its tolerance, unless it has lately proven next to nothing.
+        if (c < kExactBelow && i >= exact_after[k]) {
+          const double d = body ? signed_distance(bodies[k].eroded_geometry, s.world[k], kExactBelow)
+                                : pair_distance(k - bodies.size(), s.world);
+          c = std::max(c, 0.999 * d - 1e-5);
+          prove(k, i, c, s);
+          if (proven[k] - i < 4) exact_after[k] = i + 8;
+        } else {
+          prove(k, i, c, s);
+        }
+      }
+      if (hit) note(i, 0.0, *hit);
+      // While the frames are at hand, renew the proofs about to end, so that fewer waypoints
+      // need frames of their own. A positive clearance proves waypoint i by itself.
+      for (std::size_t k = 0; k < items && !hit; ++k) {
+        if (active[k] || proven[k] >= i + kRenew) continue;
+        const double c = k < bodies.size() ? body_clearance(k, s.world)
+                                           : pair_clearance(k - bodies.size(), s.world);
+        if (!(c > 0.0)) continue;
+        const Eigen::Index before = proven[k];
+        prove(k, i, c, s);
+        proven[k] = std::max(before, proven[k]);
+      }
+      all_proven = *std::min_element(proven.begin(), proven.end());
+      previous = std::move(s);
+      previous_index = i;
       previous_free = !hit;
     }
     report.colliding_waypoints.assign(colliding.begin(), colliding.end());
@@ -762,11 +1064,12 @@ TubeReport Scene::check_cylinder(const GeneralizedCylinder& gc, int boundary_sam
   if (impl.objects.empty() || n < 2) return report;
   const int k = boundary_samples;
   // Boundary rings, one per section.
+  const Positions mesh = gc.mesh(k);  // the boundary points, k per section
   std::vector<std::vector<Eigen::Vector3d>> rings(static_cast<std::size_t>(n));
   for (Eigen::Index s = 0; s < n; ++s) {
     auto& ring = rings[static_cast<std::size_t>(s)];
     ring.reserve(static_cast<std::size_t>(k));
-    for (int j = 0; j < k; ++j) ring.push_back(gc.boundary_point(s, kTwoPi * j / k));
+    for (int j = 0; j < k; ++j) ring.push_back(mesh.row(s * k + j).transpose());
   }
   // Faces of a slab (two rings of k, the second offset by k): side quads as triangles and the
   // two caps as fans. GJK reads only the vertices (≤ 32: FCL searches them all).
@@ -781,6 +1084,7 @@ TubeReport Scene::check_cylinder(const GeneralizedCylinder& gc, int boundary_sam
   const int face_count = 2 * k + 2 * (k - 2);
   // Chunks of slabs share one broadphase query over their bounding box.
   constexpr Eigen::Index kChunk = 16;
+  std::vector<int> meeting;
   for (Eigen::Index c = 0; c + 1 < n; c += kChunk) {
     const Eigen::Index last = std::min(c + kChunk, n - 1);  // slabs c .. last − 1
     Eigen::AlignedBox3d box;
@@ -796,11 +1100,21 @@ TubeReport Scene::check_cylinder(const GeneralizedCylinder& gc, int boundary_sam
     if (candidates.obstacles.empty()) continue;
     std::sort(candidates.obstacles.begin(), candidates.obstacles.end());
     for (Eigen::Index s = c; s < last; ++s) {
-      auto vertices = std::make_shared<std::vector<Eigen::Vector3d>>(rings[static_cast<std::size_t>(s)]);
+      const auto& ring = rings[static_cast<std::size_t>(s)];
       const auto& next = rings[static_cast<std::size_t>(s + 1)];
+      // Only obstacles that no face axis of theirs (nor a world axis) separates from the
+      // slab's vertices go to GJK: a separating axis proves the hull misses the box.
+      meeting.clear();
+      for (const int o : candidates.obstacles) {
+        if (!vertices_separated(impl.slabs[static_cast<std::size_t>(o)], ring, next)) {
+          meeting.push_back(o);
+        }
+      }
+      if (meeting.empty()) continue;
+      auto vertices = std::make_shared<std::vector<Eigen::Vector3d>>(ring);
       vertices->insert(vertices->end(), next.begin(), next.end());
       const fcl::Convexd slab(vertices, face_count, faces);
-      for (const int o : candidates.obstacles) {
+      for (const int o : meeting) {
         const fcl::CollisionObjectd& obstacle = *impl.objects[static_cast<std::size_t>(o)];
         fcl::CollisionRequestd request;
         fcl::CollisionResultd result;
@@ -897,8 +1211,10 @@ SweepReport Scene::sweep_joints(const Eigen::MatrixXd& q_path, bool continuous,
     s.t = t;
     s.q = q_path.row(i).transpose();
     if (t > 0.0) s.q += t * (q_path.row(i + 1).transpose() - s.q);
-    s.tool = to_isometry(robot.forward_kinematics(s.q));
-    impl.frames(s.tool, robot.link_poses(s.q), s.world, false);
+    Pose tool;
+    const std::vector<Pose> links = robot.link_poses(s.q, tool, &s.axes);
+    s.tool = to_isometry(tool);
+    impl.frames(s.tool, links, s.world, false);
     return s;
   };
   // Chord bound per body from its primitive's centre and rotation, trusted only on short
@@ -914,7 +1230,8 @@ SweepReport Scene::sweep_joints(const Eigen::MatrixXd& q_path, bool continuous,
     }
     return grow;
   };
-  return impl.sweep(q_path.rows(), continuous, measure_distance, false, at, bound);
+  if (impl.advance.empty()) return impl.sweep(q_path.rows(), continuous, measure_distance, false, at, bound);
+  return impl.sweep_advancing(q_path, continuous, measure_distance, at, bound);
 }
 
 

@@ -94,6 +94,9 @@ class GeneralizedCylinder {
   GeneralizedCylinder() = default;
   void check_section(Eigen::Index s) const;
   double spline_radius(Eigen::Index s, double phi) const;  // whitened ρ(φ)
+  // boundary_radius / boundary_point in the direction (cos, sin) = (dx, dy), unchecked.
+  double radius_towards(Eigen::Index s, double dx, double dy) const;
+  Eigen::Vector3d point_towards(Eigen::Index s, double dx, double dy) const;
 
   AlignedSet aligned_;
   CylinderOptions options_;

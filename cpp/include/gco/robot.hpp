@@ -136,6 +136,11 @@ class Robot {
   std::vector<std::string> collision_links() const;
   /// World pose of each collision_links() entry at q.
   std::vector<Pose> link_poses(const Eigen::VectorXd& q) const;
+  /// link_poses(q), and the tool pose forward_kinematics(q) gives, from one pass of the chain.
+  /// With `joint_axes`, also each movable joint's axis in the world (6 × dof: a point on it,
+  /// its unit direction).
+  std::vector<Pose> link_poses(const Eigen::VectorXd& q, Pose& tool_pose,
+                               Eigen::Matrix<double, 6, Eigen::Dynamic>* joint_axes = nullptr) const;
   /// For each collision_links() entry, how many movable joints lie between base_link and it.
   /// Links whose counts differ by at most one are joined by one joint (or rigidly) and touch
   /// there by design: self-collision checks skip such pairs.
