@@ -22,6 +22,14 @@
 ///   from forward kinematics at the sub-segment ends (× 1.1) and trusted only once no joint moves
 ///   more than 0.05 rad in the sub-segment (the chord-to-arc error is then < 0.02 %). This is
 ///   conservative sub-sampling, not a formal bound on the arm's motion.
+/// - Joint paths skip what is proven clear (conservative advancement): a check (one body
+///   against the obstacles, or one pair) found clear at a waypoint gets a lower bound c on its
+///   distance there; while a bound on how far any point of the body can have moved since
+///   (revolute joints: Σ_j path length of q_j × its distance from axis j, that distance grown
+///   by the deeper joints' motion; for the carried component also its exact displacement at
+///   each waypoint) stays below c, it cannot touch, at the waypoints or between them, and is
+///   neither checked nor bisected. So every verdict is the one checking every waypoint gives;
+///   waypoints where every check is proven clear cost no forward kinematics.
 ///
 /// The robot itself (when set_robot was called, and robot_checks() is on, the default):
 /// - the carried component against every link's shapes except those of the holding links (the
