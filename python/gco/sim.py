@@ -26,7 +26,7 @@ from typing import Sequence
 
 import numpy as np
 
-from ._pose import compose, quat_angle, quat_rotate
+from ._pose import compose, quat_angle, quat_conj, quat_mul
 from .outcome import (COLLIDED, EXCEEDED_THRESHOLD, HIT_ROBOT, IK_FAILED, LEVEL_TILT, OUTCOMES,  # noqa: F401
                       SUCCESS, UNABLE_TO_PASS, Contact, Outcome, classify_outcome)
 from .worksite import SLAB, Worksite, is_grid
@@ -334,6 +334,9 @@ class World:
         half = self.tile_size / 2
         corners = np.array([[sx * half[0], sy * half[1], -half[2]]
                             for sx in (-1, 1) for sy in (-1, 1)])
+        # The four bottom corners as pure quaternions, one per column: quat_rotate's arithmetic
+        # on all four at once (numpy's elementwise operations round as the scalar ones do).
+        corner_quats = np.vstack([corners.T, np.zeros(len(corners))])
 
         self.set_joints(q_path[0])
         self.grasp()
@@ -356,9 +359,12 @@ class World:
                        positionGains=[0.3] * len(q), velocityGains=[1.0] * len(q))
             self._call(p.stepSimulation)
             tp = self.tile_pose()
-            low = float(np.min([tp[2] + quat_rotate(tp[3:], c)[2] for c in corners]))
+            low = float(np.min(tp[2] + quat_mul(quat_mul(tp[3:], corner_quats), quat_conj(tp[3:]))[2]))
             max_low = max(max_low, low)
-            near_seat = (np.linalg.norm(tp[:3] - target_tile[:3]) < seat_tolerance
+            offset = tp[:3] - target_tile[:3]
+            # |offset| >= its largest component: far from the seat without the norm.
+            near_seat = (float(np.max(np.abs(offset))) < seat_tolerance
+                         and np.linalg.norm(offset) < seat_tolerance
                          and quat_angle(tp[3:], target_tile[3:]) < math.radians(3))
             for c in self._contacts_now(k, t, contact_tolerance, tp):
                 if near_seat and c.part == "tile" and c.body.endswith("_flange"):
