@@ -26,7 +26,7 @@ from typing import Sequence
 
 import numpy as np
 
-from ._pose import compose, quat_angle, quat_conj, quat_mul
+from ._pose import compose, quat_angle
 from .outcome import (COLLIDED, EXCEEDED_THRESHOLD, HIT_ROBOT, IK_FAILED, LEVEL_TILT, OUTCOMES,  # noqa: F401
                       SUCCESS, UNABLE_TO_PASS, Contact, Outcome, classify_outcome)
 from .worksite import SLAB, Worksite, is_grid
@@ -42,6 +42,23 @@ def _core():
     from . import _core as core
 
     return core
+
+
+def _lowest(pose7, corners) -> float:
+    """min over the corners of pose7's z + quat_rotate(pose7's orientation, corner)'s z, with
+    quat_rotate's own operations in its order on Python floats (bit for bit the same, without
+    its arrays: this runs every physics step)."""
+    z0 = float(pose7[2])
+    qx, qy, qz, qw = (float(v) for v in pose7[3:])
+    low = math.inf
+    for vx, vy, vz in corners:
+        # m = quat_mul(q, (v, 0)), then the z of quat_mul(m, quat_conj(q))
+        mx = qw * vx + qx * 0.0 + qy * vz - qz * vy
+        my = qw * vy - qx * vz + qy * 0.0 + qz * vx
+        mz = qw * vz + qx * vy - qy * vx + qz * 0.0
+        mw = qw * 0.0 - qx * vx - qy * vy - qz * vz
+        low = min(low, z0 + (mw * -qz + mx * -qy - my * -qx + mz * qw))
+    return low
 
 
 def time_parameterize(q: np.ndarray, limits, velocity_scale: float = 1.0) -> np.ndarray:
@@ -334,9 +351,7 @@ class World:
         half = self.tile_size / 2
         corners = np.array([[sx * half[0], sy * half[1], -half[2]]
                             for sx in (-1, 1) for sy in (-1, 1)])
-        # The four bottom corners as pure quaternions, one per column: quat_rotate's arithmetic
-        # on all four at once (numpy's elementwise operations round as the scalar ones do).
-        corner_quats = np.vstack([corners.T, np.zeros(len(corners))])
+        corner_list = [tuple(float(v) for v in c) for c in corners]
 
         self.set_joints(q_path[0])
         self.grasp()
@@ -359,7 +374,7 @@ class World:
                        positionGains=[0.3] * len(q), velocityGains=[1.0] * len(q))
             self._call(p.stepSimulation)
             tp = self.tile_pose()
-            low = float(np.min(tp[2] + quat_mul(quat_mul(tp[3:], corner_quats), quat_conj(tp[3:]))[2]))
+            low = _lowest(tp, corner_list)
             max_low = max(max_low, low)
             offset = tp[:3] - target_tile[:3]
             # |offset| >= its largest component: far from the seat without the norm.
