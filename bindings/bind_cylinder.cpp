@@ -260,7 +260,8 @@ Whether p (3,) lies inside the tube, or a (N,) bool array for p of shape (N, 3).
       .def("sample", &GeneralizedCylinder::sample, py::arg("s"), py::arg("seed") = 0, R"doc(
 A (3,) point uniformly distributed inside section s, reproducible from ``seed``.
 )doc")
-      .def("mesh", &GeneralizedCylinder::mesh, py::arg("boundary_samples") = 64,
+      .def("mesh", py::overload_cast<int>(&GeneralizedCylinder::mesh, py::const_),
+           py::arg("boundary_samples") = 64,
            py::call_guard<py::gil_scoped_release>(), R"doc(
 (n * boundary_samples, 3) boundary points for plotting; row s * boundary_samples + j is g_s at
 angle 2πj / boundary_samples.

@@ -524,12 +524,46 @@ Eigen::Vector3d GeneralizedCylinder::sample(Eigen::Index s, std::uint64_t seed) 
 }
 
 Positions GeneralizedCylinder::mesh(int boundary_samples) const {
+  return mesh(boundary_samples, 0, sections());
+}
+
+double GeneralizedCylinder::radius_bound(Eigen::Index s) const {
+  check_section(s);
+  const double minr = options_.minimum_radius;
+  const int k = knots_[static_cast<std::size_t>(s)];
+  if (k == 0) return minr;
+  const double* theta = theta_.data() + s * stride_;
+  const double* rho = rho_.data() + s * stride_;
+  const double* slope = second_.data() + s * stride_;
+  // On each interval the Hermite cubic is a convex blend of the two knot values plus the slope
+  // terms, whose basis functions t(1 − t)² and t²(1 − t) stay below 4/27.
+  double top = 0.0;
+  for (int i = 0; i < k; ++i) {
+    const int j = (i + 1) % k;
+    const double h = (i + 1 < k ? theta[i + 1] : theta[0] + kTwoPi) - theta[i];
+    top = std::max(top, std::max(std::abs(rho[i]), std::abs(rho[j])) +
+                            4.0 / 27.0 * std::abs(h) * (std::abs(slope[i]) + std::abs(slope[j])));
+  }
+  // Unwhitening stretches by at most the larger scale; the frame axes may not be exactly unit.
+  const double stretch = std::max(std::abs(whitening_(s, 2)), std::abs(whitening_(s, 3))) /
+                         std::hypot(whitening_(s, 0), whitening_(s, 1));
+  const double axes = std::sqrt(frames_.row(s).segment<3>(3).squaredNorm() +
+                                frames_.row(s).segment<3>(6).squaredNorm());
+  return std::max(top * stretch, minr) * axes * (1.0 + 1e-9);
+}
+
+Positions GeneralizedCylinder::mesh(int boundary_samples, Eigen::Index first, Eigen::Index last) const {
+  if (first < 0 || last > sections() || first > last) {
+    throw std::invalid_argument("mesh: sections [" + std::to_string(first) + ", " +
+                                std::to_string(last) + ") not within [0, " +
+                                std::to_string(sections()) + ")");
+  }
   if (boundary_samples < 3 || boundary_samples > CylinderOptions::kMaxBoundarySamples) {
     throw std::invalid_argument("boundary_samples must be in [3, " +
                                 std::to_string(CylinderOptions::kMaxBoundarySamples) + "], got " +
                                 std::to_string(boundary_samples));
   }
-  Positions out(sections() * boundary_samples, 3);
+  Positions out((last - first) * boundary_samples, 3);
   // The directions once (the same values boundary_point computes from the angle).
   std::vector<double> dx(static_cast<std::size_t>(boundary_samples)), dy(dx.size());
   for (int j = 0; j < boundary_samples; ++j) {
@@ -537,9 +571,9 @@ Positions GeneralizedCylinder::mesh(int boundary_samples) const {
     dx[static_cast<std::size_t>(j)] = std::cos(angle);
     dy[static_cast<std::size_t>(j)] = std::sin(angle);
   }
-  for (Eigen::Index s = 0; s < sections(); ++s) {
+  for (Eigen::Index s = first; s < last; ++s) {
     for (int j = 0; j < boundary_samples; ++j) {
-      out.row(s * boundary_samples + j) =
+      out.row((s - first) * boundary_samples + j) =
           point_towards(s, dx[static_cast<std::size_t>(j)], dy[static_cast<std::size_t>(j)]).transpose();
     }
   }

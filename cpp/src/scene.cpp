@@ -1064,13 +1064,26 @@ TubeReport Scene::check_cylinder(const GeneralizedCylinder& gc, int boundary_sam
   if (impl.objects.empty() || n < 2) return report;
   const int k = boundary_samples;
   // Boundary rings, one per section.
-  const Positions mesh = gc.mesh(k);  // the boundary points, k per section
+  // Boundary rings, one per section, made only for the chunks that need them.
   std::vector<std::vector<Eigen::Vector3d>> rings(static_cast<std::size_t>(n));
-  for (Eigen::Index s = 0; s < n; ++s) {
-    auto& ring = rings[static_cast<std::size_t>(s)];
-    ring.reserve(static_cast<std::size_t>(k));
-    for (int j = 0; j < k; ++j) ring.push_back(mesh.row(s * k + j).transpose());
-  }
+  auto make_rings = [&](Eigen::Index first, Eigen::Index last) {  // sections [first, last]
+    const Positions mesh = gc.mesh(k, first, last + 1);
+    for (Eigen::Index s = first; s <= last; ++s) {
+      auto& ring = rings[static_cast<std::size_t>(s)];
+      if (!ring.empty()) continue;
+      ring.reserve(static_cast<std::size_t>(k));
+      for (int j = 0; j < k; ++j) ring.push_back(mesh.row((s - first) * k + j).transpose());
+    }
+  };
+  auto candidates_in = [&](const Eigen::AlignedBox3d& box) {
+    const Eigen::Vector3d extent = box.sizes().cwiseMax(1e-9);
+    fcl::CollisionObjectd probe(std::make_shared<fcl::Boxd>(extent),
+                                Eigen::Isometry3d(Eigen::Translation3d(box.center())));
+    probe.computeAABB();
+    CandidateData candidates;
+    impl.manager.collide(&probe, &candidates, candidate_callback);
+    return candidates.obstacles;
+  };
   // Faces of a slab (two rings of k, the second offset by k): side quads as triangles and the
   // two caps as fans. GJK reads only the vertices (≤ 32: FCL searches them all).
   auto faces = std::make_shared<std::vector<int>>();
@@ -1087,16 +1100,23 @@ TubeReport Scene::check_cylinder(const GeneralizedCylinder& gc, int boundary_sam
   std::vector<int> meeting;
   for (Eigen::Index c = 0; c + 1 < n; c += kChunk) {
     const Eigen::Index last = std::min(c + kChunk, n - 1);  // slabs c .. last − 1
+    // First a box from the axis and each section's radius bound (it holds the rings): most
+    // chunks meet nothing and need no rings at all.
+    Eigen::AlignedBox3d coarse;
+    for (Eigen::Index s = c; s <= last; ++s) {
+      const Eigen::Vector3d g = gc.axis().row(s).transpose();
+      const double r = gc.radius_bound(s);
+      coarse.extend(g - Eigen::Vector3d::Constant(r));
+      coarse.extend(g + Eigen::Vector3d::Constant(r));
+    }
+    if (candidates_in(coarse).empty()) continue;
+    make_rings(c, last);
     Eigen::AlignedBox3d box;
     for (Eigen::Index s = c; s <= last; ++s) {
       for (const auto& p : rings[static_cast<std::size_t>(s)]) box.extend(p);
     }
-    const Eigen::Vector3d extent = box.sizes().cwiseMax(1e-9);
-    fcl::CollisionObjectd probe(std::make_shared<fcl::Boxd>(extent),
-                                Eigen::Isometry3d(Eigen::Translation3d(box.center())));
-    probe.computeAABB();
     CandidateData candidates;
-    impl.manager.collide(&probe, &candidates, candidate_callback);
+    candidates.obstacles = candidates_in(box);
     if (candidates.obstacles.empty()) continue;
     std::sort(candidates.obstacles.begin(), candidates.obstacles.end());
     for (Eigen::Index s = c; s < last; ++s) {

@@ -391,3 +391,40 @@ TEST(GeneralizedCylinder, MeshShape) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(GeneralizedCylinder, RadiusBoundHoldsEveryBoundaryPointAndPartialMeshesAgree) {
+  // Irregular sections from scattered demonstrations (m = 7, radii and phases drawn): the
+  // bound is checked on 720 directions per section, and is not absurdly loose.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const Curve& c : {tubes::helix(), tubes::s_curve()}) {
+    AlignedSet set;
+    const int n = 60;
+    for (int i = 0; i < 7; ++i) {
+      const double r0 = 0.02 + 0.08 * u(rng), th = 6.283 * u(rng);
+      const auto one = tubes::tube(c, 1, n, [&](double x) { return r0 * (1 + 0.5 * std::sin(7 * x)); }, th);
+      set.positions.push_back(one.positions[0]);
+    }
+    const auto gc = GeneralizedCylinder::encode(set);
+    double loosest = 0.0;
+    for (Eigen::Index s = 0; s < gc.sections(); ++s) {
+      const double bound = gc.radius_bound(s);
+      double top = 0.0;
+      for (int j = 0; j < 720; ++j) {
+        top = std::max(top, (gc.boundary_point(s, 2 * kPi * j / 720) - gc.axis().row(s).transpose()).norm());
+      }
+      EXPECT_LE(top, bound) << "section " << s;
+      loosest = std::max(loosest, bound / top);
+    }
+    EXPECT_LT(loosest, 3.0);
+    const Positions all = gc.mesh(12), part = gc.mesh(12, 17, 40);
+    ASSERT_EQ(part.rows(), 23 * 12);
+    EXPECT_EQ(part, all.middleRows(17 * 12, 23 * 12));  // bit for bit
+    EXPECT_THROW(gc.mesh(12, 10, 5), std::invalid_argument);
+    EXPECT_THROW(gc.mesh(12, 0, gc.sections() + 1), std::invalid_argument);
+  }
+}
+
+}  // namespace

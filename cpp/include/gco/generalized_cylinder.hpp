@@ -84,6 +84,11 @@ class GeneralizedCylinder {
   Eigen::Vector3d sample(Eigen::Index s, std::uint64_t seed) const;
   /// Surface points for plotting: row s * boundary_samples + j is g_s at angle 2πj/boundary_samples.
   Positions mesh(int boundary_samples) const;
+  /// The same rows for sections [first, last) only (row (s − first) * boundary_samples + j).
+  Positions mesh(int boundary_samples, Eigen::Index first, Eigen::Index last) const;
+  /// No boundary point of section s lies farther than this from Γ(s) (a bound from the
+  /// spline's knot values and slopes, not a maximum).
+  double radius_bound(Eigen::Index s) const;
   const AlignedSet& demonstrations() const { return aligned_; }
   const CylinderOptions& options() const { return options_; }
   bool degenerate(Eigen::Index s) const;  ///< true when section s is the minimum-radius circle
