@@ -19,8 +19,9 @@ from pathlib import Path
 import numpy as np
 
 import gco
-from gco.experiments import (default_bundle, learn_bundle, phase1_cases, phase2_cases,
-                             planner_options)
+from gco.demos import default_bundle
+from gco.experiments import phase1_cases, phase2_cases
+from gco.skill import learn_bundle, planner_options
 from gco.worksite import load_worksite
 from _bench import machine
 
