@@ -223,21 +223,11 @@ def test_the_geometry_functions_from_python(worksite, ws):
 def test_the_kr120_reaches_every_seat_of_the_imperial_scene(ws):
     """IK at each seat and at a tilted pose under it, away from singularities, and no link in
     the grid at the seat (FCL, tile carried)."""
-    from gco._pose import quat_axis_angle
-    from gco.sim import seed_configuration
-    from test_worksite import _manipulability
+    from test_worksite import reached_cells
 
     robot = ws.robot()
     scene = ws.fcl_scene(robot)
-    for cell in ws.demonstration_cells + ws.target_cells:
-        _, tool = ws.cell_target(*cell)
-        for dz, tilt in [(0.0, 0.0), (-0.25, 45.0)]:
-            target = tool.copy()
-            target[2] += dz
-            target[3:] = quat_axis_angle((1, 1, 0), math.radians(tilt))
-            q = seed_configuration(robot, ws, target)
-            assert np.allclose(np.asarray(robot.forward_kinematics(q))[:3], target[:3], atol=1e-5)
-            assert _manipulability(robot, q) > 0.05, (cell, dz, tilt)
-            if dz == 0.0:
-                rep = scene.sweep_joints(np.array([q, q]), True, False)
-                assert rep.collision_free, (cell, rep.first.body, rep.first.obstacle)
+    for cell, dz, q in reached_cells(ws, robot):
+        if dz == 0.0:
+            rep = scene.sweep_joints(np.array([q, q]), True, False)
+            assert rep.collision_free, (cell, rep.first.body, rep.first.obstacle)

@@ -252,10 +252,11 @@ def _manipulability(robot, q, h=1e-6):
     return math.sqrt(max(0.0, np.linalg.det(J @ J.T)))
 
 
-def test_robot_reaches_every_cell_with_manipulability(ws):
+def reached_cells(ws, robot):
+    """Every cell's seat and a pose 0.25 m below it tilted 45 deg, each reached by IK with
+    manipulability: yields (cell, dz, q)."""
     from gco.sim import seed_configuration
 
-    robot = ws.robot()
     for cell in ws.demonstration_cells + ws.target_cells:
         _, tool = ws.cell_target(*cell)
         for dz, tilt in [(0.0, 0.0), (-0.25, 45.0)]:
@@ -265,6 +266,12 @@ def test_robot_reaches_every_cell_with_manipulability(ws):
             q = seed_configuration(robot, ws, target)
             assert np.allclose(np.asarray(robot.forward_kinematics(q))[:3], target[:3], atol=1e-5)
             assert _manipulability(robot, q) > 0.05, (cell, dz, tilt)
+            yield cell, dz, q
+
+
+def test_robot_reaches_every_cell_with_manipulability(ws):
+    for _ in reached_cells(ws, ws.robot()):
+        pass
 
 
 def test_every_target_adapts_its_groups_demonstration_cell(ws):
