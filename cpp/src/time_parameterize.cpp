@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -15,10 +16,24 @@ namespace gco {
 
 namespace {
 
-const Eigen::VectorXd& checked(const Eigen::VectorXd& t) {
+// Motion (rad) that may pass in no time: below it a step is rounding, not motion.
+constexpr double kMotionResolution = 1e-9;
+
+const Eigen::VectorXd& checked(const Eigen::VectorXd& t, const Eigen::MatrixXd& q) {
   if (!t.allFinite()) {
     throw std::invalid_argument("time_parameterize: the times overflow (velocity_scale or the "
                                 "limits are too small for this path)");
+  }
+  // A huge earlier segment (joint values of 1e308 rad) leaves times whose ulp is larger than a
+  // later segment's duration: that motion would happen in no time.
+  for (Eigen::Index k = 0; k + 1 < q.rows(); ++k) {
+    if (t(k + 1) == t(k) && (q.row(k + 1) - q.row(k)).cwiseAbs().maxCoeff() > kMotionResolution) {
+      char largest[32];
+      std::snprintf(largest, sizeof largest, "%.3g", q.cwiseAbs().maxCoeff());
+      throw std::invalid_argument("time_parameterize: segment " + std::to_string(k) +
+                                  " moves in no time: the path is too long for double-precision "
+                                  "times (joint values up to " + largest + " rad)");
+    }
   }
   return t;
 }
@@ -183,12 +198,12 @@ Eigen::VectorXd time_parameterize(const Eigen::MatrixXd& q, const Eigen::VectorX
           xvel(i) = std::min(xvel(i), sdot(i) * sdot(i) * f * f);
       }
     }
-    if (!violated) return checked(t);
+    if (!violated) return checked(t, q);
   }
   double worst = 0.0;
   for (Eigen::Index k = 0; k < n; ++k) worst = std::max(worst, accel_ratio(t, k));
   if (worst > 1.0) t *= std::sqrt(worst) * (1.0 + 1e-9);
-  return checked(t);
+  return checked(t, q);
 }
 
 Trajectory timed_trajectory(const Eigen::MatrixXd& q, const Eigen::VectorXd& velocity_limits,

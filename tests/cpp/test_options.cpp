@@ -115,4 +115,18 @@ TEST(TimeParameterize, ASingleSegmentRespectsTheVelocityLimit) {
   EXPECT_GE(t(1), 10.0 * (1 - 1e-12));
 }
 
+TEST(TimeParameterize, MotionLostBelowTheTimesResolutionIsAnError) {
+  // 1e300 rad first (finite times, ~1e300 s), then 0.3 rad: its fraction of a second is below
+  // the ulp of the time before it, so that joint would move in no time (the fuzz campaign's
+  // last silent wrong result). A path of ordinary size keeps every segment's time.
+  Eigen::MatrixXd path(3, 1);
+  path << 1e300, 0, 0.3;
+  EXPECT_THROW(gco::time_parameterize(path, Eigen::VectorXd::Ones(1), Eigen::VectorXd::Ones(1)),
+               std::invalid_argument);
+  path << 0, 1, 1.3;
+  const Eigen::VectorXd t =
+      gco::time_parameterize(path, Eigen::VectorXd::Ones(1), Eigen::VectorXd::Ones(1));
+  EXPECT_GT(t(2), t(1));
+}
+
 }  // namespace

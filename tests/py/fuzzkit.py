@@ -342,7 +342,7 @@ def case_time_parameterize(ctx: Context, src: Source) -> None:
         dt = np.diff(t)
         dq = np.abs(np.diff(np.asarray(q, float), axis=0))
         moving = dt > 0
-        if np.any(dq[~moving] > 0):
+        if np.any(dq[~moving] > 1e-9):  # below 1e-9 rad a step is rounding (documented)
             raise Wrong("a joint moves in zero time")
         if np.any(dq[moving] / dt[moving, None] > v * scale * (1 + 1e-6)):
             raise Wrong("a velocity limit is exceeded")

@@ -159,7 +159,8 @@ class Robot {
 /// the velocity change at every waypoint, starting and ending at rest, stays within the
 /// acceleration limit. velocity_scale in (0, 1] slows the whole motion uniformly in time
 /// (velocities × s, accelerations × s²). Throws std::invalid_argument on bad sizes, NaN or
-/// non-positive limits.
+/// non-positive limits, times that overflow, and a segment moving more than 1e-9 rad whose
+/// duration is lost below the resolution of the times before it (a path too long for doubles).
 Eigen::VectorXd time_parameterize(const Eigen::MatrixXd& q, const Eigen::VectorXd& velocity_limits,
                                   const Eigen::VectorXd& acceleration_limits,
                                   double velocity_scale = 1.0);
