@@ -622,20 +622,33 @@ struct Scene::Impl {
     return bisect(m, b, depth + 1, carried_only, eval, bound, memory, active);
   }
 
+  /// What a sweep found, in path order: every colliding waypoint and the first collision.
+  struct Findings {
+    const Impl& scene;
+    SweepReport report;
+    std::set<Eigen::Index> colliding;
+    Findings(const Impl& s, bool measure_distance) : scene(s) {
+      report.min_distance = measure_distance ? kInf : std::numeric_limits<double>::quiet_NaN();
+    }
+    void note(Eigen::Index i, double fraction, const Hit& hit) {
+      colliding.insert(i);
+      if (report.collision_free) {
+        report.collision_free = false;
+        report.first = scene.collision(hit, i, fraction);
+      }
+    }
+    SweepReport done() {
+      report.colliding_waypoints.assign(colliding.begin(), colliding.end());
+      return std::move(report);
+    }
+  };
+
   /// Runs a sweep over n waypoints. `at(i, t)` gives the state between waypoint i and i + 1.
   SweepReport sweep(Eigen::Index n, bool continuous, bool measure_distance, bool carried_only,
                     const std::function<State(Eigen::Index, double)>& at,
                     const std::function<std::vector<double>(const State&, const State&)>& bound) const {
-    SweepReport report;
-    report.min_distance = measure_distance ? kInf : std::numeric_limits<double>::quiet_NaN();
-    std::set<Eigen::Index> colliding;
-    auto note = [&](Eigen::Index i, double fraction, const Hit& hit) {
-      colliding.insert(i);
-      if (report.collision_free) {
-        report.collision_free = false;
-        report.first = collision(hit, i, fraction);
-      }
-    };
+    Findings found(*this, measure_distance);
+    SweepReport& report = found.report;
     State previous;
     bool previous_free = false;
     Clearance memory = clearance();
@@ -656,16 +669,15 @@ struct Scene::Impl {
         end.t = 1.0;
         auto eval = [&](double t) { return at(seg, t); };
         if (auto inner = bisect(start, end, 0, carried_only, eval, bound, memory)) {
-          note(seg, inner->first, inner->second);
+          found.note(seg, inner->first, inner->second);
         }
       }
       // Noticed in path order: waypoint i − 1, then segment (i − 1, i), then waypoint i.
-      if (hit) note(i, 0.0, *hit);
+      if (hit) found.note(i, 0.0, *hit);
       previous = std::move(s);
       previous_free = !hit;
     }
-    report.colliding_waypoints.assign(colliding.begin(), colliding.end());
-    return report;
+    return found.done();
   }
 
   /// A lower bound on the distance from eroded body i to every obstacle: per obstacle the
@@ -715,16 +727,8 @@ struct Scene::Impl {
                               const std::function<std::vector<double>(const State&, const State&)>& bound) const {
     const Eigen::Index n = q.rows();
     const Eigen::Index dof = q.cols();
-    SweepReport report;
-    report.min_distance = measure_distance ? kInf : std::numeric_limits<double>::quiet_NaN();
-    std::set<Eigen::Index> colliding;
-    auto note = [&](Eigen::Index i, double fraction, const Hit& hit) {
-      colliding.insert(i);
-      if (report.collision_free) {
-        report.collision_free = false;
-        report.first = collision(hit, i, fraction);
-      }
-    };
+    Findings found(*this, measure_distance);
+    SweepReport& report = found.report;
     // travelled(i, j): path length of joint j from waypoint 0 to waypoint i.
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> travelled(n, dof);
     travelled.row(0).setZero();
@@ -825,7 +829,7 @@ struct Scene::Impl {
         end.t = 1.0;
         auto eval = [&](double t) { return at(seg, t); };
         if (auto inner = bisect(start, end, 0, false, eval, bound, memory, &active)) {
-          note(seg, inner->first, inner->second);
+          found.note(seg, inner->first, inner->second);
         }
       }
       std::optional<Hit> hit;
@@ -847,7 +851,7 @@ struct Scene::Impl {
           prove(k, i, c, s);
         }
       }
-      if (hit) note(i, 0.0, *hit);
+      if (hit) found.note(i, 0.0, *hit);
       // While the frames are at hand, renew the proofs about to end, so that fewer waypoints
       // need frames of their own. A positive clearance proves waypoint i by itself.
       for (std::size_t k = 0; k < items && !hit; ++k) {
@@ -864,8 +868,7 @@ struct Scene::Impl {
       previous_index = i;
       previous_free = !hit;
     }
-    report.colliding_waypoints.assign(colliding.begin(), colliding.end());
-    return report;
+    return found.done();
   }
 };
 
@@ -1184,19 +1187,15 @@ std::optional<Collision> Scene::check_robot_clearance(const Eigen::VectorXd& q,
   std::vector<Eigen::Isometry3d> world;
   impl_->frames(to_isometry(impl_->robot->forward_kinematics(q)), impl_->robot->link_poses(q),
                 world, false);
-  for (const Pair& p : impl_->pairs) {
-    const auto a = static_cast<std::size_t>(p.first);
-    const auto b = static_cast<std::size_t>(p.second);
-    const Body& first = impl_->bodies[a];
-    // The eroded first body grown back by the tolerance is the real one; by clearance more for
-    // the carried component. Self pairs keep check_configuration's rule.
-    const double g = p.kind == CollisionKind::Robot ? impl_->tolerance + clearance : 0.0;
-    const Geometry grown = g > 0.0 ? make_geometry(first.kind, first.eroded, g) : first.eroded_geometry;
-    fcl::CollisionRequestd request;
-    fcl::CollisionResultd result;
-    fcl::collide(grown.get(), world[a], impl_->bodies[b].real_geometry.get(), world[b], request,
-                 result);
-    if (result.isCollision()) return impl_->collision(Hit{p.first, p.second, p.kind}, 0, 0.0);
+  // A pair is grown by the sum of its bodies' growths: the carried component's pairs by the
+  // tolerance (back to the real shape) plus the clearance; self pairs keep
+  // check_configuration's rule.
+  std::vector<double> grow(impl_->bodies.size(), 0.0);
+  if (impl_->carried_body >= 0) {
+    grow[static_cast<std::size_t>(impl_->carried_body)] = impl_->tolerance + clearance;
+  }
+  for (std::size_t k = 0; k < impl_->pairs.size(); ++k) {
+    if (auto hit = impl_->check_pair(k, world, grow)) return impl_->collision(*hit, 0, 0.0);
   }
   return std::nullopt;
 }
