@@ -52,13 +52,14 @@ def start_problem(planner, worksite, start, seed: int = 0) -> str | None:
     robot in itself. None when it can."""
     from .skill import planner_options
 
-    st = planner.check_start(np.asarray(start, float), planner_options("GCO", worksite, seed))
+    options = planner_options("GCO", worksite, seed)
+    st = planner.check_start(np.asarray(start, float), options)
     if not st.ik.ok():
         return f"IK fails at the start ({st.ik.status.name})"
     c = st.robot_contact
     if c is not None:
         if c.kind == "robot":
-            return f"{c.body} within {_core.PlannerOptions().start_clearance * 1e3:g} mm of {c.obstacle}"
+            return f"{c.body} within {options.start_clearance * 1e3:g} mm of {c.obstacle}"
         return f"{c.body} inside {c.obstacle}"
     return None
 
