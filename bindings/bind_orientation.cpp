@@ -150,7 +150,7 @@ The window excludes the shared start and end where the demonstrations coincide b
          const py::handle& plane_point, const py::handle& plane_normal,
          double component_half_diagonal, double window_begin, double window_end,
          const py::handle& trajectory, Spread spread, const py::handle& profile_start,
-         const py::handle& profile_final) {
+         const py::handle& profile_final, Eigen::Index anchored_from) {
         CriticalOptions o;
         o.policy = policy;
         o.k = k;
@@ -161,6 +161,7 @@ The window excludes the shared start and end where the demonstrations coincide b
         o.plane_normal = vector_arg(plane_normal, "plane_normal", 3);
         o.component_half_diagonal = component_half_diagonal;
         o.window = InsertionWindow{window_begin, window_end};
+        o.anchored_from = anchored_from;
         std::optional<Positions> traj;
         if (!trajectory.is_none()) {
           if (py::isinstance<Reproduction>(trajectory)) {
@@ -179,7 +180,7 @@ The window excludes the shared start and end where the demonstrations coincide b
       py::arg("window_begin") = InsertionWindow{}.begin,
       py::arg("window_end") = InsertionWindow{}.end, py::arg("trajectory") = py::none(),
       py::arg("spread") = Spread::Even, py::arg("profile_start") = py::none(),
-      py::arg("profile_final") = py::none(), R"doc(
+      py::arg("profile_final") = py::none(), py::arg("anchored_from") = -1, R"doc(
 Critical orientations (paper Fig. 13 and Table 2).
 
 Parameters
@@ -203,6 +204,9 @@ spread : Spread
     NearPlane with k > 0: Even, or Adaptive (see place_keys).
 profile_start, profile_final : (4,) quaternions, optional
     Adaptive only: the profile's first and last keys (default identity).
+anchored_from : int
+    Adaptive only: rows from here on belong to the goal anchoring, which slerps them to the
+    seat whatever the keys are, so no key is placed there (default -1: none).
 
 Returns
 -------

@@ -94,6 +94,7 @@ void InsertionWindow::check() const {
 
 void CriticalOptions::check() const {
   if (k < 0) fail("CriticalOptions", "k", ">= 0", k);
+  if (anchored_from < -1) fail("CriticalOptions", "anchored_from", "a row or -1 (none)", anchored_from);
   if (!plane_point.allFinite()) {
     throw std::invalid_argument("CriticalOptions.plane_point must be finite");
   }

@@ -217,6 +217,9 @@ CriticalOrientations critical_orientations(const GeneralizedCylinder& gc,
             "critical_orientations: component_half_diagonal must be >= 0 and finite");
       }
       if (options.k < 0) throw std::invalid_argument("critical_orientations: k must be >= 0");
+      if (options.anchored_from < -1) {
+        throw std::invalid_argument("critical_orientations: anchored_from must be a row or -1");
+      }
       const Eigen::Vector3d u = options.plane_normal / nn;
       std::vector<Eigen::Index> near;
       for (Eigen::Index i = 0; i < r; ++i) {
@@ -231,6 +234,11 @@ CriticalOrientations critical_orientations(const GeneralizedCylinder& gc,
         // The demos' mean at every near-plane waypoint is the reference the keys must follow.
         Quaternions reference = Quaternions::Zero(r, 4);
         for (const Eigen::Index i : near) set_quaternion(reference, i, section_average(aligned, offset + i));
+        if (options.anchored_from >= 0) {
+          near.erase(std::remove_if(near.begin(), near.end(),
+                                    [&](Eigen::Index i) { return i >= options.anchored_from; }),
+                     near.end());
+        }
         std::vector<Eigen::Index> forced;
         if (out.insertion >= 0) {
           forced.push_back(out.insertion);

@@ -395,8 +395,19 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
   const Eigen::Index n = positions.rows();
   Quaternions orientations(n, 4);
   CriticalOptions critical_options = options.critical;
+  // The seat the profile ends on (goal anchoring: the equivalent yaw nearest the demos'); the
+  // adaptive keys are placed for that profile and left out of the anchored rows.
+  const Eigen::Quaterniond seated =
+      options.anchor_goal ? seat_orientation(gc, target.orientation,
+                                             options.critical.plane_normal, options.seat_symmetry)
+                          : target.orientation;
   critical_options.profile_start = start.orientation;
-  critical_options.profile_final = target.orientation;
+  critical_options.profile_final = seated;
+  if (anchor.size() > 0) {
+    Eigen::Index row = 0;
+    while (row < anchor.size() && anchor(row) >= 1.0) ++row;
+    critical_options.anchored_from = row;
+  }
   if (options.insertion_before_plane) {
     const Eigen::Vector3d normal = options.critical.plane_normal.normalized();
     const Eigen::Index last = gc.sections() - 1;
@@ -428,10 +439,6 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
     plan.insertion = critical.insertion >= 0 ? critical.insertion + plan.connection : -1;
     for (auto& index : critical.indices) index += plan.connection;
     plan.critical_indices = critical.indices;
-    const Eigen::Quaterniond seated =
-        options.anchor_goal ? seat_orientation(gc, target.orientation,
-                                               options.critical.plane_normal, options.seat_symmetry)
-                            : target.orientation;
     orientations = orientation_profile(n, start.orientation, critical, seated);
     if (anchor.size() > 0) anchor_orientations(anchor, plan.connection, seated, orientations);
   } else {

@@ -1967,7 +1967,7 @@ def connect_start(demonstrations: AlignedSet, start: typing.Any, spacing: typing
     """
     Straight lines from the start pose (7,) to every demonstration's first sample, prepended.
     """
-def critical_orientations(gc: GeneralizedCylinder, policy: CriticalPolicy = CriticalPolicy.Single, k: typing.SupportsInt | typing.SupportsIndex = 0, plane_point: typing.Any = ..., plane_normal: typing.Any = ..., component_half_diagonal: typing.SupportsFloat | typing.SupportsIndex = 0.0, window_begin: typing.SupportsFloat | typing.SupportsIndex = 0.05, window_end: typing.SupportsFloat | typing.SupportsIndex = 0.95, trajectory: typing.Any = None, spread: Spread = Spread.Even, profile_start: typing.Any = None, profile_final: typing.Any = None) -> CriticalOrientations:
+def critical_orientations(gc: GeneralizedCylinder, policy: CriticalPolicy = CriticalPolicy.Single, k: typing.SupportsInt | typing.SupportsIndex = 0, plane_point: typing.Any = ..., plane_normal: typing.Any = ..., component_half_diagonal: typing.SupportsFloat | typing.SupportsIndex = 0.0, window_begin: typing.SupportsFloat | typing.SupportsIndex = 0.05, window_end: typing.SupportsFloat | typing.SupportsIndex = 0.95, trajectory: typing.Any = None, spread: Spread = Spread.Even, profile_start: typing.Any = None, profile_final: typing.Any = None, anchored_from: typing.SupportsInt | typing.SupportsIndex = -1) -> CriticalOrientations:
     """
     Critical orientations (paper Fig. 13 and Table 2).
     
@@ -1992,6 +1992,9 @@ def critical_orientations(gc: GeneralizedCylinder, policy: CriticalPolicy = Crit
         NearPlane with k > 0: Even, or Adaptive (see place_keys).
     profile_start, profile_final : (4,) quaternions, optional
         Adaptive only: the profile's first and last keys (default identity).
+    anchored_from : int
+        Adaptive only: rows from here on belong to the goal anchoring, which slerps them to the
+        seat whatever the keys are, so no key is placed there (default -1: none).
     
     Returns
     -------

@@ -77,6 +77,7 @@ TEST(Options, CylinderCriticalAndPlannerRangesAreEnforced) {
   expect_rejected<K>([](K& o) { o.plane_point.x() = kInf; }, "plane_point");
   expect_rejected<K>([](K& o) { o.component_half_diagonal = kInf; }, "component_half_diagonal");
   expect_rejected<K>([](K& o) { o.window = {0.5, 0.5}; }, "window");
+  expect_rejected<K>([](K& o) { o.anchored_from = -2; }, "anchored_from");
   using P = gco::PlannerOptions;
   expect_rejected<P>([](P& o) { o.connection_spacing = kInf; }, "connection_spacing");
   expect_rejected<P>([](P& o) { o.coplanar_tolerance = kNan; }, "coplanar_tolerance");

@@ -197,6 +197,39 @@ TEST(CriticalOrientations, PoliciesPickTheRightIndices) {
   EXPECT_THROW(critical_orientations(gc, every, &too_long), std::invalid_argument);
 }
 
+TEST(CriticalOrientations, AdaptiveKeysStayOutOfTheAnchoredRows) {
+  const int n = 400;
+  const auto set = tubes::tube(tubes::straight_line(), 4, n, pinched_radius);
+  const auto gc = GeneralizedCylinder::encode(set);
+  const Eigen::Index s_hat = insertion_point(gc);
+  CriticalOptions o;
+  o.policy = CriticalPolicy::NearPlane;
+  o.spread = Spread::Adaptive;
+  o.k = 5;
+  o.component_half_diagonal = 10.0;  // every section is near the plane
+  // The demos turn 0.5 rad about z; the profile ends on a seat a quarter turn beyond theirs (a
+  // square tile's equivalent yaw), so the slerp toward it departs most just before the end.
+  o.profile_start = Eigen::Quaterniond::Identity();
+  o.profile_final = Eigen::Quaterniond(Eigen::AngleAxisd(0.5 + M_PI / 2, Eigen::Vector3d::UnitZ()));
+  auto chosen = [&](const CriticalOptions& opts) {
+    auto idx = critical_orientations(gc, opts).indices;
+    idx.erase(std::remove(idx.begin(), idx.end(), s_hat), idx.end());
+    return idx;
+  };
+  // Between keys on the demos' uniform turn the slerp is exact, so one key ends the search:
+  // next to the final key, where the slerp toward the far seat departs most ...
+  const auto free_keys = chosen(o);
+  ASSERT_EQ(free_keys.size(), 1u);
+  EXPECT_EQ(free_keys.front(), n - 2);
+  // ... or, when the last 50 rows are the anchoring's, just before them.
+  o.anchored_from = n - 50;
+  const auto keys = chosen(o);
+  ASSERT_EQ(keys.size(), 1u);
+  EXPECT_EQ(keys.front(), n - 51);
+  o.anchored_from = -2;
+  EXPECT_THROW(critical_orientations(gc, o), std::invalid_argument);
+}
+
 TEST(OrientationProfile, PassesThroughTheCriticalOrientations) {
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     std::mt19937_64 rng(seed);

@@ -61,6 +61,9 @@ struct CriticalOptions {
   /// the final one, which orientation_profile is given); the planner fills them in.
   Eigen::Quaterniond profile_start = Eigen::Quaterniond::Identity();
   Eigen::Quaterniond profile_final = Eigen::Quaterniond::Identity();
+  /// Adaptive spread: rows from here on are the goal anchoring's (their orientation is slerped
+  /// to the seat whatever the keys say), so no key is spent there; -1: none. The planner fills it in.
+  Eigen::Index anchored_from = -1;
   Eigen::Vector3d plane_point = Eigen::Vector3d::Zero();     ///< a point of the installation plane
   Eigen::Vector3d plane_normal = Eigen::Vector3d::UnitZ();  ///< its normal (any length > 0)
   double component_half_diagonal = 0.0;  ///< half the largest bounding-box diagonal, metres

@@ -83,7 +83,9 @@ struct PlannerOptions {
   /// passes the seat along the plane normal (critical.plane_normal; the side the approach
   /// arrives from): noisy demos, each translated by its own noisy end, dip below it, and a tile
   /// below its seat is inside its supports. Applied to every method's positions (GC, GCT too)
-  /// and to GCO/GCOT orientations.
+  /// and to GCO/GCOT orientations. Adaptive critical orientations (Spread::Adaptive) are placed
+  /// for the profile that ends on that seat, and none in the anchored rows (w < 1), whose
+  /// orientation the anchoring sets whatever the keys say.
   bool anchor_goal = true;
   double anchor_length = 0.10;  ///< metres of axis over which η fades to 0 (> 0)
   double anchor_hold = 0.05;    ///< metres at the end already on the anchored path (>= 0)
