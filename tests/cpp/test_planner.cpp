@@ -357,3 +357,47 @@ TEST(Planner, ValidatesWithItsOwnRobotAndBase) {
   probe.add_obstacle(plate);
   EXPECT_TRUE(probe.check_configuration(robot.nominal_configuration()).has_value());
 }
+
+TEST(Planner, AdaptiveKeysAreNotSpentWhereTheGoalAnchoringSetsTheOrientation) {
+  const auto set = tube(0.05, 300, 0.5);
+  gco::PlannerOptions o;
+  o.method = gco::Method::GCO;
+  o.validate = false;
+  o.critical.policy = gco::CriticalPolicy::NearPlane;
+  o.critical.spread = gco::Spread::Adaptive;
+  o.critical.k = 5;
+  o.critical.plane_point = Eigen::Vector3d(0, 0, 2.2);
+  o.critical.component_half_diagonal = 1.0;  // every waypoint is near the plane
+  o.critical.window = {0.05, 0.3};  // ŝ early: the keys are what the test is about
+  // The seat turned 0.1 rad about z from the demos' end: the slerp toward it departs most at the
+  // end (a small turn, so the unanchored plan's last step stays within IK's joint step).
+  const Eigen::Quaterniond seat =
+      Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitZ()) * gco::quaternion_at(set.orientations[0], 299);
+  const auto target = pose(Eigen::Vector3d(1.3, 0, 2.2), seat);
+  // Arc length of the plan still to go at each waypoint.
+  auto remaining = [](const gco::Plan& plan) {
+    std::vector<double> r(plan.poses.size(), 0.0);
+    for (std::size_t i = plan.poses.size() - 1; i-- > 0;) {
+      r[i] = r[i + 1] + (plan.poses[i + 1].position - plan.poses[i].position).norm();
+    }
+    return r;
+  };
+  const double anchored = o.anchor_length + o.anchor_hold;
+  auto keys_in_anchored_rows = [&](const gco::Plan& plan) {
+    const auto r = remaining(plan);
+    int count = 0;
+    for (const Eigen::Index i : plan.critical_indices) {
+      if (i != plan.insertion && r[static_cast<std::size_t>(i)] < anchored - 0.01) ++count;
+    }
+    return count;
+  };
+  const auto plan = planner().plan(set, pose({1.33, 0.01, 1.7}), target, o);
+  ASSERT_EQ(plan.status, gco::PlanStatus::Ok) << gco::to_string(plan.status);
+  EXPECT_GT(plan.critical_indices.size(), 1u);
+  EXPECT_EQ(keys_in_anchored_rows(plan), 0);
+  // Without anchoring the same profile ends on that seat, and a key goes to the end.
+  o.anchor_goal = false;
+  const auto free_plan = planner().plan(set, pose({1.33, 0.01, 1.7}), target, o);
+  ASSERT_EQ(free_plan.status, gco::PlanStatus::Ok) << gco::to_string(free_plan.status);
+  EXPECT_GT(keys_in_anchored_rows(free_plan), 0);
+}
