@@ -153,8 +153,13 @@ void anchor_positions(const GeneralizedCylinder& gc, Eigen::Index first, const E
     const Eigen::RowVector3d axis = gc.axis().row(first + i);
     reproduced.row(i) = axis + w(i) * (reproduced.row(i) - axis) + (1.0 - w(i)) * shift;
     if (w(i) < 1.0) {
-      const double past = toward.dot(reproduced.row(i).transpose() - seat);
-      if (past < 0) reproduced.row(i) -= past * toward.transpose();
+      // Onto the seat's normal line: a component lowered between its supports moves along the
+      // normal, and the demos' mean drifts sideways there when their ends spread.
+      const Eigen::Vector3d d = reproduced.row(i).transpose() - seat;
+      const double along = n.dot(d);
+      const Eigen::Vector3d moved = seat + along * n + w(i) * (d - along * n);
+      const double past = toward.dot(moved - seat);
+      reproduced.row(i) = (past < 0 ? Eigen::Vector3d(moved - past * toward) : moved).transpose();
     }
   }
 }

@@ -73,9 +73,12 @@ struct PlannerOptions {
   /// it, and with 1.5 mm between tile and web it hits one. The seat is known from the scene
   /// (the target pose given to plan(), a measured seat when the cell was measured). Over the
   /// final approach, w(s) = smoothstep((r(s) − anchor_hold) / anchor_length) of the remaining
-  /// axis arc length r(s), each waypoint becomes Γ(s) + w (p(s) − Γ(s)) + (1 − w)(seat −
-  /// Γ(end)): η fades to 0 and the axis end slides onto the seat, so the plan ends on it exactly
-  /// and the last anchor_hold metres follow the demos' mean final approach. Oriented methods also
+  /// axis arc length r(s), each waypoint becomes q(s) = Γ(s) + w (p(s) − Γ(s)) + (1 − w)(seat −
+  /// Γ(end)): η fades to 0 and the axis end slides onto the seat, so the plan ends on it exactly.
+  /// Its offset from the seat across the plane normal is then scaled by w too, so the last
+  /// anchor_hold metres follow the demos' mean final approach along the normal through the seat:
+  /// a tile lowered between webs 1.5 mm away moves straight, and the mean of demos whose ends
+  /// spread drifts sideways there. Oriented methods also
   /// slerp the orientation toward the seated one by 1 − w; of the seat_symmetry yaws about the
   /// plane normal that look the same (a square tile 4, a rectangular one 2), the one nearest the
   /// demos' mean final orientation is taken, so anchoring never forces a twist. When the path is
