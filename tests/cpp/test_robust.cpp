@@ -330,4 +330,39 @@ TEST(GoalAnchoring, KeepsTheReproductionBeforeTheFinalApproachAndCanBeSwitchedOf
   EXPECT_THROW(planner.plan(set, pose(p0, q), pose(seat, q), o), std::invalid_argument);
 }
 
+TEST(GoalAnchoring, TheFinalApproachRunsDownTheSeatsNormalLine) {
+  // One demonstration slides 8 mm sideways over its last 40 samples (where the worker let go):
+  // the demos' mean drifts 2 mm there, more than a tile has between webs.
+  auto set = spread_tube(0.0);
+  auto& slid = set.positions[1];
+  const Index n = slid.rows();
+  for (Index s = n - 40; s < n; ++s) slid(s, 1) += 0.008 * static_cast<double>(s - (n - 40)) / 39.0;
+  const gco::Planner planner(gco::test::kr120(), gco::Scene());
+  const Eigen::Vector3d seat(1.3, 0.0, 2.2);
+  const Eigen::Quaterniond q = gco::quaternion_at(set.orientations[0], n - 1);
+  gco::PlannerOptions o;
+  o.method = gco::Method::GCO;
+  o.validate = false;
+  o.critical.policy = gco::CriticalPolicy::EverySection;
+  const auto plan = planner.plan(set, pose(Eigen::Vector3d(1.33, 0.01, 1.7), q), pose(seat, q), o);
+  ASSERT_EQ(plan.status, gco::PlanStatus::Ok) << gco::to_string(plan.status);
+  double remaining = 0.0, worst = 0.0;
+  int held = 0;
+  for (std::size_t i = plan.poses.size() - 1; i > 0; --i) {
+    if (remaining < o.anchor_hold - 1e-3) {  // the held rows: on the line, whatever the mean does
+      const Eigen::Vector3d d = plan.poses[i].position - seat;
+      worst = std::max(worst, std::hypot(d.x(), d.y()));
+      ++held;
+    }
+    remaining += (plan.poses[i].position - plan.poses[i - 1].position).norm();
+  }
+  EXPECT_GT(held, 10);
+  EXPECT_LT(worst, 1e-9);
+  // Before the anchoring the demos' own lateral motion is kept.
+  o.anchor_goal = false;
+  const auto paper = planner.plan(set, pose(Eigen::Vector3d(1.33, 0.01, 1.7), q), pose(seat, q), o);
+  const Eigen::Vector3d drift = paper.poses.back().position - paper.poses[paper.poses.size() - 20].position;
+  EXPECT_GT(std::hypot(drift.x(), drift.y()), 5e-4);
+}
+
 }  // namespace
