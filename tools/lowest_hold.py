@@ -18,13 +18,14 @@ from collections import Counter
 
 import numpy as np
 
+from gco._pose import pose, quat_axis_angle
 from gco.expert import Expert
 from gco.sim import seed_configuration
 from gco.worksite import load_worksite
 
 
 def level(p, yaw: float) -> np.ndarray:
-    return np.concatenate([p, [0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)]])
+    return pose(p, quat_axis_angle((0.0, 0.0, 1.0), yaw))
 
 
 def descent(robot, scene, start: np.ndarray, q0, out: np.ndarray, yaw: float, floor: float):
@@ -51,7 +52,8 @@ def main() -> None:
     ap.add_argument("--cart", type=float, default=1.15, help="cart height: tile top, m")
     args = ap.parse_args()
     ws = load_worksite(args.scene) if args.scene else load_worksite()
-    robot, scene, expert = ws.robot(), ws.fcl_scene(ws.robot()), Expert(ws)
+    robot, expert = ws.robot(), Expert(ws)
+    scene = ws.fcl_scene(robot)
     t = float(ws.tile_size[2])
     base = np.asarray(ws.base_pose[:2], float)
     print(f"{ws.path.name}: grid plane {ws.plane_height:.3f} m, robot base z {ws.base_pose[2]:.3f} m")

@@ -133,6 +133,13 @@ Eigen::VectorXd anchor_weights(const GeneralizedCylinder& gc, Eigen::Index first
   return w;
 }
 
+/// The first row the goal anchoring moves (w < 1); w.size() when none.
+Eigen::Index first_anchored(const Eigen::VectorXd& w) {
+  Eigen::Index row = 0;
+  while (row < w.size() && w(row) >= 1.0) ++row;
+  return row;
+}
+
 /// Eq. 3-5 with η faded to 0 and the axis end moved onto the seat (rows of `reproduced` lie on
 /// sections first, first + 1, ...).
 /// The seat also ends the approach along the plane normal: an anchored waypoint (w < 1) never
@@ -144,8 +151,7 @@ void anchor_positions(const GeneralizedCylinder& gc, Eigen::Index first, const E
   const Eigen::Index last = gc.sections() - 1;
   const Eigen::RowVector3d shift = seat.transpose() - gc.axis().row(last);
   // The side the approach arrives from: where the axis is where anchoring begins.
-  Eigen::Index begin = 0;
-  while (begin + 1 < w.size() && w(begin) >= 1.0) ++begin;
+  const Eigen::Index begin = std::min(first_anchored(w), w.size() - 1);
   const Eigen::Vector3d n = plane_normal.normalized();
   const double side = n.dot(gc.axis().row(first + begin).transpose() - gc.axis().row(last).transpose());
   const Eigen::Vector3d toward = side >= 0 ? n : Eigen::Vector3d(-n);
@@ -408,11 +414,7 @@ Plan Planner::plan(const AlignedSet& demonstrations, const Pose& start, const Po
                           : target.orientation;
   critical_options.profile_start = start.orientation;
   critical_options.profile_final = seated;
-  if (anchor.size() > 0) {
-    Eigen::Index row = 0;
-    while (row < anchor.size() && anchor(row) >= 1.0) ++row;
-    critical_options.anchored_from = row;
-  }
+  if (anchor.size() > 0) critical_options.anchored_from = first_anchored(anchor);
   if (options.insertion_before_plane) {
     const Eigen::Vector3d normal = options.critical.plane_normal.normalized();
     const Eigen::Index last = gc.sections() - 1;

@@ -22,8 +22,8 @@ using gco::Robot;
 using gco::Scene;
 using gco::test::make_box;
 using gco::test::kr120;
+using gco::test::tile_in_tool;
 
-OrientedBox tile_in_tool() { return make_box("tile", {0.595, 0.595, 0.015}, {0, 0, 0.0075}); }
 
 Eigen::Vector3d shape_centre(const Robot& robot, const Eigen::VectorXd& q, const gco::LinkShape& s) {
   const auto links = robot.collision_links();

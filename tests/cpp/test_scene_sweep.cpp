@@ -30,10 +30,10 @@ using gco::Robot;
 using gco::Scene;
 using gco::test::kr120;
 using gco::test::make_box;
+using gco::test::tile_in_tool;
 
 constexpr double kTol = 5e-4;  // the scene's default contact tolerance
 
-OrientedBox tile() { return make_box("tile", {0.595, 0.595, 0.015}, {0, 0, 0.0075}); }
 
 /// The scene's contract written out: a body eroded by `erode` on every face, never below half.
 std::shared_ptr<fcl::CollisionGeometryd> shape(LinkShape::Kind kind, const Eigen::Vector3d& size,
@@ -69,7 +69,7 @@ struct BruteForce {
 
   BruteForce(const Robot& r, const std::vector<OrientedBox>& obstacles, double erode) : robot(r), boxes(obstacles) {
     for (const auto& b : boxes) box_shapes.push_back(std::make_shared<fcl::Boxd>(b.size));
-    const OrientedBox t = tile();
+    const OrientedBox t = tile_in_tool();
     bodies.push_back({shape(LinkShape::Kind::Box, t.size, erode), shape(LinkShape::Kind::Box, t.size, 0),
                       -1, t.pose.isometry()});
     const auto links = robot.collision_links();
@@ -157,7 +157,7 @@ TEST(SceneSweep, EveryWaypointVerdictIsTheBruteForceOne) {
     const auto obstacles = clutter(rng);
     Scene scene;
     scene.add_obstacles(obstacles);
-    scene.set_carried(tile());
+    scene.set_carried(tile_in_tool());
     scene.set_robot(robot);
     const BruteForce brute(robot, obstacles, kTol);
     for (int path = 0; path < 5; ++path) {
@@ -185,7 +185,7 @@ TEST(SceneSweep, ContinuousReportsEveryContactDenseSamplingFinds) {
   const auto obstacles = clutter(rng);
   Scene scene;
   scene.add_obstacles(obstacles);
-  scene.set_carried(tile());
+  scene.set_carried(tile_in_tool());
   scene.set_robot(robot);
   // Penetrations deeper than tolerance + resolution (and a margin) are found between waypoints.
   const BruteForce deep(robot, obstacles, kTol + scene.resolution() + 1e-4);
