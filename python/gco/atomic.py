@@ -17,8 +17,11 @@ import numpy as np
 @contextlib.contextmanager
 def replacing(path: str | Path, suffix: str = ".tmp") -> Iterator[Path]:
     """Yields a temporary path beside `path`; on success it replaces `path`, readable as a
-    normal data file (mkstemp's 0600 widened by the umask); on error it is removed."""
+    normal data file (mkstemp's 0600 widened by the umask); on error it is removed. Only a
+    regular file is ever replaced: ValueError for a FIFO, a device or a directory at `path`."""
     path = Path(path)
+    if (path.exists() or path.is_symlink()) and not path.is_file():
+        raise ValueError(f"{path} exists and is not a regular file: refusing to replace it")
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name, suffix=suffix)
     os.close(fd)

@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from .cliargs import (MAX_JOBS, MAX_PER_CELL, MAX_ROUNDS, MAX_STARTS, Parser, bounded_float, bounded_int,
-                      output_dir, output_file, run, seed)
+                      output_dir, output_file, path_arg, run, seed)
 
 
 def _cell(text: str) -> tuple[int, int]:
@@ -205,7 +205,8 @@ def _plan(args) -> int:
     cell = tuple(args.cell)
     ws.cell_center(*cell)
     _warn_failing(ws, [cell], "target")
-    raw = load_demonstrations(args.demos or default_bundle())
+    bundle = args.demos or default_bundle()
+    raw = load_demonstrations(bundle)
     choice = None
     if args.skill_cell:
         skill_cell = tuple(args.skill_cell)
@@ -271,7 +272,8 @@ def _plan(args) -> int:
     approved = None
     if plan.status == _core.PlanStatus.Ok:
         approved = True if ask_in_loop else decide(plan)
-    rec = plan_record(plan, ws, cell, start, robot=robot,
+    rec = plan_record(plan, ws, cell, start, robot=robot, demonstrations=raw,
+                      demonstrations_path=bundle,
                       extra=dict(approved=bool(approved), skill_cell=list(skill_cell),
                                  refinement=res.as_dict(),
                                  **({} if choice is None else {"skill_choice": choice.as_dict()})))
@@ -297,20 +299,10 @@ def _preview(args) -> int:
 
 
 def _execute(args) -> int:
-    from .planfile import load_plan
+    from .binding import checked_plan
     from .sim import World
-    from .worksite import load_worksite
 
-    rec = load_plan(args.plan)
-    ws = load_worksite(args.scene or rec.scene)
-    if not rec.approved and not args.force:
-        print(f"gco execute: {args.plan} was not approved (plan status {rec.status}); "
-              "approve it with `gco plan --approve` or pass --force", file=sys.stderr)
-        return 1
-    robot = ws.robot()
-    if rec.joints.shape[1] != robot.dof:
-        raise ValueError(f"{args.plan}: joints have {rec.joints.shape[1]} columns, the robot "
-                         f"has {robot.dof}")
+    rec, ws, robot, _ = checked_plan(args.plan, args.scene, force=args.force)
     tr = rec.trajectory  # the exported trajectory, played as it is exported
     with World(ws, gui=args.gui) as world:
         out = world.execute(rec.joints if tr is None else tr.positions, rec.cell, robot=robot,
@@ -324,7 +316,8 @@ def _execute(args) -> int:
 def _export(args) -> int:
     from .export import export
 
-    written = export(args.plan, args.format, args.out, force=args.force,
+    written = export(args.plan, args.format, args.out, force=args.force, scene=args.scene,
+                     replace=args.replace,
                      **({"krl_motion": args.krl_motion} if args.krl_motion else {}))
     print(written.summary)
     return 0
@@ -355,7 +348,7 @@ def main(argv: list[str] | None = None) -> int:
                        "start and cell (GCOT), validate, execute in PyBullet, write figures")
     d.add_argument("--out", default="out", help="directory for the figures (default out/)")
     d.add_argument("--scene", default=None, help="worksite TOML (default ceiling_t24.toml)")
-    d.add_argument("--demos", default=None, help="demonstration bundle (default data/demos)")
+    d.add_argument("--demos", type=path_arg, default=None, help="demonstration bundle (default data/demos)")
     d.add_argument("--cell", type=_cell, default=None, help="target cell ROW,COL (default: the "
                    "scene's first target cell)")
     d.add_argument("--seed", type=seed, default=0, help="seed of the start sampler (default 0)")
@@ -385,7 +378,7 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--methods", nargs="+", default=None, help="methods to run, e.g. GC GCO-1 "
                    "GCO-204 GCO-near GCO-every GCT GCOT")
     e.add_argument("--scene", default=None, help="worksite TOML (default ceiling_t24.toml)")
-    e.add_argument("--demos", default=None, help="demonstration bundle (default data/demos)")
+    e.add_argument("--demos", type=path_arg, default=None, help="demonstration bundle (default data/demos)")
     e.add_argument("--quiet", action="store_true", help="no progress bar or table")
     e.add_argument("--scenes", nargs="+", default=None, help="hitl: obstacle scene files "
                    "(default: duct_over_cell, sprinkler_pipe and cable_tray in assets/scenes)")
@@ -433,7 +426,7 @@ def main(argv: list[str] | None = None) -> int:
     pl.add_argument("--cell", type=_cell, required=True, help="target cell ROW,COL")
     pl.add_argument("--out", type=_plan_path, required=True, help="plan file (.json or .npz)")
     pl.add_argument("--scene", default=None, help="worksite TOML (default ceiling_t24.toml)")
-    pl.add_argument("--demos", default=None, help="demonstration bundle (default data/demos)")
+    pl.add_argument("--demos", type=path_arg, default=None, help="demonstration bundle (default data/demos)")
     pl.add_argument("--start", type=_pose7, default=None, help="start tool pose x,y,z[,qx,qy,qz,"
                     "qw] (default: sampled outside the cylinder from --seed)")
     pl.add_argument("--skill-cell", type=_cell, default=None, help="demonstration cell to adapt "
@@ -468,11 +461,12 @@ def main(argv: list[str] | None = None) -> int:
     pv.set_defaults(func=_preview)
 
     ex = sub.add_parser("execute", help="execute an approved plan file in PyBullet; exit 0 on "
-                        "success, 1 on a failed outcome, 2 on bad arguments")
+                        "success, 1 on a failed outcome, 2 on bad input or a refusal")
     ex.add_argument("plan", type=_plan_path, help="plan file (.json or .npz)")
     ex.add_argument("--scene", default=None, help="worksite TOML (default: the plan's scene)")
     ex.add_argument("--gui", action="store_true", help="PyBullet GUI (needs a display)")
-    ex.add_argument("--force", action="store_true", help="execute a plan that was not approved")
+    ex.add_argument("--force", action="store_true", help="execute a plan that was not approved, "
+                    "or whose scene or URDF changed (never one that fails its checks)")
     ex.set_defaults(func=_execute)
 
     from .export import FORMATS
@@ -482,7 +476,12 @@ def main(argv: list[str] | None = None) -> int:
     xp.add_argument("plan", type=_plan_path, help="plan file (.json or .npz)")
     xp.add_argument("--format", required=True, help=f"one of {', '.join(FORMATS)}")
     xp.add_argument("--out", required=True, help="output file (krl: the .src; its .dat beside it)")
-    xp.add_argument("--force", action="store_true", help="export a plan that was not approved")
+    xp.add_argument("--scene", default=None, help="worksite TOML (default: the plan's scene); "
+                    "a scene other than the one it was planned on is refused")
+    xp.add_argument("--force", action="store_true", help="export a plan that was not approved, "
+                    "or whose scene or URDF changed (never one that fails its checks)")
+    xp.add_argument("--replace", action="store_true", help="ros2-bag: replace an existing bag "
+                    "directory (one that holds only a rosbag2 bag)")
     xp.add_argument("--krl-motion", choices=("SPTP", "PTP"), default=None, help="krl: SPTP "
                     "spline (KSS 8.3+, default) or PTP ... C_PTP (older controllers)")
     xp.set_defaults(func=_export)

@@ -58,6 +58,14 @@ def bounded_float(lo: float, hi: float) -> Callable[[str], float]:
 seed = bounded_int(0, MAX_SEED)
 
 
+def path_arg(text: str) -> str:
+    """An argparse type: a path, which an empty argument is not (it would read the current
+    directory, or fall back to a default silently)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("expected a path, got an empty argument")
+    return text
+
+
 def _probe_writable(directory: Path, what: str, path: str) -> None:
     """Creates and removes a file in the nearest existing ancestor of `directory`, the way
     gco.atomic will write there (a permission bit can lie, e.g. in /proc or for root)."""

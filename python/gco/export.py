@@ -50,27 +50,79 @@ class Written:
     report: dict = field(default_factory=dict)
 
 
-def export(plan_path, fmt: str, out, force: bool = False, **options) -> Written:
-    """Reads plan file `plan_path` and writes its trajectory to `out` in format `fmt`."""
-    from .planfile import load_plan
+def export(plan_path, fmt: str, out, force: bool = False, scene=None, replace: bool = False,
+           **options) -> Written:
+    """Reads plan file `plan_path` and writes its trajectory to `out` in format `fmt`.
+
+    The plan is checked as gco.binding.checked_plan does (schema and robot always; approval and
+    the binding to its scene and URDF unless `force`), and `out` before anything is written:
+    a file output replaces only a regular file; the bag's directory must not exist or be empty,
+    or with `replace` hold only a rosbag2 bag."""
+    from .binding import checked_plan
 
     if fmt not in FORMATS:
         raise ValueError(f"unknown format {fmt!r}; the formats are {', '.join(FORMATS)}")
-    rec = load_plan(plan_path)
-    if not rec.approved and not force:
-        raise ValueError(f"{plan_path} was not approved (plan status {rec.status}); approve it "
-                         "with `gco plan --approve` or pass --force")
+    out = Path(out)
+    if fmt == "ros2-bag":
+        bag_target(out, replace)
+    else:
+        for p in outputs(fmt, out):
+            file_target(p)
+    rec, ws, robot, _ = checked_plan(plan_path, scene, force=force)
     if rec.trajectory is None:
         raise ValueError(f"{plan_path} has no trajectory (plan status {rec.status}): only a "
                          "collision-free plan is timed; re-plan it")
-    out = Path(out)
     if fmt == "ros2-bag":
-        return write_bag(rec, out)
+        return write_bag(rec, out, replace=replace)
     if fmt == "ros2-yaml":
         return write_yaml(rec, out)
     if fmt == "krl":
-        return write_krl(rec, out, **options)
+        return write_krl(rec, out, worksite=ws, robot=robot, **options)
     return write_csv(rec, out)
+
+
+def outputs(fmt: str, out: Path) -> list[Path]:
+    """The files format `fmt` writes for `out` (KRL: the .src and its .dat; YAML: the message
+    and the action goal)."""
+    if fmt == "krl":
+        krl_module_name(out)
+        return [out, out.with_suffix(".dat")]
+    if fmt == "ros2-yaml":
+        return [out, out.with_name(out.stem + ".goal" + out.suffix)]
+    return [out]
+
+
+def file_target(path: Path) -> None:
+    """ValueError unless `path` is absent or a regular file (a FIFO, a device or a directory
+    there is never replaced), or a name with a control character (it is written into comments)."""
+    if re.search(r"[\x00-\x1f\x7f]", str(path)):
+        raise ValueError(f"{str(path)!r}: a file name with a control character")
+    if (path.exists() or path.is_symlink()) and not path.is_file():
+        raise ValueError(f"{path} exists and is not a regular file: refusing to replace it")
+
+
+#: what a rosbag2 directory holds; a directory with anything else is a user's, never replaced
+_BAG_FILES = re.compile(r"^(metadata\.yaml|.*\.(db3|db3-shm|db3-wal|mcap))$")
+
+
+def bag_target(out: Path, replace: bool) -> None:
+    """ValueError unless the bag directory `out` may be written: absent or empty, or (with
+    `replace`) a directory that holds only a rosbag2 bag."""
+    if not (out.exists() or out.is_symlink()):
+        return
+    if out.is_symlink() or not out.is_dir():
+        raise ValueError(f"{out} exists and is not a directory: refusing to replace it")
+    entries = [p for p in out.iterdir()]
+    if not entries:
+        return
+    if not replace:
+        raise ValueError(f"{out} exists and is not empty: choose another --out, or pass "
+                         "--replace to replace the bag in it")
+    foreign = [p.name for p in entries if not (p.is_file() and _BAG_FILES.match(p.name))]
+    if foreign or not (out / "metadata.yaml").is_file():
+        what = ", ".join(foreign[:3]) or "no metadata.yaml"
+        raise ValueError(f"{out} holds more than a rosbag2 bag ({what}): refusing to replace it "
+                         "even with --replace")
 
 
 def _names(rec) -> list[str]:
@@ -123,11 +175,13 @@ def _typestore():
     return get_typestore(Stores.ROS2_HUMBLE)
 
 
-def write_bag(rec, out: Path) -> Written:
+def write_bag(rec, out: Path, replace: bool = False) -> Written:
     """A rosbag2 directory `out` with the one message, written beside it and moved into place
-    (an existing bag of that name is replaced only once the new one is complete)."""
+    (:func:`bag_target` decides whether an existing `out` may be replaced; it is replaced
+    only once the new bag is complete)."""
     from rosbags.rosbag2 import Writer
 
+    bag_target(out, replace)
     typestore = _typestore()
     msg = joint_trajectory_message(rec, typestore)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -137,10 +191,8 @@ def write_bag(rec, out: Path) -> Written:
         with Writer(tmp, version=8) as writer:
             conn = writer.add_connection(TOPIC, JOINT_TRAJECTORY, typestore=typestore)
             writer.write(conn, 0, typestore.serialize_cdr(msg, JOINT_TRAJECTORY))
-        old = None
         if out.exists():
-            old = work / "old"
-            os.replace(out, old)
+            os.replace(out, work / "old")
         os.replace(tmp, out)
     finally:
         shutil.rmtree(work, ignore_errors=True)
@@ -230,11 +282,24 @@ def chord_deviation(q: np.ndarray, t: np.ndarray, kept: np.ndarray) -> np.ndarra
     return np.column_stack([np.interp(t, t[kept], q[kept, j]) for j in range(q.shape[1])])
 
 
-def _krl_name(stem: str) -> str:
-    name = re.sub(r"[^A-Za-z0-9_]", "_", stem)
-    if not name or not name[0].isalpha():
-        name = "gco_" + name
-    return name[:24]
+#: KRL's rules for a module name (KSS 8: at most 24 characters, letters, digits and _, not
+#: starting with a digit; $ is kept for system variables)
+KRL_NAME_RULES = ((re.compile(r"^.{1,24}$"), "at most 24 characters"),
+                  (re.compile(r"^[A-Za-z0-9_]*$"), "only letters A-Z, digits and _"),
+                  (re.compile(r"^[^0-9]"), "not starting with a digit"))
+
+
+def krl_module_name(out: Path) -> str:
+    """The KRL module name of `out`: its file name without .src, which the controller requires
+    to equal the DEF's name. ValueError naming the rule a name breaks."""
+    if out.suffix.lower() != ".src":
+        raise ValueError(f"{out}: a KRL program ends in .src (its .dat is written beside it)")
+    name = out.stem
+    for rule, what in KRL_NAME_RULES:
+        if not rule.match(name):
+            raise ValueError(f"{out}: {name!r} cannot be a KRL module name, which the file's "
+                             f"name must be: {what}")
+    return name
 
 
 def _abc(quat) -> tuple[float, float, float]:
@@ -266,7 +331,7 @@ def _percent(ratio: float) -> int:
 
 def write_krl(rec, out: Path, krl_motion: str = "SPTP", tolerance_deg: float = KRL_TOLERANCE_DEG,
               min_motion_s: float = KRL_MIN_MOTION_S, start_velocity: int = KRL_START_VELOCITY,
-              max_velocity=None, max_acceleration=None, robot=None) -> Written:
+              max_velocity=None, max_acceleration=None, robot=None, worksite=None) -> Written:
     """A KRL module: ``out`` (.src) and ``out.with_suffix('.dat')``.
 
     - Frames: ``$TOOL`` is the tcp in tool0 (the controller's flange system, z out of the
@@ -292,8 +357,7 @@ def write_krl(rec, out: Path, krl_motion: str = "SPTP", tolerance_deg: float = K
         raise ValueError(f"start_velocity must be a percentage in [1, 100], got {start_velocity}")
     if not tolerance_deg > 0 or not min_motion_s >= 0:
         raise ValueError("tolerance_deg must be > 0 and min_motion_s >= 0")
-    if out.suffix.lower() != ".src":
-        raise ValueError(f"{out}: a KRL program ends in .src (its .dat is written beside it)")
+    name = krl_module_name(out)
     tr = rec.trajectory
     names = _names(rec)
     if len(names) != 6:
@@ -308,7 +372,8 @@ def write_krl(rec, out: Path, krl_motion: str = "SPTP", tolerance_deg: float = K
     dev_deg = float(np.degrees(np.abs(chord - q).max()))
     import copy
 
-    robot = copy.copy(robot) if robot is not None else load_worksite(rec.scene).robot()
+    worksite = worksite if worksite is not None else load_worksite(rec.scene)
+    robot = copy.copy(robot) if robot is not None else worksite.robot()
     if rec.base_pose is not None:
         robot.base_pose = np.asarray(rec.base_pose, float)
     dev_mm = float(1000 * np.linalg.norm(np.asarray(robot.forward_kinematics(chord))[:, :3]
@@ -321,14 +386,13 @@ def write_krl(rec, out: Path, krl_motion: str = "SPTP", tolerance_deg: float = K
     from . import _core
     from ._pose import compose, inverse
 
-    tool0 = _core.Robot.from_urdf_file(str(load_worksite(rec.scene).urdf), robot.base_link, "tool0")
+    tool0 = _core.Robot.from_urdf_file(str(worksite.urdf), robot.base_link, "tool0")
     tool0.base_pose = np.asarray(robot.base_pose, float)
     q_mid = q[len(q) // 2]
     tool = compose(inverse(np.asarray(tool0.forward_kinematics(q_mid))),
                    np.asarray(robot.forward_kinematics(q_mid)))
     base = inverse(np.asarray(robot.base_pose, float))
 
-    name = _krl_name(out.stem)
     dat = out.with_suffix(".dat")
     rows_dat = ["&ACCESS RVP", "&REL 1", f"DEFDAT {name} PUBLIC",
                 f"; written by gco export: {rec.method} plan for cell {list(rec.cell)}, "

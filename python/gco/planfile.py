@@ -1,23 +1,27 @@
 """Plan files: the typed plan record (:class:`PlanRecord`), its reader and its writer.
 
 A plan file is what leaves the planner: the joint path, the tool poses it reaches, the timed
-trajectory a controller is sent, the validation result and the approval. JSON (``.json``, nested
-lists) or NPZ (``.npz``, arrays plus the rest as JSON text), both written atomically.
+trajectory a controller is sent, the validation result, what it was planned from and the
+approval. JSON (``.json``, nested lists) or NPZ (``.npz``, arrays plus the rest as JSON text),
+both written atomically. Every load checks the file against one schema
+(:mod:`gco.planschema`); a violation is a ValueError naming the field (the CLI exits 2).
 
 Format versions (``format``: ``gco-plan-<version>``); every change of the format bumps it:
 
-- 1: joints, tool poses (the planner's IK targets: for GC and GCT the start orientation, not
-  the one reached), cylinder, status, approval.
-- 2 (:data:`FORMAT_VERSION`): ``poses`` are the forward kinematics of ``joints`` for every
-  method; ``frame`` names the link they are the pose of (``tcp``, the tool's tip) and
-  ``reference_frame`` the frame they are in (``world``, with the robot's ``base_pose`` in it);
-  ``joint_names`` as in the URDF; ``trajectory`` holds ``time`` (s from the start),
-  ``positions``, ``velocities``, ``accelerations`` (rad, per joint) and the ``limits`` it was
-  timed with (absent for a plan that is not collision free: nothing to send).
+- 1: joints, tool poses (the planner's IK targets), cylinder, status, approval.
+- 2: ``poses`` are the forward kinematics of ``joints`` for every method; ``frame`` names the
+  link they are the pose of (``tcp``) and ``reference_frame`` the frame they are in (``world``,
+  with the robot's ``base_pose`` in it); ``joint_names`` as in the URDF; ``trajectory`` holds
+  ``time`` (s from the start), ``positions``, ``velocities``, ``accelerations`` (rad, per joint)
+  and the ``limits`` it was timed with (absent for a plan that is not collision free).
+- 3 (:data:`FORMAT_VERSION`): ``bindings`` holds the path and content hash of the scene, the
+  URDF and the demonstrations the plan was made from (:mod:`gco.binding`; execute and export
+  refuse a plan whose scene or URDF differs); ``approval`` replaces the boolean ``approved``:
+  ``{decision: approved | rejected, plan_sha256, time, note}``, a person's decision on the plan
+  whose content hash it names, so a plan changed after approval is no longer approved; the
+  trajectory's time strictly increases; unknown keys are an error.
 
-A reader rejects an older or unknown version with a message that says to re-plan (the CLI
-exits 2): version 1 has no trajectory and its GC/GCT poses are not the robot's, so no exact
-conversion exists.
+A reader rejects an older or unknown version with a message that says to re-plan.
 """
 
 from __future__ import annotations
@@ -27,15 +31,14 @@ import io
 import json
 import zipfile
 from dataclasses import dataclass, field
+from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
+from .planschema import FORMAT, FORMAT_VERSION, validate
 from .timing import JointLimits, TimedTrajectory
 
-FORMAT_VERSION = 2
-FORMAT = f"gco-plan-{FORMAT_VERSION}"
 _PREFIX = "gco-plan-"
 #: the link whose poses a plan file holds, and the frame they are expressed in
 TIP_FRAME = "tcp"
@@ -43,6 +46,8 @@ REFERENCE_FRAME = "world"
 #: top-level arrays (NPZ arrays; nested lists in JSON) and the trajectory's
 _ARRAYS = ("joints", "poses", "cylinder_positions")
 _TRAJECTORY_ARRAYS = ("time", "positions", "velocities", "accelerations")
+#: the largest plan file read (bytes, and decompressed NPZ members)
+MAX_FILE_BYTES = 512 * 2**20
 
 
 @dataclass
@@ -69,10 +74,11 @@ class PlanRecord:
     trajectory: TimedTrajectory | None = None
     cylinder_positions: np.ndarray | None = None
     cylinder_minimum_radius: float | None = None
-    approved: bool = False
     skill_cell: list[int] | None = None
+    skill_choice: dict | None = None
     refinement: dict | None = None
-    extra: dict = field(default_factory=dict)   # any other entries, kept as written
+    bindings: dict = field(default_factory=dict)
+    approval: dict | None = None               # see approve()
     format: str = FORMAT
 
     @property
@@ -84,17 +90,69 @@ class PlanRecord:
         """The plan's GeneralizedCylinder re-encoded from the file (:func:`cylinder_of`)."""
         return cylinder_of(self)
 
+    @property
+    def approved(self) -> bool:
+        """True if a person approved this very content (the approval's hash is the plan's)."""
+        return approval_state(self) == "approved"
+
+
+def plan_sha256(record: PlanRecord) -> str:
+    """The content hash of a plan: everything in its file but the approval."""
+    from .binding import content_sha256
+
+    d = to_dict(record)
+    d.pop("approval", None)
+    return content_sha256(d)
+
+
+def approve(record: PlanRecord, decision: str, note: str = "", when: datetime | None = None) -> None:
+    """Records a person's `decision` ("approved" or "rejected") on the record's current content,
+    with the time (UTC) and an optional one-line `note`."""
+    if decision not in ("approved", "rejected"):
+        raise ValueError(f"a decision is approved or rejected, got {decision!r}")
+    if decision == "approved" and (record.status != "Ok" or record.trajectory is None):
+        raise ValueError(f"a plan with status {record.status} cannot be approved: nothing "
+                         "collision free to send; refine it (`gco plan --refine`)")
+    when = when or datetime.now(timezone.utc)
+    record.approval = dict(decision=decision, plan_sha256=plan_sha256(record),
+                           time=when.isoformat(timespec="seconds"), note=str(note))
+
+
+def approval_state(record: PlanRecord) -> str:
+    """approved, rejected, none, or changed (approved, then the plan changed)."""
+    a = record.approval
+    if not a:
+        return "none"
+    if a["decision"] == "rejected":
+        return "rejected"
+    return "approved" if a["plan_sha256"] == plan_sha256(record) else "changed"
+
+
+def not_approved(record: PlanRecord, path) -> str:
+    """Why `record` may not be executed or exported, and the step that works."""
+    state = approval_state(record)
+    if record.status != "Ok":
+        return (f"{path} is a plan with status {record.status}, which cannot be approved: "
+                "re-plan it with `gco plan --refine`")
+    why = {"none": "was not approved", "rejected": "was rejected",
+           "changed": "changed after it was approved"}[state]
+    return f"{path} {why}: approve it with `gco plan --approve yes`, or pass --force"
+
 
 # ------------------------------------------------------------------------------- making
 def plan_record(plan, worksite, cell, start, extra: dict | None = None, robot=None,
-                limits: JointLimits | None = None) -> PlanRecord:
+                limits: JointLimits | None = None, demonstrations=None,
+                demonstrations_path: str | Path = "") -> PlanRecord:
     """The record of a gco.Plan: its joints and the tcp poses they reach (FK, for every
     method), the target cell, the scene, the status and validation result, the cylinder's
-    aligned positions (``cylinder_positions``, so a preview draws the very cylinder) and, for a
-    collision-free plan, the timed trajectory within `limits` (default: the robot
-    description's, :func:`gco.timing.limits_of`). Keys of `extra` that name fields set them
-    (``approved``, ``skill_cell``, ``refinement``); the others go to ``extra``."""
+    aligned positions (``cylinder_positions``, so a preview draws the very cylinder), what it
+    was made from (``bindings``: the scene, its URDF and `demonstrations`, {cell: [Demonstration]}
+    read from `demonstrations_path`) and, for a collision-free plan, the timed trajectory within
+    `limits` (default: the robot description's, :func:`gco.timing.limits_of`). `extra` sets
+    fields: ``skill_cell``, ``skill_choice``, ``refinement``, and ``approved`` (True or False: a
+    decision recorded with :func:`approve`)."""
     from . import _core
+    from .binding import bindings
     from .refine import describe_collision
     from .timing import limits_of, trajectory
 
@@ -112,16 +170,34 @@ def plan_record(plan, worksite, cell, start, extra: dict | None = None, robot=No
         frame=robot.tip_link, base_pose=[float(v) for v in np.asarray(robot.base_pose, float)],
         joint_names=list(robot.joint_names),
         cylinder_positions=np.asarray(cyl.positions, float),
-        cylinder_minimum_radius=float(cyl.minimum_radius))
+        cylinder_minimum_radius=float(cyl.minimum_radius),
+        bindings=bindings(worksite, demonstrations, demonstrations_path))
     if plan.status == _core.PlanStatus.Ok and len(joints) >= 2:
-        rec.trajectory = trajectory(joints, limits or limits_of(worksite.urdf, robot))
-    names = {f.name for f in dataclasses.fields(PlanRecord)}
-    for k, v in (extra or {}).items():
-        if k in names and k not in ("extra", "format"):
-            setattr(rec, k, v)
-        else:
-            rec.extra[k] = v
+        rec.trajectory = trajectory(distinct(joints), limits or limits_of(worksite.urdf, robot))
+    extra = dict(extra or {})
+    decision = extra.pop("approved", None)
+    for k, v in extra.items():
+        if k not in ("skill_cell", "skill_choice", "refinement"):
+            raise ValueError(f"plan_record: unknown entry {k!r}")
+        setattr(rec, k, v)
+    if decision is not None and rec.status == "Ok":  # only a plan with a trajectory is decided on
+        approve(rec, "approved" if decision else "rejected")
     return rec
+
+
+#: joint steps at most this long (rad, every joint) are one waypoint to a controller
+SAME_WAYPOINT = 1e-9
+
+
+def distinct(q: np.ndarray) -> np.ndarray:
+    """The rows of joint path `q` that move from the one before (any joint by more than
+    SAME_WAYPOINT): a controller needs strictly increasing times, and a repeated waypoint would
+    be timed in no time."""
+    keep = np.concatenate([[True], np.abs(np.diff(q, axis=0)).max(axis=1) > SAME_WAYPOINT])
+    if not keep[-1]:  # end exactly where the path ends
+        keep[np.flatnonzero(keep)[-1]] = False
+        keep[-1] = True
+    return q[keep] if keep.sum() >= 2 else q[[0, -1]]
 
 
 def cylinder_of(record: PlanRecord):
@@ -142,7 +218,7 @@ def to_dict(record: PlanRecord) -> dict:
     """The record as plain data (arrays as numpy arrays), the file's top level."""
     out = {}
     for f in dataclasses.fields(PlanRecord):
-        if f.name in ("extra", "trajectory"):
+        if f.name == "trajectory":
             continue
         v = getattr(record, f.name)
         out[f.name] = list(v) if f.name == "cell" else v
@@ -151,21 +227,23 @@ def to_dict(record: PlanRecord) -> dict:
         out["trajectory"] = dict(time=tr.time, positions=tr.positions, velocities=tr.velocities,
                                  accelerations=tr.accelerations, limits=tr.limits.to_dict(),
                                  timing=tr.timing)
-    for k, v in record.extra.items():
-        out.setdefault(k, v)
-    return out
+    return {k: v for k, v in out.items() if v is not None}
 
 
 def save_plan(path: str | Path, record: PlanRecord) -> Path:
-    """Writes a plan record atomically: JSON for .json, NPZ for .npz."""
+    """Writes a plan record atomically: JSON for .json, NPZ for .npz. What is written must
+    load: the record is checked against the schema first (ValueError names the field)."""
     from .atomic import json_text, write_bytes
 
     path = Path(path)
     ext = path.suffix.lower()
+    if ext not in (".json", ".npz"):
+        raise ValueError(f"{path}: plan files end in .json or .npz")
     rec = to_dict(record)
+    validate(rec, str(path))
     if ext == ".json":
         data = json_text(rec, indent=1).encode()
-    elif ext == ".npz":
+    else:
         arrays = {k: np.asarray(rec.pop(k), float) for k in _ARRAYS if rec.get(k) is not None}
         tr = rec.get("trajectory")
         if tr is not None:
@@ -176,133 +254,74 @@ def save_plan(path: str | Path, record: PlanRecord) -> Path:
         buf = io.BytesIO()
         np.savez_compressed(buf, meta=np.array(json_text(rec, indent=0)), **arrays)
         data = buf.getvalue()
-    else:
-        raise ValueError(f"{path}: plan files end in .json or .npz")
     write_bytes(path, data)
     return path
 
 
 # ------------------------------------------------------------------------------- reading
 def load_plan(path: str | Path) -> PlanRecord:
-    """Reads a plan file (JSON or NPZ). ValueError for a missing, foreign, older or malformed
-    file (an older one: re-plan)."""
+    """Reads a plan file (JSON or NPZ) and checks it against the schema (gco.planschema).
+    ValueError with one line for a missing, foreign, older, oversized or malformed file (an
+    older one: re-plan)."""
+    from .npzfile import read_npz
+
     path = Path(path)
+    where = str(path)
     if not path.is_file():
         raise ValueError(f"plan file not found: {path}")
     ext = path.suffix.lower()
+    if ext not in (".json", ".npz"):
+        raise ValueError(f"{path}: plan files end in .json or .npz")
     try:
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ValueError(f"{path}: {size} bytes, more than a plan file holds "
+                             f"({MAX_FILE_BYTES})")
         if ext == ".json":
-            rec = json.loads(path.read_text())
-        elif ext == ".npz":
-            with np.load(path, allow_pickle=False) as z:
-                rec = json.loads(str(z["meta"]))
-                for k in _ARRAYS:
-                    if k in z.files:
-                        rec[k] = z[k]
-                if isinstance(rec, dict) and isinstance(rec.get("trajectory"), dict):
-                    for k in _TRAJECTORY_ARRAYS:
-                        if f"trajectory_{k}" in z.files:
-                            rec["trajectory"][k] = z[f"trajectory_{k}"]
-        else:
-            raise ValueError(f"{path}: plan files end in .json or .npz")
-    except (OSError, KeyError, EOFError, json.JSONDecodeError, zipfile.BadZipFile) as exc:
-        # A truncated NPZ is a BadZipFile or an EOFError.
-        raise ValueError(f"{path}: not a readable plan file ({exc})") from None
-    return from_dict(rec, str(path))
-
-
-def _version(fmt: Any) -> int | None:
-    if isinstance(fmt, str) and fmt.startswith(_PREFIX) and fmt[len(_PREFIX):].isdigit():
-        return int(fmt[len(_PREFIX):])
-    return None
-
-
-def from_dict(rec: Any, where: str = "plan") -> PlanRecord:
-    """A PlanRecord from a file's top level, every entry checked (ValueError names it)."""
-    if not isinstance(rec, dict) or _version(rec.get("format")) is None:
-        raise ValueError(f"{where}: not a gco plan file (format {FORMAT!r} expected)")
-    version = _version(rec["format"])
-    if version != FORMAT_VERSION:
-        age = "an older" if version < FORMAT_VERSION else "a newer, unknown"
-        raise ValueError(f"{where}: {age} plan format ({rec['format']}; this gco reads {FORMAT}): "
-                         "re-plan it with `gco plan`")
-    rec = dict(rec)
-    q = _finite(rec.get("joints"), where, "joints")
-    if q.ndim != 2 or len(q) < 2:
-        raise ValueError(f"{where}: 'joints' must be a finite (N >= 2, dof) array")
+            return _record(validate(None, where, json_text=path.read_bytes()))
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    z = read_npz(path, MAX_FILE_BYTES, what="plan file")
+    if "meta" not in z or z["meta"].dtype.kind != "U" or z["meta"].ndim != 0:
+        raise ValueError(f"{path}: not a readable plan file (no 'meta' text)")
     try:
-        poses = np.asarray(rec.get("poses"), float)
-    except (TypeError, ValueError):
-        poses = np.empty(0)
-    if poses.shape != (len(q), 7) or not np.all(np.isfinite(poses)):
-        raise ValueError(f"{where}: 'poses' must be a finite ({len(q)}, 7) array, one tool pose "
-                         "per row of 'joints'")
-    cell = rec.get("cell")
-    if not (isinstance(cell, (list, tuple, np.ndarray)) and len(cell) == 2
-            and all(_is_int(v) for v in cell)):
-        raise ValueError(f"{where}: 'cell' must be [row, col], got {cell!r}")
-    if not isinstance(rec.get("scene"), str):
-        raise ValueError(f"{where}: 'scene' must be the path of the plan's worksite")
-    if not _is_int(rec.get("insertion", -1)) or not -1 <= int(rec.get("insertion", -1)) < len(q):
-        raise ValueError(f"{where}: 'insertion' must be a waypoint index or -1")
-    critical = rec.get("critical_indices", [])
-    if not (isinstance(critical, (list, tuple, np.ndarray))
-            and all(_is_int(i) and 0 <= int(i) < len(q) for i in critical)):
-        raise ValueError(f"{where}: 'critical_indices' must be waypoint indices in [0, {len(q)})")
-    for key in ("frame", "reference_frame"):
-        if not isinstance(rec.get(key, ""), str):
-            raise ValueError(f"{where}: {key!r} must be a link name")
-    P, r = rec.get("cylinder_positions"), rec.get("cylinder_minimum_radius")
-    if P is not None:
-        try:
-            P = np.asarray(P, float)
-        except (TypeError, ValueError):
-            P = np.empty(0)
-        if P.ndim != 3 or P.shape[0] < 3 or P.shape[1] < 2 or P.shape[2] != 3 \
-                or not np.all(np.isfinite(P)) or isinstance(r, bool) \
-                or not isinstance(r, (int, float)) or not 0 < r < 1:
-            raise ValueError(f"{where}: 'cylinder_positions' must be a finite (m >= 3, n >= 2, 3) "
-                             "array with 'cylinder_minimum_radius' in (0, 1) m")
-    tr = rec.get("trajectory")
-    trajectory = None if tr is None else _trajectory(tr, q.shape[1], where)
-    names = {f.name for f in dataclasses.fields(PlanRecord)} - {"extra", "trajectory"}
-    known = {k: rec.pop(k) for k in list(rec) if k in names}
-    known.update(joints=q, poses=poses, cell=tuple(int(v) for v in cell),
-                 cylinder_positions=P, critical_indices=[int(i) for i in critical],
-                 insertion=int(known.get("insertion", -1)), approved=bool(known.get("approved")))
-    rec.pop("trajectory", None)
-    return PlanRecord(**known, trajectory=trajectory, extra=rec)
+        rec = json.loads(str(z["meta"]))
+    except (json.JSONDecodeError, RecursionError) as exc:
+        raise ValueError(f"{path}: 'meta' is not JSON ({type(exc).__name__})") from None
+    if not isinstance(rec, dict):
+        raise ValueError(f"{path}: not a gco plan file (format {FORMAT!r} expected)")
+    for k in _ARRAYS:
+        if k in z:
+            rec[k] = z[k]
+    if isinstance(rec.get("trajectory"), dict):
+        for k in _TRAJECTORY_ARRAYS:
+            if f"trajectory_{k}" in z:
+                rec["trajectory"][k] = z[f"trajectory_{k}"]
+    return from_dict(rec, where)
 
 
-def _trajectory(tr: Any, dof: int, where: str) -> TimedTrajectory:
-    if not isinstance(tr, dict) or not isinstance(tr.get("limits"), dict):
-        raise ValueError(f"{where}: 'trajectory' must hold time, positions, velocities, "
-                         "accelerations and limits")
-    t = _finite(tr.get("time"), where, "trajectory.time")
-    n = len(t) if t.ndim == 1 else -1
-    if n < 2 or t[0] != 0 or np.any(np.diff(t) < 0):
-        raise ValueError(f"{where}: 'trajectory.time' must start at 0 and not decrease")
-    arrays = {}
-    for k in ("positions", "velocities", "accelerations"):
-        a = _finite(tr.get(k), where, f"trajectory.{k}")
-        if a.shape != (n, dof):
-            raise ValueError(f"{where}: 'trajectory.{k}' must be a ({n}, {dof}) array")
-        arrays[k] = a
-    limits = JointLimits.from_dict(tr["limits"], dof, where)
-    return TimedTrajectory(t, **arrays, limits=limits,
-                           timing=str(tr.get("timing", "gco.timed_trajectory")))
+def from_dict(rec, where: str = "plan") -> PlanRecord:
+    """A PlanRecord from a file's top level, checked against the schema (ValueError names the
+    field)."""
+    return _record(validate(rec, where))
 
 
-def _finite(v: Any, where: str, key: str) -> np.ndarray:
-    try:
-        a = np.asarray(v, float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{where}: {key!r} must be a finite array") from None
-    if a.ndim == 0 or not np.all(np.isfinite(a)):
-        raise ValueError(f"{where}: {key!r} must be a finite array")
-    return a
-
-
-def _is_int(v) -> bool:
-    return not isinstance(v, bool) and isinstance(v, (int, float, np.integer, np.floating)) \
-        and float(v).is_integer()
+def _record(m) -> PlanRecord:
+    """The record of a validated schema model (gco.planschema.PlanFile)."""
+    tr = None
+    if m.trajectory is not None:
+        t, lim = m.trajectory, m.trajectory.limits
+        tr = TimedTrajectory(t.time, t.positions, t.velocities, t.accelerations,
+                             JointLimits(list(lim.joint_names), lim.velocity, lim.acceleration,
+                                         lim.velocity_scale, lim.source), timing=t.timing)
+    return PlanRecord(
+        scene=m.scene, cell=(m.cell[0], m.cell[1]), joints=m.joints, poses=m.poses,
+        start=m.start.tolist(), method=m.method, status=m.status, start_case=m.start_case,
+        collision=m.collision, insertion=m.insertion, critical_indices=list(m.critical_indices),
+        times=dict(m.times), frame=m.frame, reference_frame=m.reference_frame,
+        base_pose=m.base_pose.tolist(), joint_names=list(m.joint_names), trajectory=tr,
+        cylinder_positions=m.cylinder_positions,
+        cylinder_minimum_radius=m.cylinder_minimum_radius, skill_cell=m.skill_cell,
+        skill_choice=m.skill_choice, refinement=m.refinement,
+        bindings=m.bindings.model_dump(exclude_none=True),
+        approval=None if m.approval is None else m.approval.model_dump(), format=m.format)

@@ -107,9 +107,9 @@ def test_plan_ask_defaults_to_no_and_execute_refuses(tmp_path):
     assert r.returncode == 1
     assert "[y/N]" in r.stdout and "approved: no" in r.stdout
     assert (tmp_path / "pv" / "preview_strip.png").is_file()
-    assert json.loads(out.read_text())["approved"] is False
+    assert json.loads(out.read_text())["approval"]["decision"] == "rejected"
     r = gco("execute", out)
-    assert r.returncode == 1 and "not approved" in r.stderr
+    assert r.returncode == 2 and "was rejected" in r.stderr
 
 
 @pytest.mark.slow
@@ -120,7 +120,7 @@ def test_colliding_plan_is_not_approved_and_fails_when_forced(tmp_path):
     assert r.returncode == 1
     assert "cable_tray" in r.stdout
     rec = json.loads(out.read_text())
-    assert rec["status"] == "Collision" and rec["approved"] is False
+    assert rec["status"] == "Collision" and "approval" not in rec
     r = gco("execute", out, "--force")
     assert r.returncode == 1 and "outcome: collided" in r.stdout
 
@@ -145,11 +145,14 @@ def test_an_approver_that_raises_leaves_no_file(tmp_path, monkeypatch, capsys):
 def test_save_plan_is_atomic(tmp_path):
     from gco.planfile import PlanRecord, save_plan
 
+    from gco.planfile import from_dict
+    from plans import minimal_plan_dict
+
     out = tmp_path / "p.json"
-    rec = PlanRecord(scene="x", cell=(2, 5), joints=np.zeros((2, 6)), poses=np.zeros((2, 7)))
+    rec = from_dict(minimal_plan_dict())
     save_plan(out, rec)
     before = out.read_bytes()
-    rec.extra["bad"] = object()
+    rec.refinement = {"bad": object()}
     with pytest.raises(TypeError):
         save_plan(out, rec)
     assert out.read_bytes() == before
@@ -160,30 +163,30 @@ def test_malformed_plan_files_exit_2_with_a_message(tmp_path, capsys):
     import json
 
     from gco import cli
-    from gco.planfile import FORMAT as PLAN_FORMAT
+    from plans import JOINTS, minimal_plan_dict
 
-    P = [[0.0] * 7] * 2
-    for bad, word in (({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "poses": P, "scene": "x"}, "cell"),
-                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "poses": P, "cell": [2], "scene": "x"}, "cell"),
-                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "poses": P, "cell": [2, 5]}, "scene"),
-                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5], "scene": "x",
-                        "poses": P, "cylinder_positions": [[[0.0, 0.0, 0.0]]] * 2,
-                        "cylinder_minimum_radius": 1e-3}, "cylinder_positions"),
-                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5], "scene": "x",
-                        "poses": P, "cylinder_positions": [[[0.0, 0.0, 0.0]]] * 3}, "cylinder_positions"),
-                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5], "scene": "x",
-                        "poses": [[0.0] * 7] * 2, "cylinder_minimum_radius": True,
-                        "cylinder_positions": [[[0.0, 0.0, 0.0]] * 2] * 3}, "cylinder_positions"),
-                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5], "scene": "x"},
-                       "poses"),
-                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5], "scene": "x",
-                        "poses": [[0.0] * 7] * 2, "critical_indices": [5]}, "critical_indices"),
-                      ({"format": PLAN_FORMAT, "joints": [[0.0] * 6] * 2, "cell": [2, 5], "scene": "x",
-                        "poses": [[0.0] * 7] * 2, "insertion": None}, "insertion")):
+    for change, word in (({"cell": None}, "cell"), ({"cell": [2]}, "cell"),
+                         ({"cell": [2.0, 5]}, "cell"), ({"scene": None}, "scene"),
+                         ({"cylinder_positions": [[[0.0, 0.0, 0.0]]] * 2,
+                           "cylinder_minimum_radius": 1e-3}, "cylinder_positions"),
+                         ({"cylinder_positions": [[[0.0, 0.0, 0.0]]] * 3}, "cylinder_positions"),
+                         ({"cylinder_minimum_radius": True,
+                           "cylinder_positions": [[[0.0, 0.0, 0.0]] * 2] * 3}, "cylinder_minimum_radius"),
+                         ({"poses": None}, "poses"), ({"critical_indices": [5]}, "critical_indices"),
+                         ({"insertion": None}, "insertion"), ({"insertion": 1.0}, "insertion"),
+                         ({"method": "GCOT\nDECL INT X=1"}, "method"),
+                         ({"joint_names": ["joint_a1, joint_x"] + JOINTS[1:]}, "joint_names"),
+                         ({"joint_names": [JOINTS[0]] * 6}, "joint_names"),
+                         ({"approval": {"decision": "no", "plan_sha256": "0" * 64,
+                                        "time": "2026-01-01T00:00:00+00:00"}}, "approval"),
+                         ({"approved": "no"}, "approved"), ({"scene": "a\nb"}, "scene")):
+        bad = minimal_plan_dict()
+        bad.update(change)  # None: null in the file
         path = tmp_path / "bad.json"
         path.write_text(json.dumps(bad))
-        assert cli.main(["execute", str(path), "--force"]) == 2
-        assert word in capsys.readouterr().err
+        assert cli.main(["execute", str(path), "--force"]) == 2, change
+        err = capsys.readouterr().err
+        assert word in err and len(err.strip().splitlines()) == 1, (change, err)
 
 
 def test_gui_without_a_display_is_an_error_not_a_dead_process(monkeypatch):

@@ -238,5 +238,7 @@ def test_forced_export_of_an_unapproved_plan_and_a_plan_without_trajectory(plan_
     old = tmp_path / "old.json"
     old.write_text(json.dumps(rec))
     r = gco_export(old, "--format", "krl", "--out", tmp_path / "x.src")
+    assert r.returncode == 2 and "changed after it was approved" in r.stderr
+    r = gco_export(old, "--format", "krl", "--out", tmp_path / "x.src", "--force")
     assert r.returncode == 2 and "no trajectory" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
