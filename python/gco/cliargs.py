@@ -105,24 +105,37 @@ def output_dir(path: str | os.PathLike | None, what: str) -> None:
 
 
 def run(command: str, func: Callable[[], int]) -> int:
-    """Runs a subcommand; every exception becomes one line on stderr and an exit code."""
+    """Runs a subcommand; every exception becomes one line on stderr and an exit code.
+    Warnings (numpy's, a library's) are held back: on bad input the one line is all that is
+    printed, with the first warning's text in it; otherwise each is one line after the work."""
+    import warnings
+
     def fail(code: int, message: str) -> int:
+        if code == 2 and caught:
+            message += f" (warning: {str(caught[0].message).splitlines()[0]})"
         print(f"gco {command}: {message}", file=sys.stderr)
         return code
 
-    try:
-        return func()
-    except KeyboardInterrupt:
-        return fail(130, "interrupted")
-    except (ValueError, zipfile.BadZipFile) as exc:  # bad input, also from the C++ core
-        return fail(2, str(exc))
-    except OSError as exc:  # an input that cannot be read (missing, a device, EIO, ...)
-        where = f": {exc.filename}" if exc.filename else ""
-        return fail(2, f"{exc.strerror or exc}{where}")
-    except (RuntimeError, MemoryError) as exc:  # a step that could not be carried out
-        return fail(1, str(exc) or type(exc).__name__)
-    except Exception as exc:  # noqa: BLE001 - the promise is one line, never a traceback
-        if os.environ.get("GCO_TRACEBACK"):
-            raise
-        return fail(1, f"internal error ({type(exc).__name__}: {exc}); set GCO_TRACEBACK=1 "
-                       "for the traceback")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("default")
+        try:
+            code = func()
+        except KeyboardInterrupt:
+            return fail(130, "interrupted")
+        except (ValueError, zipfile.BadZipFile) as exc:  # bad input, also from the C++ core
+            return fail(2, str(exc).replace("\n", " "))
+        except OSError as exc:  # an input that cannot be read (missing, a device, EIO, ...)
+            where = f": {exc.filename}" if exc.filename else ""
+            return fail(2, f"{exc.strerror or exc}{where}")
+        except RecursionError:  # nesting past Python's stack, in a parser we do not own
+            return fail(2, "an input nested too deeply to read")
+        except (RuntimeError, MemoryError) as exc:  # a step that could not be carried out
+            return fail(1, str(exc).replace("\n", " ") or type(exc).__name__)
+        except Exception as exc:  # noqa: BLE001 - the promise is one line, never a traceback
+            if os.environ.get("GCO_TRACEBACK"):
+                raise
+            return fail(1, f"internal error ({type(exc).__name__}: {exc}); set GCO_TRACEBACK=1 "
+                           "for the traceback")
+    for w in caught:
+        print(f"gco {command}: warning: {str(w.message).splitlines()[0]}", file=sys.stderr)
+    return code

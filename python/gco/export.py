@@ -63,6 +63,8 @@ def export(plan_path, fmt: str, out, force: bool = False, scene=None, replace: b
     if fmt not in FORMATS:
         raise ValueError(f"unknown format {fmt!r}; the formats are {', '.join(FORMATS)}")
     out = Path(out)
+    if re.search(r"[\x00-\x1f\x7f]", str(out)):
+        raise ValueError(f"{str(out)!r}: an output name with a control character")
     if fmt == "ros2-bag":
         bag_target(out, replace)
     else:
@@ -94,9 +96,7 @@ def outputs(fmt: str, out: Path) -> list[Path]:
 
 def file_target(path: Path) -> None:
     """ValueError unless `path` is absent or a regular file (a FIFO, a device or a directory
-    there is never replaced), or a name with a control character (it is written into comments)."""
-    if re.search(r"[\x00-\x1f\x7f]", str(path)):
-        raise ValueError(f"{str(path)!r}: a file name with a control character")
+    there is never replaced)."""
     if (path.exists() or path.is_symlink()) and not path.is_file():
         raise ValueError(f"{path} exists and is not a regular file: refusing to replace it")
 

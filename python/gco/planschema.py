@@ -152,8 +152,9 @@ def rate_violation(t, q, vel, acc, limits) -> str:
     vmax, amax = limits.velocity * s, limits.acceleration * s * s
     h = np.diff(t)
     seg = np.diff(q, axis=0) / h[:, None]
-    if np.any(np.abs(seg) > vmax * (1 + RATE_TOLERANCE)):
-        k, j = np.argwhere(np.abs(seg) > vmax * (1 + RATE_TOLERANCE))[0]
+    fast = np.abs(seg) > vmax * (1 + RATE_TOLERANCE)
+    if fast.any():
+        k, j = np.argwhere(fast)[0]
         return (f"joint {limits.joint_names[j]} moves at {abs(seg[k, j]):.6g} rad/s between "
                 f"samples {k} and {k + 1}, over its limit {vmax[j]:.6g}")
     v = np.zeros_like(q)
@@ -162,6 +163,9 @@ def rate_violation(t, q, vel, acc, limits) -> str:
     span = 0.5 * (np.concatenate([[0.0], h]) + np.concatenate([h, [0.0]]))
     a = (ext[1:] - ext[:-1]) / span[:, None]
     for name, got, want, lim in (("velocities", vel, v, vmax), ("accelerations", acc, a, amax)):
+        if np.abs(got - want).max(initial=0.0, axis=None) <= RATE_TOLERANCE * lim.min() and \
+                np.abs(got).max(initial=0.0) <= lim.min():
+            continue  # the common case, in two reductions
         off = np.abs(got - want) > RATE_TOLERANCE * lim
         if off.any():
             k, j = np.argwhere(off)[0]
@@ -248,7 +252,7 @@ class PlanFile(_Strict):
         _unit_quaternions(self.poses[:, 3:], "poses")
         _unit_quaternions(self.start[3:], "start")
         _unit_quaternions(self.base_pose[3:], "base_pose")
-        if not self.insertion < n or any(i >= n for i in self.critical_indices):
+        if not self.insertion < n or max(self.critical_indices, default=-1) >= n:
             raise ValueError(f"insertion and critical_indices must be waypoint indices < {n}")
         tr = self.trajectory
         if tr is not None:
@@ -269,9 +273,10 @@ def validate(data: Any, where: str, json_text: bytes | None = None) -> PlanFile:
     """The checked plan file; ValueError with one line naming the first wrong field.
     `json_text`: the file's JSON, parsed by pydantic itself (strict JSON, bounded nesting)."""
     try:
-        if json_text is not None:
-            return PlanFile.model_validate_json(json_text)
-        return PlanFile.model_validate(data)
+        with np.errstate(all="ignore"):  # an overflow is an inf, which the checks refuse
+            if json_text is not None:
+                return PlanFile.model_validate_json(json_text)
+            return PlanFile.model_validate(data)
     except ValidationError as exc:
         raise ValueError(f"{where}: {one_line(exc)}") from None
 

@@ -286,8 +286,13 @@ def case_planner_options(ctx: Context, src: Source) -> None:
 
 
 def case_sizes(ctx: Context, src: Source) -> None:
-    """Counts and sizes: resample n, mesh resolution, connection spacing, RDP and idle eps."""
-    which = src.integer(0, 4)
+    """Counts and sizes: resample n, mesh resolution, connection spacing, RDP and idle eps; the
+    bounds of issue 26 (a huge size is a clean ValueError, a valid one a correct result):
+    orientation_profile n, the DTW band, place_keys and critical k, time_parameterize's shape,
+    seat_symmetry, the sweep resolution, the demonstrations of a cylinder and of preprocess,
+    and empty orientations."""
+    which = src.integer(0, 13)
+    big = [10**6 + 1, 2**30, 2**30 + 1, 2**62, -2**63]  # around the bounds, and beyond
     if which == 0:
         n = src.choice(INTS)
 
@@ -315,13 +320,154 @@ def case_sizes(ctx: Context, src: Source) -> None:
             _finite(s.positions)
         return _expect_clean(lambda: gco.connect_start(ctx.aligned, start, spacing),
                              may_pass=True, judge=judge)
-    eps = src.choice(FLOATS)
-    fn = gco.rdp_keypoints if which == 3 else gco.remove_idle
+    if which in (3, 4):
+        eps = src.choice(FLOATS)
+        fn = gco.rdp_keypoints if which == 3 else gco.remove_idle
 
-    def judge(r):
-        if not (math.isfinite(eps) and eps >= 0):
-            raise Wrong(f"{fn.__name__}(eps={eps}) accepted")
-    return _expect_clean(lambda: fn(ctx.demo, eps, 0.01), may_pass=True, judge=judge)
+        def judge(r):
+            if not (math.isfinite(eps) and eps >= 0):
+                raise Wrong(f"{fn.__name__}(eps={eps}) accepted")
+        return _expect_clean(lambda: fn(ctx.demo, eps, 0.01), may_pass=True, judge=judge)
+
+    def about_z(angle):
+        return np.array([0.0, 0.0, math.sin(angle / 2), math.cos(angle / 2)])
+
+    if which == 5:  # orientation_profile: n in [1, 10^6]; the slerp from start to final
+        n = src.choice(INTS + big)
+        none = gco.CriticalOrientations([], np.zeros((0, 4)))
+
+        def judge(p):
+            p = np.asarray(p)
+            if not 1 <= n <= 10**6 or p.shape != (n, 4):
+                raise Wrong(f"orientation_profile({n}) gave {p.shape}")
+            _finite(p)
+            for i in {0, n // 3, n - 1}:
+                t = i / (n - 1) if n > 1 else 0.0
+                if _angle(p[i], about_z(t)) > 1e-9:
+                    raise Wrong(f"orientation_profile({n}) row {i} is {p[i]}, not at {t} rad")
+        return _expect_clean(lambda: gco.orientation_profile(n, about_z(0), none, about_z(1.0)),
+                             may_pass=True, judge=judge)
+    if which == 6:  # the DTW band: < 0 (none) or in [0, 2^30]; an optimal path within it
+        a = src.array((src.integer(1, 5), 3))
+        b = src.array((src.integer(1, 5), 3))
+        band = src.choice(INTS + big)
+
+        def judge(r):
+            cost, path = r
+            path = np.asarray(path)
+            if not (band < 0 or band <= 2**30):
+                raise Wrong(f"dtw(band={band}) accepted")
+            n, m = len(a), len(b)
+            w = max(n, m) if band < 0 else max(band, abs(n - m))
+            steps = {tuple(s) for s in np.diff(path, axis=0)}
+            if (tuple(path[0]) != (0, 0) or tuple(path[-1]) != (n - 1, m - 1)
+                    or not steps <= {(1, 1), (1, 0), (0, 1)}
+                    or np.any(np.abs(path[:, 0] - path[:, 1]) > w)):
+                raise Wrong(f"dtw(band={band}) path {path.tolist()} is not admissible")
+            along = sum(float(np.linalg.norm(a[i] - b[j])) for i, j in path)
+            best = _brute_force_dtw(a, b)
+            tol = 1e-9 * max(1.0, best)
+            if abs(cost - along) > tol or cost < best - tol or \
+                    (w >= max(n, m) - 1 and abs(cost - best) > tol):
+                raise Wrong(f"dtw(band={band}) cost {cost} (path {along}, optimum {best})")
+        return _expect_clean(lambda: gco.dtw(a, b, band), may_pass=True, judge=judge)
+    if which == 7:  # place_keys: k in [0, 10^6]; at most k keys, all of them candidates
+        k = src.choice(INTS + big)
+        ref = np.array([about_z(src.uniform(-1.0, 1.0)) for _ in range(12)])
+        candidates = list(range(1, 11))
+
+        def judge(keys):
+            keys = list(keys)
+            if not 0 <= k <= 10**6:
+                raise Wrong(f"place_keys(k={k}) accepted")
+            if keys != sorted(set(keys)) or not set(keys) <= set(candidates) or len(keys) > k:
+                raise Wrong(f"place_keys(k={k}) gave {keys}")
+        return _expect_clean(lambda: gco.place_keys(ref, candidates, k, ref[0], ref[-1]),
+                             may_pass=True, judge=judge)
+    if which == 8:  # NearPlane k in [0, 10^6]; k >= the near-plane count takes them all
+        k = src.choice(INTS + big)
+
+        def near(k):
+            return gco.critical_orientations(ctx.gc, gco.CriticalPolicy.NearPlane, k,
+                                             [0, 0, 0.5], [0, 0, 1], 0.2)
+
+        def judge(c):
+            if not 0 <= k <= 10**6:
+                raise Wrong(f"critical_orientations(k={k}) accepted")
+            idx, every = list(c.indices), list(near(0).indices)
+            if idx != sorted(set(idx)) or not set(idx) <= set(every) or \
+                    (k >= len(every) and idx != every):
+                raise Wrong(f"critical_orientations(k={k}) gave {idx} of {every}")
+            _finite(c.orientations)
+        return _expect_clean(lambda: near(k), may_pass=True, judge=judge)
+    if which == 9:  # time_parameterize: 1..10^6 waypoints of >= 1 joint
+        rows = src.choice([0, 1, 2, 5, 10**6 + 1])
+        dof = src.choice([0, 1, 2])
+        q = np.cumsum(src.array((min(rows, 5), dof), -0.5, 0.5), axis=0) if rows <= 5 \
+            else np.zeros((rows, dof))
+
+        def judge(t):
+            t = np.asarray(t)
+            if not (1 <= rows <= 10**6 and dof >= 1):
+                raise Wrong(f"time_parameterize of a ({rows}, {dof}) path accepted")
+            _finite(t)
+            if len(t) != rows or t[0] != 0 or np.any(np.diff(t) < 0):
+                raise Wrong(f"times {t} of a ({rows}, {dof}) path")
+        return _expect_clean(lambda: gco.time_parameterize(q, np.ones(dof), np.ones(dof)),
+                             may_pass=True, judge=judge)
+    if which == 10:  # seat_symmetry in [1, 360]: each equivalent yaw is tried
+        v = src.choice(INTS + [360, 361])
+
+        def judge(o):
+            if not 1 <= v <= 360 or o.seat_symmetry != v:
+                raise Wrong(f"PlannerOptions(seat_symmetry={v}) gave {o.seat_symmetry}")
+        return _expect_clean(lambda: gco.PlannerOptions(seat_symmetry=v), may_pass=True,
+                             judge=judge)
+    if which == 11:  # the sweep resolution: finite and >= 1e-6 m
+        v = src.choice(FLOATS + [1e-6, 1e-7, 1e-4])
+
+        def set_resolution():
+            scene = gco.Scene()
+            scene.resolution = v
+            return scene
+
+        def judge(scene):
+            if not (math.isfinite(v) and v >= 1e-6) or scene.resolution != v:
+                raise Wrong(f"Scene.resolution = {v} gave {scene.resolution}")
+        return _expect_clean(set_resolution, may_pass=True, judge=judge)
+    if which == 12:  # a cylinder of 3..200 demonstrations (evenly on a circle: exact); no empty
+        if src.chance(0.3):  # orientations given but empty are an error, never "without"
+            empty = src.choice([[], (), np.zeros((0, 4)), np.zeros((0, 40, 4))])
+            return _expect_clean(lambda: gco.GeneralizedCylinder.encode(ctx.aligned.positions,
+                                                                        empty),
+                                 may_pass=False, judge=None)
+        m, r = src.choice([0, 1, 2, 3, 4, 7, 200, 201, 1000]), 0.05
+        ang = 2 * np.pi * np.arange(m) / max(m, 1)
+        z = np.linspace(0.0, 1.0, 3)
+        P = np.stack([np.c_[np.full(3, r * math.cos(t)), np.full(3, r * math.sin(t)), z]
+                      for t in ang]) if m else np.zeros((0, 3, 3))
+
+        def judge(gc):
+            if not 3 <= m <= 200 or gc.sections != 3:
+                raise Wrong(f"a cylinder of {m} demonstrations accepted")
+            if not np.allclose(gc.areas, math.pi * r * r, rtol=1e-9, atol=0):
+                raise Wrong(f"{m} demonstrations on a circle of area {math.pi * r * r}: "
+                            f"{gc.areas}")
+        return _expect_clean(lambda: gco.GeneralizedCylinder.encode(P), may_pass=True,
+                             judge=judge)
+    # preprocess of 1..200 demonstrations (every pair aligned by DTW)
+    m = src.choice([0, 1, 3, 200, 201, 1000])
+    options = gco.PreprocessOptions(samples=8)
+
+    def judge(pre):
+        if not 1 <= m <= 200:
+            raise Wrong(f"preprocess of {m} demonstrations accepted")
+        if (pre.aligned.demonstrations, pre.aligned.samples) != (m, 8):
+            raise Wrong(f"preprocess of {m} gave {pre.aligned.demonstrations} x "
+                        f"{pre.aligned.samples}")
+        _finite(pre.positions)
+    return _expect_clean(lambda: gco.preprocess([ctx.demo] * m, options), may_pass=True,
+                         judge=judge)
 
 
 def case_time_parameterize(ctx: Context, src: Source) -> None:
@@ -353,6 +499,12 @@ def case_time_parameterize(ctx: Context, src: Source) -> None:
 CASES = {f.__name__[5:]: f for f in (case_fk, case_average_quaternion, case_dtw, case_volume,
                                       case_threshold, case_planner_options, case_sizes,
                                       case_time_parameterize)}
+
+
+# The file surfaces, each in a module of its own (they import Source and Wrong from here).
+from fuzz_planfiles import CASES as _PLAN_CASES  # noqa: E402
+
+CASES.update(_PLAN_CASES)
 
 
 def _expect_clean(call, may_pass: bool, judge) -> str:
