@@ -27,14 +27,15 @@ def run_batch(seed: int, count: int) -> None:
     """The child: `count` cases from one seed, one JSON line per case on stdout."""
     import numpy as np
 
-    from fuzzkit import CASES, Context, Source, classify
+    from fuzzkit import CASES, SLOW_CASES, Context, Source, classify
 
     ctx = Context()
     rng = np.random.default_rng(seed)
-    names = sorted(CASES)
+    cases = {**CASES, **SLOW_CASES}
+    names = sorted(cases)
     for i in range(count):
         name = names[int(rng.integers(len(names)))]
-        outcome, detail = classify(ctx, name, Source.from_rng(rng))
+        outcome, detail = classify(ctx, name, Source.from_rng(rng), cases)
         print(json.dumps({"case": name, "outcome": outcome, "detail": detail[:300]}), flush=True)
 
 

@@ -148,25 +148,3 @@ def check_against_robot(record, robot, limits) -> None:
             raise ValueError(f"trajectory.limits.{what} of {names[j]} is {got[j]:.6g}, looser "
                              f"than the robot's {urdf[j]:.6g} ({limits.source})")
 
-
-def checked_plan(path, scene=None, force: bool = False):
-    """Opens plan file `path` to execute or export it: (record, worksite, robot, limits).
-
-    Checked on every call, whatever `force` says: the schema (gco.planfile.load_plan) and the
-    fit to the robot (:func:`check_against_robot`). Checked unless `force`: the approval
-    (gco.planfile.approval_state) and the binding to the scene and URDF it was planned on
-    (`scene`, default the plan's own). ValueError, one line, for each refusal."""
-    from .planfile import load_plan, not_approved
-    from .timing import limits_of
-    from .worksite import load_worksite
-
-    record = load_plan(path)
-    worksite = load_worksite(scene if scene is not None else record.bindings["scene"]["path"])
-    robot = worksite.robot()
-    limits = limits_of(worksite.urdf, robot)
-    check_against_robot(record, robot, limits)
-    if not force:
-        if not record.approved:
-            raise ValueError(not_approved(record, path))
-        check_binding(record, worksite)
-    return record, worksite, robot, limits

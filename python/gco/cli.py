@@ -299,7 +299,7 @@ def _preview(args) -> int:
 
 
 def _execute(args) -> int:
-    from .binding import checked_plan
+    from .planfile import checked_plan
     from .sim import World
 
     rec, ws, robot, _ = checked_plan(args.plan, args.scene, force=args.force)

@@ -58,7 +58,7 @@ def export(plan_path, fmt: str, out, force: bool = False, scene=None, replace: b
     the binding to its scene and URDF unless `force`), and `out` before anything is written:
     a file output replaces only a regular file; the bag's directory must not exist or be empty,
     or with `replace` hold only a rosbag2 bag."""
-    from .binding import checked_plan
+    from .planfile import checked_plan
 
     if fmt not in FORMATS:
         raise ValueError(f"unknown format {fmt!r}; the formats are {', '.join(FORMATS)}")

@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .planschema import FORMAT, FORMAT_VERSION, validate
+from .planschema import FORMAT, FORMAT_VERSION, SAME_WAYPOINT, validate
 from .timing import JointLimits, TimedTrajectory
 
 _PREFIX = "gco-plan-"
@@ -78,6 +78,7 @@ class PlanRecord:
     skill_choice: dict | None = None
     refinement: dict | None = None
     bindings: dict = field(default_factory=dict)
+    cycle: dict | None = None                  # {durations, cycle_s} (gco.cycle)
     approval: dict | None = None               # see approve()
     format: str = FORMAT
 
@@ -185,10 +186,6 @@ def plan_record(plan, worksite, cell, start, extra: dict | None = None, robot=No
     return rec
 
 
-#: joint steps at most this long (rad, every joint) are one waypoint to a controller
-SAME_WAYPOINT = 1e-9
-
-
 def distinct(q: np.ndarray) -> np.ndarray:
     """The rows of joint path `q` that move from the one before (any joint by more than
     SAME_WAYPOINT): a controller needs strictly increasing times, and a repeated waypoint would
@@ -226,7 +223,7 @@ def to_dict(record: PlanRecord) -> dict:
     if tr is not None:
         out["trajectory"] = dict(time=tr.time, positions=tr.positions, velocities=tr.velocities,
                                  accelerations=tr.accelerations, limits=tr.limits.to_dict(),
-                                 timing=tr.timing)
+                                 timing=tr.timing, parts=[dict(p) for p in tr.part_list])
     return {k: v for k, v in out.items() if v is not None}
 
 
@@ -313,7 +310,8 @@ def _record(m) -> PlanRecord:
         t, lim = m.trajectory, m.trajectory.limits
         tr = TimedTrajectory(t.time, t.positions, t.velocities, t.accelerations,
                              JointLimits(list(lim.joint_names), lim.velocity, lim.acceleration,
-                                         lim.velocity_scale, lim.source), timing=t.timing)
+                                         lim.velocity_scale, lim.source), timing=t.timing,
+                             parts=[p.model_dump() for p in t.parts])
     return PlanRecord(
         scene=m.scene, cell=(m.cell[0], m.cell[1]), joints=m.joints, poses=m.poses,
         start=m.start.tolist(), method=m.method, status=m.status, start_case=m.start_case,
@@ -324,4 +322,28 @@ def _record(m) -> PlanRecord:
         cylinder_minimum_radius=m.cylinder_minimum_radius, skill_cell=m.skill_cell,
         skill_choice=m.skill_choice, refinement=m.refinement,
         bindings=m.bindings.model_dump(exclude_none=True),
+        cycle=None if m.cycle is None else m.cycle.model_dump(),
         approval=None if m.approval is None else m.approval.model_dump(), format=m.format)
+
+
+def checked_plan(path, scene=None, force: bool = False):
+    """Opens plan file `path` to execute or export it: (record, worksite, robot, limits).
+
+    Checked on every call, whatever `force` says: the schema (load_plan) and the
+    fit to the robot (gco.binding.check_against_robot). Checked unless `force`: the approval
+    (approval_state) and the binding to the scene and URDF it was planned on
+    (`scene`, default the plan's own). ValueError, one line, for each refusal."""
+    from .binding import check_against_robot, check_binding
+    from .timing import limits_of
+    from .worksite import load_worksite
+
+    record = load_plan(path)
+    worksite = load_worksite(scene if scene is not None else record.bindings["scene"]["path"])
+    robot = worksite.robot()
+    limits = limits_of(worksite.urdf, robot)
+    check_against_robot(record, robot, limits)
+    if not force:
+        if not record.approved:
+            raise ValueError(not_approved(record, path))
+        check_binding(record, worksite)
+    return record, worksite, robot, limits

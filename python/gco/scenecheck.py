@@ -9,18 +9,29 @@ tile in the grid or the slab, swept, from its start to the tilted tile under the
 computation is the C++ core's: :meth:`gco.Planner.check_start` (IK from the pose's seed,
 tile-in-robot and self contacts), :meth:`gco.Scene.check_configuration` and
 :meth:`gco.Scene.sweep_joints` (links and tile against the structure), IK paths and
-:meth:`gco.Robot.manipulability`. Building-services obstacles are left to the plans'
-validation: avoiding them is what refinement is for."""
+:meth:`gco.Robot.manipulability`.
+
+Building-services obstacles (ducts, pipes: every box that is not the grid or the slab) fail a
+cell only where no plan can avoid them: (5) the tile's box, level, grown by the margin plans
+are validated with (:data:`gco.worksite.DEFAULT_CLEARANCE`), at the seat and on the vertical
+line through it, from the demonstration start height (the lowest start the expert draws)
+up to where the tile is levelled before it is lowered onto the flanges
+(:meth:`gco.Scene.sweep_poses`, continuous). Where the expert's typical demonstration meets
+one on the way in, the cell passes with a note: going round it is what the plans' validation
+and refinement are for (the obstacle scenes of ``gco experiment hitl`` are made so). A
+warning raised while a cell is checked (numpy, ...) is a problem of that cell, never a second
+line on stderr."""
 
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import _core
-from .worksite import Worksite, is_structure
+from .worksite import DEFAULT_CLEARANCE, Worksite, is_structure
 
 #: Floor of the seat's manipulability (Yoshikawa's, the linear rows divided by the arm's
 #: reach, so it has no unit and serves any arm). The best either bundled arm reaches anywhere
@@ -39,6 +50,9 @@ class CellCheck:
     role: str  # "demonstration" or "target"
     problems: list[str] = field(default_factory=list)
     manipulability: float = float("nan")
+    #: What the check saw that does not fail the cell (an obstacle on the expert's typical
+    #: way in, which a plan must go round).
+    notes: list[str] = field(default_factory=list)
 
     @property
     def ok(self) -> bool:
@@ -47,13 +61,14 @@ class CellCheck:
     def as_dict(self) -> dict:
         return {"cell": list(self.cell), "role": self.role, "problems": list(self.problems),
                 "manipulability": None if math.isnan(self.manipulability)
-                else round(self.manipulability, 5)}
+                else round(self.manipulability, 5), "notes": list(self.notes)}
 
     def __str__(self) -> str:
         head = f"{self.role} cell {self.cell}"
+        notes = "".join(f"; note: {n}" for n in self.notes)
         if self.ok:
-            return f"{head}: ok (manipulability {self.manipulability:.4f})"
-        return f"{head}: " + "; ".join(self.problems)
+            return f"{head}: ok (manipulability {self.manipulability:.4f}){notes}"
+        return f"{head}: " + "; ".join(self.problems) + notes
 
 
 class SceneChecker:
@@ -75,10 +90,23 @@ class SceneChecker:
         # seated tile touches the flanges by design).
         self.structure = {carry: _structure_scene(worksite, self.robot, carry)
                           for carry in (False, True)}
+        # The building services only, grown by the validation's margin, and the tile.
+        self.clearance = DEFAULT_CLEARANCE
+        self.services = _services_scene(worksite, self.clearance)
 
     def check(self, cell: tuple[int, int], role: str = "target") -> CellCheck:
         cell = (int(cell[0]), int(cell[1]))
         out = CellCheck(cell, role)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("error")
+                self._check(cell, out)
+        except Warning as exc:  # numerical trouble: the cell fails, with what warned
+            out.problems.append(f"{type(exc).__name__} while checking the cell: "
+                                f"{' '.join(str(exc).split())}")
+        return out
+
+    def _check(self, cell: tuple[int, int], out: CellCheck) -> None:
         _, seat = self.ws.cell_target(*cell)
         q = self._stand(seat, "the seat", out, carry=False)
         if q is not None:
@@ -86,10 +114,43 @@ class SceneChecker:
             if out.manipulability < self.min_manipulability:
                 out.problems.append(f"manipulability {out.manipulability:.4f} at the seat is "
                                     f"under {self.min_manipulability} (near a singularity)")
-        self._approach(cell, out)
-        return out
+        column_clear = self._seat_column(cell, seat, out)
+        self._approach(cell, out, column_clear)
 
-    def _approach(self, cell, out: CellCheck) -> None:
+    def seat_column(self, cell: tuple[int, int]) -> np.ndarray:
+        """The tool poses (3, 7) of the vertical line through the seat of `cell` that every
+        insertion passes, the tile level: at the demonstration start height (the lowest start
+        the expert draws), at the seat, and at the highest the expert levels the tile at over
+        the cell before lowering it onto the flanges."""
+        from .expert import START_REGION
+
+        _, seat = self.ws.cell_target(*cell)
+        low, high = seat.copy(), seat.copy()
+        low[2] = (self.ws.plane_height - START_REGION["depth"][1]
+                  - float(self.ws.tile_size[2]))
+        high[2] = self.ws.web_top + HIGHEST_HOVER
+        return np.array([low, seat, high])
+
+    def _seat_column(self, cell, seat: np.ndarray, out: CellCheck) -> bool:
+        """The tile against the building services on the seat's column (seat_column): a
+        problem naming the obstacle, which no plan can avoid. True when clear."""
+        if self.services is None:
+            return True
+        margin = f"(or comes within {self.clearance * 1000:g} mm of it, the margin plans keep)"
+        c = self.services.check_pose(seat)
+        if c is not None:
+            out.problems.append(f"at the seat, the tile hits {c.obstacle} {margin}")
+            return False
+        rep = self.services.sweep_poses(self.seat_column(cell), True, False)
+        if rep.collision_free:
+            return True
+        where = ("below the seat (between the demonstration start height and the seat)"
+                 if rep.first.waypoint == 0 else
+                 "above the seat (where the tile is levelled and lowered onto the flanges)")
+        out.problems.append(f"{where}, the tile hits {rep.first.obstacle} {margin}")
+        return False
+
+    def _approach(self, cell, out: CellCheck, column_clear: bool = True) -> None:
         """The expert's typical demonstration of the cell, as the expert samples it: IK along
         all of it (an arm that cannot follow it through the insertion fails there, not in the
         middle of an experiment), and every link and the tile clear of the structure, swept,
@@ -104,6 +165,12 @@ class SceneChecker:
         _, P = self.expert.nominal_path(cell, prm, noise=False, frames=frames)
         # start, level under the cell, tilted: the same samples as the whole path's first ones
         approach = len(self.expert.nominal_path(cell, prm, noise=False, frames=frames[:3])[1])
+        if column_clear and self.services is not None:
+            rep = self.services.sweep_poses(P, True, False)
+            if not rep.collision_free:
+                out.notes.append(f"the expert's typical demonstration meets "
+                                 f"{rep.first.obstacle} (waypoint {rep.first.waypoint} of "
+                                 f"{len(P)}): a plan must go round it")
         before = len(out.problems)
         q0 = self._stand(P[0], "the demonstration start", out, carry=True)
         if len(out.problems) > before:  # said already; the path would repeat it
@@ -144,6 +211,26 @@ class SceneChecker:
         if c is not None:
             out.problems.append(f"at {where}, {c.body} hits {c.obstacle}")
         return q
+
+
+#: The highest gap (m) between the tile's underside and the webs' top at which the expert
+#: levels the tile over the cell (gco.expert.Expert.draw: hover 12-25 mm).
+HIGHEST_HOVER = 0.025
+
+
+def _services_scene(ws: Worksite, clearance: float):
+    """The building-services obstacles (not the grid, not the slab), each grown by `clearance`
+    on every side as Worksite.fcl_scene grows them, and the carried tile; None without any."""
+    boxes = [(n, s, at) for n, s, at in ws.boxes() if not is_structure(n)]
+    if not boxes:
+        return None
+    scene = _core.Scene()
+    for name, size, at in boxes:
+        scene.add_obstacle(_core.OrientedBox(name, np.asarray(size, float) + 2.0 * clearance,
+                                             np.asarray(at, float)))
+    scene.set_carried(_core.OrientedBox("tile", np.asarray(ws.tile_size, float),
+                                        ws.tile_in_tool))
+    return scene
 
 
 def _structure_scene(ws: Worksite, robot, carry_tile: bool):

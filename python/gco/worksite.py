@@ -20,8 +20,16 @@ x side along the cell's x side. Cell (row, col) has its centre at
 
 from __future__ import annotations
 
+import contextlib
+import difflib
 import math
+import os
+import re
+import reprlib
+import stat
 import sys
+import tempfile
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -29,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from ._pose import compose, inverse, pose, quat_rpy
-from .asbuilt import AsBuilt, Tolerance
+from .asbuilt import TOLERANCE_KEYS, AsBuilt, Tolerance
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -49,76 +57,185 @@ Box = tuple[str, np.ndarray, np.ndarray]  # (name, size (3,), pose (7,))
 #: the per-cell work with rows x cols). 2,500 cells of 0.6 m cover 900 m^2.
 MAX_GRID_SIDE = 200
 MAX_GRID_CELLS = 2500
+#: Bounds of what a scene file may say, checked before anything is built from it. A scene is a
+#: few kB of TOML (the bundled ones 2-5 kB): MAX_SCENE_BYTES is read at most, a larger file is
+#: refused unparsed. Every length and coordinate lies within MAX_LENGTH of the origin (m: a
+#: worksite is a room, a floor at most), every size is at least MIN_LENGTH (m: a micrometre;
+#: zero and negative sizes are refused as such), every angle within MAX_ANGLE degrees, the
+#: tile's mass at most MAX_MASS (kg). The URDF is a regular file of at most MAX_URDF_BYTES.
+MAX_SCENE_BYTES = 1 << 20
+MAX_LENGTH = 1000.0
+MIN_LENGTH = 1e-6
+MAX_ANGLE = 360.0
+MAX_MASS = 1000.0
+MAX_URDF_BYTES = 16 << 20
+#: [tolerance] sigmas: lengths (m) and angles (degrees) at most these; the seed an unsigned
+#: 64-bit integer.
+MAX_TOLERANCE_LENGTH = 0.1
+MAX_TOLERANCE_ANGLE = 10.0
+#: Names (obstacles, URDF links): printable ASCII without spaces or quotes, so that a name is
+#: safe in a message line, a plan file and the review page.
+_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.:/+\-]{0,127}")
 
 _SCHEMA: dict[str, dict[str, str]] = {
-    "grid": {"module": "pos_or_vec2pos", "rows": "int", "cols": "int", "origin": "vec2",
-             "plane_height": "num", "tee_width": "pos", "tee_depth": "pos",
-             "flange_thickness": "pos", "web_thickness": "pos"},
-    "slab": {"height": "num", "thickness": "pos"},
-    "tile": {"size": "vec3pos", "mass": "pos"},
-    "robot": {"urdf": "str", "base_link": "str", "tip_link": "str", "base_position": "vec3",
-              "base_yaw": "num", "platform_size": "vec3pos"},
+    "grid": {"module": "len_or_vec2len", "rows": "int", "cols": "int", "origin": "vec2coord",
+             "plane_height": "height", "tee_width": "len", "tee_depth": "len",
+             "flange_thickness": "len", "web_thickness": "len"},
+    "slab": {"height": "height", "thickness": "len"},
+    "tile": {"size": "vec3len", "mass": "mass"},
+    "robot": {"urdf": "path", "base_link": "name", "tip_link": "name",
+              "base_position": "vec3coord", "base_yaw": "angle", "platform_size": "vec3len"},
     "cells": {"demonstration": "cells", "targets": "cells"},
 }
-_OBSTACLE_SCHEMA = {"name": "str", "size": "vec3pos", "position": "vec3", "rpy": "vec3"}
+_OBSTACLE_SCHEMA = {"name": "name", "size": "vec3len", "position": "vec3coord",
+                    "rpy": "vec3angle"}
 _OPTIONAL = {("robot", "platform_size"), ("cells", "demonstration"), ("cells", "targets"),
              ("tile", "mass"), ("robot", "base_link"), ("robot", "tip_link"),
              ("robot", "base_yaw")}
+_TOLERANCE_ANGLES = ("tee_twist", "grid_rotation")
+_SECTIONS = (*_SCHEMA, "obstacles", "tolerance")
+
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxdict = 3, 4, 4
+_REPR.maxstring = _REPR.maxlong = _REPR.maxother = 40
 
 
-def _check_value(key: str, kind: str, value: Any) -> Any:
-    def num(v: Any) -> float:
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise ValueError(f"{key}: expected a finite number, got {v!r}")
-        return float(v)
+def _show(value: Any) -> str:
+    """A value for a message: short, one line, never a failure of its own."""
+    try:
+        return _REPR.repr(value)
+    except Exception:  # noqa: BLE001 - a message must not fail
+        return f"<{type(value).__name__}>"
 
-    if kind == "num":
-        return num(value)
-    if kind == "pos":
-        v = num(value)
+
+class _Problem(ValueError):
+    """A bad scene, and where: (table, key, index of an [[obstacles]] table)."""
+
+    def __init__(self, message: str, table: str | None = None, key: str | None = None,
+                 index: int | None = None):
+        super().__init__(message)
+        self.table, self.key, self.index = table, key, index
+
+
+def _dotted(table: str | None, key: str, index: int | None) -> str:
+    head = table if index is None else f"{table}[{index}]"
+    return key if head is None else f"{head}.{key}"
+
+
+def _num(key: str, v: Any, lo: float, hi: float, unit: str, where) -> float:
+    if v.__class__ is not float and (isinstance(v, bool) or not isinstance(v, (int, float))):
+        raise _Problem(f"{key}: expected a number, got {_show(v)} ({type(v).__name__})", *where)
+    if not lo <= v <= hi:  # before float(): a huge TOML integer does not fit a float
+        if isinstance(v, float) and not math.isfinite(v):
+            raise _Problem(f"{key}: expected a finite number, got {v}", *where)
+        raise _Problem(f"{key}: {_show(v)} is outside [{lo:g}, {hi:g}]{unit}", *where)
+    return float(v)
+
+
+def _length(key: str, v: Any, where) -> float:
+    x = _num(key, v, -math.inf, MAX_LENGTH, " m", where)
+    if x < MIN_LENGTH:
+        raise _Problem(f"{key}: must be > 0, got {_show(v)}" if x <= 0 else
+                       f"{key}: {_show(v)} m is smaller than {MIN_LENGTH:g} m", *where)
+    return x
+
+
+def _vector(key: str, v: Any, n: int, item, where) -> np.ndarray:
+    if not isinstance(v, list) or len(v) != n:
+        raise _Problem(f"{key}: expected a list of {n} numbers, got {_show(v)}", *where)
+    return np.array([item(key, x, where) for x in v])
+
+
+def _coord(key: str, v: Any, where) -> float:
+    return _num(key, v, -MAX_LENGTH, MAX_LENGTH, " m", where)
+
+
+def _angle(key: str, v: Any, where) -> float:
+    return _num(key, v, -MAX_ANGLE, MAX_ANGLE, " degrees", where)
+
+
+def _check_value(key: str, kind: str, value: Any, where=(None, None, None)) -> Any:
+    """`value` of scene key `key` (its dotted name) checked against `kind`; a _Problem naming
+    the key, located by `where` = (table, key, index)."""
+    def fail(what: str):
+        raise _Problem(f"{key}: {what}", *where)
+
+    if kind == "coord":
+        return _coord(key, value, where)
+    if kind == "height":  # above the floor (z = 0)
+        v = _coord(key, value, where)
         if v <= 0:
-            raise ValueError(f"{key}: must be > 0, got {v}")
+            fail(f"must be above the floor (> 0), got {_show(value)}")
+        return v
+    if kind == "len":
+        return _length(key, value, where)
+    if kind == "angle":
+        return _angle(key, value, where)
+    if kind == "mass":
+        v = _num(key, value, -math.inf, MAX_MASS, " kg", where)
+        if v <= 0:
+            fail(f"must be > 0, got {_show(value)}")
         return v
     if kind == "int":
         if isinstance(value, bool) or not isinstance(value, int):
-            raise ValueError(f"{key}: expected an integer, got {value!r}")
+            fail(f"expected an integer, got {_show(value)} ({type(value).__name__})")
         return value
-    if kind == "str":
-        if not isinstance(value, str) or not value:
-            raise ValueError(f"{key}: expected a non-empty string, got {value!r}")
+    if kind == "name":
+        if not isinstance(value, str) or not _NAME.fullmatch(value):
+            fail(f"expected a name of 1-128 letters, digits and _.:/+- (starting with a letter, "
+                 f"a digit or _), got {_show(value)}")
         return value
-    if kind == "pos_or_vec2pos":  # one number (square cells) or [x, y]
+    if kind == "path":
+        if (not isinstance(value, str) or not value or len(value) > 4096
+                or not value.isprintable()):
+            fail(f"expected a file path (a non-empty printable string), got {_show(value)}")
+        return value
+    if kind == "len_or_vec2len":  # one number (square cells) or [x, y]
         if isinstance(value, list):
-            if len(value) != 2:
-                raise ValueError(f"{key}: expected a number or a list of 2 numbers [x, y], "
-                                 f"got {value!r}")
-            arr = np.array([num(v) for v in value])
-            if np.any(arr <= 0):
-                raise ValueError(f"{key}: every size must be > 0, got {value!r}")
-            return arr
-        v = num(value)
-        if v <= 0:
-            raise ValueError(f"{key}: must be > 0, got {v}")
+            return _vector(key, value, 2, _length, where)
+        v = _length(key, value, where)
         return np.array([v, v])
-    if kind in ("vec2", "vec3", "vec3pos"):
-        n = 2 if kind == "vec2" else 3
-        if not isinstance(value, list) or len(value) != n:
-            raise ValueError(f"{key}: expected a list of {n} numbers, got {value!r}")
-        arr = np.array([num(v) for v in value])
-        if kind == "vec3pos" and np.any(arr <= 0):
-            raise ValueError(f"{key}: every size must be > 0, got {value!r}")
-        return arr
+    if kind == "vec2coord":
+        return _vector(key, value, 2, _coord, where)
+    if kind == "vec3coord":
+        return _vector(key, value, 3, _coord, where)
+    if kind == "vec3len":
+        return _vector(key, value, 3, _length, where)
+    if kind == "vec3angle":
+        return _vector(key, value, 3, _angle, where)
     if kind == "cells":
         if not isinstance(value, list):
-            raise ValueError(f"{key}: expected a list of [row, col], got {value!r}")
-        out = []
+            fail(f"expected a list of [row, col], got {_show(value)}")
+        out: list[tuple[int, int]] = []
         for item in value:
             if (not isinstance(item, list) or len(item) != 2
-                    or any(isinstance(v, bool) or not isinstance(v, int) for v in item)):
-                raise ValueError(f"{key}: expected [row, col] integers, got {item!r}")
+                    or any(v.__class__ is not int for v in item)):  # bool is no int here
+                fail(f"expected [row, col] integers, got {_show(item)}")
             out.append((item[0], item[1]))
+        if len(set(out)) < len(out):
+            twice = next(c for k, c in enumerate(out) if c in out[:k])
+            fail(f"cell {_show(twice)} is listed twice")
         return out
     raise AssertionError(kind)
+
+
+def _unknown(key: Any, table: str | None, valid, index: int | None = None) -> _Problem:
+    """An unknown key, with the nearest valid one."""
+    name = _dotted(table, str(key), index)
+    where = "at the top level" if table is None else f"in [{table}]"
+    msg = f"unknown key {_show(name)} {where}"
+    near = (difflib.get_close_matches(str(key), list(valid), n=1, cutoff=0.6)
+            if len(str(key)) <= 128 else [])
+    if near:
+        msg += f"; did you mean {near[0]!r}?"
+    elif table is None:
+        owner = [s for s, f in _SCHEMA.items() if key in f]
+        if owner:
+            msg += f"; it is a key of [{owner[0]}]"
+    if not near:
+        msg += f" (expected one of {', '.join(sorted(valid))})"
+    return _Problem(msg, table if table is not None else str(key),
+                    None if table is None else str(key), index)
 
 
 #: Name prefixes of the grid's boxes (boxes() names every tee flange and web so).
@@ -373,10 +490,18 @@ class Worksite:
 
     # --- C++ objects built from the description ---------------------------------------------
     def robot(self):
-        """gco.Robot from the URDF with the base pose of this worksite."""
+        """gco.Robot from the URDF with the base pose of this worksite. ValueError for a URDF
+        the core cannot read, in one line with what its URDF parser (urdfdom, which prints on
+        stderr) said about it, never extra lines on stderr."""
         from . import _core
 
-        robot = _core.Robot.from_urdf_file(str(self.urdf), self.base_link, self.tip_link)
+        with _stderr_captured() as said:
+            try:
+                robot = _core.Robot.from_urdf_file(str(self.urdf), self.base_link, self.tip_link)
+            except ValueError as exc:
+                detail = " ".join(said().split())
+                raise ValueError(" ".join(str(exc).split())
+                                 + (f" ({detail[:300]})" if detail else "")) from None
         robot.base_pose = self.base_pose
         return robot
 
@@ -414,32 +539,168 @@ class Worksite:
         return float(_core.volumetric_threshold(np.asarray(self.tile_size, float)))
 
 
+@contextlib.contextmanager
+def _stderr_captured():
+    """File descriptor 2 redirected to a temporary file (what C++ libraries print there);
+    yields a function that reads what was written. Without a real stderr (a test's capture),
+    nothing is redirected and the function reads ""."""
+    try:
+        fd = sys.stderr.fileno()
+    except (AttributeError, OSError, ValueError):
+        yield lambda: ""
+        return
+    sys.stderr.flush()
+    saved = os.dup(fd)
+    try:
+        with tempfile.TemporaryFile() as tmp:
+            os.dup2(tmp.fileno(), fd)
+
+            def read() -> str:
+                tmp.seek(0)
+                return tmp.read(4096).decode("utf-8", "replace")
+            try:
+                yield read
+            finally:
+                os.dup2(saved, fd)
+    finally:
+        os.close(saved)
+
+
 def load_worksite(path: str | Path | None = None) -> Worksite:
     """Reads and validates a worksite TOML file (default: assets/scenes/ceiling_t24.toml).
 
-    Raises ValueError naming the offending key for unknown keys, missing keys, wrong types,
-    non-positive sizes, a tile that does not rest on the flanges between the webs, fewer than
-    5 x 5 cells or more than MAX_GRID_SIDE / MAX_GRID_CELLS, cells outside the grid, or a
-    slab too low for a tile to tilt under it."""
+    Every problem is one ValueError whose one-line message names the file, the line where it
+    can be found and the key: a file that is missing, not a regular file, unreadable, larger
+    than MAX_SCENE_BYTES, not UTF-8 or not TOML (nested too deeply included); unknown keys
+    (with the nearest valid one), missing keys, wrong types (a boolean or a string for a
+    number, a float for an integer), non-finite numbers, non-positive sizes, values beyond
+    the bounds above; a tile that does not rest on the flanges between the webs, fewer than
+    5 x 5 cells or more than MAX_GRID_SIDE / MAX_GRID_CELLS, cells outside the grid or listed
+    twice, a slab too low for a tile to tilt under it, a URDF that is not a readable regular
+    file; and any warning raised while the scene is validated."""
     path = Path(path) if path is not None else DEFAULT_SCENE
-    if not path.is_file():
-        raise ValueError(f"worksite file not found: {path}")
+    where = _shown_path(path)
     try:
+        if not path.is_file():
+            if path.exists():
+                raise ValueError(f"{where}: not a regular file (a directory, a device or a "
+                                 "pipe): not a scene file")
+            raise ValueError(f"worksite file not found: {where}")
         with open(path, "rb") as f:
-            raw = tomllib.load(f)
+            data = f.read(MAX_SCENE_BYTES + 1)
+    except OSError as exc:  # e.g. EIO from /proc/self/mem, ENAMETOOLONG
+        raise ValueError(f"{where}: cannot read ({exc.strerror or exc})") from None
+    if len(data) > MAX_SCENE_BYTES:
+        raise ValueError(f"{where}: larger than {MAX_SCENE_BYTES} bytes: not a scene file")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        at = data[:exc.start].count(b"\n") + 1
+        raise ValueError(f"{where}:{at}: not UTF-8 text (byte 0x{data[exc.start]:02x} at "
+                         f"offset {exc.start})") from None
+    try:
+        raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{path}: not valid TOML: {exc}") from None
-    except OSError as exc:  # e.g. EIO from /proc/self/mem
-        raise ValueError(f"{path}: cannot read ({exc.strerror or exc})") from None
-    return parse_worksite(raw, path)
+        m = re.search(r"\(at line (\d+), column \d+\)", str(exc))
+        line = f":{m.group(1)}" if m else ""
+        raise ValueError(f"{where}{line}: not valid TOML: {_one_line(str(exc))}") from None
+    except RecursionError:
+        raise ValueError(f"{where}: not valid TOML: nested too deeply") from None
+    except (ValueError, MemoryError) as exc:  # e.g. an integer of more than 4,300 digits
+        said = str(exc)
+        if "integer string conversion" in said:
+            said = f"an integer of more than {sys.get_int_max_str_digits()} digits"
+        raise ValueError(f"{where}: not valid TOML: {_one_line(said)}") from None
+    return parse_worksite(raw, path, text)
 
 
-def parse_worksite(raw: dict, path: Path) -> Worksite:
-    """Validates an already-parsed TOML table (see load_worksite)."""
-    known = set(_SCHEMA) | {"obstacles", "tolerance"}
+def _shown_path(path: Path) -> str:
+    s = str(path)
+    return s if s.isprintable() else repr(s)
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split()) if not text.isprintable() else text
+
+
+def _line_of(text: str | None, table: str | None, key: str | None,
+             index: int | None = None) -> int | None:
+    """The line (1-based) of `key` in [table] (the index-th [[table]]), of the table's header
+    when `key` is None, else of the first line that assigns `key` anywhere; None if not found.
+    A search of the text, not a TOML parser: good enough to point at a line."""
+    if not text or table is None or len(table) > 128:
+        return None
+    if key is not None and len(key) > 128:  # no key is that long: its table's line will do
+        key = None
+    header = re.compile(r"\s*\[(\[)?\s*([A-Za-z0-9_\-.\"' ]+?)\s*\]\]?\s*(#.*)?")
+    assign = None if key is None else re.compile(
+        rf"""\s*(["']?){re.escape(key)}\1\s*=""")
+    anywhere = None if key is None else re.compile(
+        rf"""(^|[\s.{{,])(["']?){re.escape(key)}\2\s*=""")
+    seen: dict[str, int] = {}
+    inside, found_header, fallback = False, None, None
+    lines = text.split("\n")  # as TOML (and tomllib's line numbers) count lines
+    for n, line in enumerate(lines, 1):
+        line = line.removesuffix("\r")
+        m = header.fullmatch(line)
+        if m:
+            name = re.sub(r"""\s*\.\s*""", ".", m.group(2)).replace('"', "").replace("'", "")
+            k = seen[name] = seen.get(name, -1) + 1
+            inside = name == table and k == (index or 0)
+            if inside and found_header is None:
+                found_header = n
+                if key is None:
+                    return n
+            continue
+        if anywhere is not None and fallback is None and anywhere.search(line):
+            fallback = n
+        if inside and assign is not None and assign.match(line):
+            return n
+    if key is None:  # a top-level key, not a table: `table = ...`
+        top = re.compile(rf"""\s*(["']?){re.escape(table)}\1\s*[=.]""")
+        for n, line in enumerate(lines, 1):
+            if top.match(line):
+                return n
+        return None
+    return fallback if fallback is not None else found_header
+
+
+def parse_worksite(raw: dict, path: Path, text: str | None = None) -> Worksite:
+    """Validates an already-parsed TOML table (see load_worksite); `text`, the file's text,
+    lets a message name the line. Every problem is a one-line ValueError naming the file."""
+    path = Path(path)
+    where = _shown_path(path)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            return _parse(raw, path)
+    except _Problem as exc:
+        line = _line_of(text, exc.table, exc.key, exc.index)
+        raise ValueError(f"{where}{'' if line is None else f':{line}'}: "
+                         f"{_one_line(str(exc))}") from None
+    except Warning as exc:  # numpy or anything else warned: a scene that is not what it seems
+        raise ValueError(f"{where}: {type(exc).__name__} while validating the scene: "
+                         f"{_one_line(str(exc))}") from None
+    except ValueError as exc:
+        raise ValueError(f"{where}: {_one_line(str(exc))}") from None
+    except (TypeError, ArithmeticError, RecursionError, MemoryError, KeyError, IndexError,
+            AttributeError) as exc:  # a case the checks above missed: still one clean line
+        raise ValueError(f"{where}: cannot validate the scene ({type(exc).__name__}: "
+                         f"{_one_line(str(exc))})") from None
+
+
+def _check_keys(table: dict, name: str, valid, index: int | None = None) -> None:
+    for key in table:
+        if key not in valid:
+            raise _unknown(key, name, valid, index)
+
+
+def _parse(raw: dict, path: Path) -> Worksite:
+    if not isinstance(raw, dict):
+        raise _Problem("expected a TOML document")
     for key in raw:
-        if key not in known:
-            raise ValueError(f"unknown key '{key}' (expected one of {sorted(known)})")
+        if key not in _SECTIONS:
+            raise _unknown(key, None, _SECTIONS)
     v: dict[str, dict[str, Any]] = {}
     for section, fields in _SCHEMA.items():
         table = raw.get(section)
@@ -447,102 +708,106 @@ def parse_worksite(raw: dict, path: Path) -> Worksite:
             if section == "cells":
                 table = {}
             else:
-                raise ValueError(f"missing section '[{section}]'")
+                raise _Problem(f"missing section '[{section}]'")
         if not isinstance(table, dict):
-            raise ValueError(f"'{section}' must be a table")
-        for key in table:
-            if key not in fields:
-                raise ValueError(f"unknown key '{section}.{key}' (expected one of {sorted(fields)})")
+            raise _Problem(f"'{section}' must be a table, got {_show(table)}", section)
+        _check_keys(table, section, fields)
         v[section] = {}
         for key, kind in fields.items():
             if key not in table:
                 if (section, key) in _OPTIONAL:
                     continue
-                raise ValueError(f"missing key '{section}.{key}'")
-            v[section][key] = _check_value(f"{section}.{key}", kind, table[key])
+                raise _Problem(f"missing key '{section}.{key}'", section)
+            v[section][key] = _check_value(f"{section}.{key}", kind, table[key],
+                                           (section, key, None))
+
+    def fail(table: str, key: str, what: str):
+        raise _Problem(f"{table}.{key}: {what}", table, key)
 
     g, t = v["grid"], v["tile"]
     for key in ("rows", "cols"):
         if not 5 <= g[key] <= MAX_GRID_SIDE:
-            raise ValueError(f"grid.{key}: must be in [5, {MAX_GRID_SIDE}] cells, got {g[key]}")
+            fail("grid", key, f"must be in [5, {MAX_GRID_SIDE}] cells, got {_show(g[key])}")
     if g["rows"] * g["cols"] > MAX_GRID_CELLS:
-        raise ValueError(f"grid: rows x cols must be at most {MAX_GRID_CELLS} cells, got "
-                         f"{g['rows']} x {g['cols']}")
+        fail("grid", "cols", f"rows x cols must be at most {MAX_GRID_CELLS} cells, got "
+             f"{g['rows']} x {g['cols']}")
     module = g["module"]
+    far = np.abs(g["origin"]) + np.array([g["cols"], g["rows"]]) * module
+    if far.max() > MAX_LENGTH:
+        fail("grid", "module", f"the grid reaches {far.max():g} m from the origin, beyond "
+             f"{MAX_LENGTH:g} m")
     if g["tee_width"] >= module.min():
-        raise ValueError("grid.tee_width: must be smaller than grid.module")
+        fail("grid", "tee_width", "must be smaller than grid.module")
     if g["flange_thickness"] >= g["tee_depth"]:
-        raise ValueError("grid.flange_thickness: must be smaller than grid.tee_depth")
+        fail("grid", "flange_thickness", "must be smaller than grid.tee_depth")
     if g["web_thickness"] >= g["tee_width"]:
-        raise ValueError("grid.web_thickness: must be smaller than grid.tee_width")
+        fail("grid", "web_thickness", "must be smaller than grid.tee_width")
     size = t["size"]
     for axis, name in ((0, "x"), (1, "y")):  # the tile's x side lies along the cell's x side
         side, m = float(size[axis]), float(module[axis])
         if side > m:
-            raise ValueError(f"tile.size: {side} ({name}) is larger than the module {m} ({name})")
+            fail("tile", "size", f"{side} ({name}) is larger than the module {m} ({name})")
         between_webs = m - g["web_thickness"]
         if side >= between_webs:
-            raise ValueError(f"tile.size: {side} ({name}) does not fit between the webs "
-                             f"({between_webs:.4f} apart)")
+            fail("tile", "size", f"{side} ({name}) does not fit between the webs "
+                 f"({between_webs:.4f} apart)")
         opening = m - g["tee_width"]
         if side <= opening:
-            raise ValueError(f"tile.size: {side} ({name}) is not larger than the opening "
-                             f"{opening:.4f}: it would fall through instead of resting on the "
-                             "flanges")
+            fail("tile", "size", f"{side} ({name}) is not larger than the opening "
+                 f"{opening:.4f}: it would fall through instead of resting on the flanges")
     if size[2] >= g["tee_depth"] * 4:
-        raise ValueError(f"tile.size: thickness {size[2]} implausible for the tee depth")
+        fail("tile", "size", f"thickness {size[2]} implausible for the tee depth")
     slab = v["slab"]
     if slab["height"] <= g["plane_height"] + g["tee_depth"] + min(size[0], size[1]) / 2:
-        raise ValueError("slab.height: the plenum is too shallow to tilt a tile above the grid")
+        fail("slab", "height", "the plenum is too shallow to tilt a tile above the grid")
 
     r = v["robot"]
-    urdf = (path.parent / r["urdf"]).resolve()
-    if not urdf.is_file():
-        raise ValueError(f"robot.urdf: file not found: {urdf}")
+    urdf = _urdf_file(path, r["urdf"])
     base_pose = pose(r["base_position"], quat_rpy(0.0, 0.0, math.radians(r.get("base_yaw", 0.0))))
     if r["base_position"][2] >= g["plane_height"]:
-        raise ValueError("robot.base_position: the base must be under the grid plane")
+        fail("robot", "base_position", "the base must be under the grid plane")
 
     cells = v["cells"]
     for key in ("demonstration", "targets"):
         for row, col in cells.get(key, []):
             if not (0 <= row < g["rows"] and 0 <= col < g["cols"]):
-                raise ValueError(f"cells.{key}: cell ({row}, {col}) outside the "
-                                 f"{g['rows']} x {g['cols']} grid")
+                fail("cells", key, f"cell ({_show(row)}, {_show(col)}) outside the "
+                     f"{g['rows']} x {g['cols']} grid")
     overlap = set(cells.get("demonstration", [])) & set(cells.get("targets", []))
     if overlap:
-        raise ValueError(f"cells.targets: {sorted(overlap)} are also demonstration cells")
+        fail("cells", "targets", f"{sorted(overlap)} are also demonstration cells")
 
     obstacles: list[Box] = []
     raw_obs = raw.get("obstacles", [])
     if not isinstance(raw_obs, list):
-        raise ValueError("obstacles: expected an array of tables ([[obstacles]])")
+        raise _Problem(f"obstacles: expected an array of tables ([[obstacles]]), got "
+                       f"{_show(raw_obs)}", "obstacles")
     names: set[str] = set()
     for i, ob in enumerate(raw_obs):
         if not isinstance(ob, dict):
-            raise ValueError(f"obstacles[{i}]: expected a table")
-        for key in ob:
-            if key not in _OBSTACLE_SCHEMA:
-                raise ValueError(f"unknown key 'obstacles[{i}].{key}' "
-                                 f"(expected one of {sorted(_OBSTACLE_SCHEMA)})")
-        vals = {}
+            raise _Problem(f"obstacles[{i}]: expected a table, got {_show(ob)}", "obstacles",
+                           None, i)
+        _check_keys(ob, "obstacles", _OBSTACLE_SCHEMA, i)
+        vals: dict[str, Any] = {}
         for key, kind in _OBSTACLE_SCHEMA.items():
             if key not in ob:
                 if key == "rpy":
                     vals[key] = np.zeros(3)
                     continue
-                raise ValueError(f"missing key 'obstacles[{i}].{key}'")
-            vals[key] = _check_value(f"obstacles[{i}].{key}", kind, ob[key])
-        if vals["name"] in names or is_structure(vals["name"]):
-            raise ValueError(f"obstacles[{i}].name: '{vals['name']}' is already used")
+                raise _Problem(f"missing key 'obstacles[{i}].{key}'", "obstacles", None, i)
+            vals[key] = _check_value(f"obstacles[{i}].{key}", kind, ob[key], ("obstacles", key, i))
+        if vals["name"] in names or is_structure(vals["name"]) or vals["name"] == "tile":
+            by = "" if vals["name"] in names else " (by the grid, the slab or the tile)"
+            raise _Problem(f"obstacles[{i}].name: '{vals['name']}' is already used{by}",
+                           "obstacles", "name", i)
         names.add(vals["name"])
         rpy = np.radians(vals["rpy"])
         obstacles.append((vals["name"], vals["size"], pose(vals["position"], quat_rpy(*rpy))))
 
     raw_tol = raw.get("tolerance", {})
     if not isinstance(raw_tol, dict):
-        raise ValueError("'tolerance' must be a table")
-    tolerance = Tolerance.from_table(raw_tol)
+        raise _Problem(f"'tolerance' must be a table, got {_show(raw_tol)}", "tolerance")
+    tolerance = Tolerance.from_table(_check_tolerance(raw_tol))
 
     return Worksite(
         path=path.resolve(), module=module, rows=g["rows"], cols=g["cols"],
@@ -555,3 +820,61 @@ def parse_worksite(raw: dict, path: Path) -> Worksite:
         demonstration_cells=cells.get("demonstration", []), target_cells=cells.get("targets", []),
         obstacles=obstacles, tolerance=tolerance,
     )
+
+
+def _check_tolerance(table: dict) -> dict:
+    """The [tolerance] table checked key by key (gco.asbuilt.Tolerance.from_table converts)."""
+    valid = (*TOLERANCE_KEYS, "seed")
+    _check_keys(table, "tolerance", valid)
+    for key in TOLERANCE_KEYS:
+        if key in table:
+            angle = key in _TOLERANCE_ANGLES  # a sigma: >= 0
+            _num(f"tolerance.{key}", table[key], 0.0,
+                 MAX_TOLERANCE_ANGLE if angle else MAX_TOLERANCE_LENGTH,
+                 " degrees" if angle else " m", ("tolerance", key, None))
+    seed = table.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**64:
+        raise _Problem(f"tolerance.seed: expected an integer in [0, 2^64), got {_show(seed)}",
+                       "tolerance", "seed")
+    return table
+
+
+def _urdf_file(scene: Path, text: str) -> Path:
+    """robot.urdf (relative to the scene file) as a readable regular file that holds a
+    <robot>; a _Problem otherwise."""
+    def fail(what: str):
+        raise _Problem(f"robot.urdf: {what}", "robot", "urdf")
+
+    try:
+        urdf = (scene.parent / text).resolve()
+        shown = _shown_path(urdf)
+        try:
+            st = os.stat(urdf)
+        except FileNotFoundError:
+            fail(f"file not found: {shown}")
+        if stat.S_ISDIR(st.st_mode):
+            fail(f"{shown} is a directory, not a URDF file")
+        if not stat.S_ISREG(st.st_mode):
+            fail(f"{shown} is not a regular file (a device, a pipe or a socket)")
+        if st.st_size > MAX_URDF_BYTES:
+            fail(f"{shown} is larger than {MAX_URDF_BYTES} bytes: not a URDF")
+        seen = (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
+        if _URDF_SEEN.get(urdf) == seen:  # read and found a URDF before, unchanged since
+            return urdf
+        with open(urdf, "rb") as f:
+            head = f.read(1 << 16)  # the root element is near the top
+    except (OSError, RuntimeError, ValueError) as exc:  # ENAMETOOLONG, a symlink loop, ...
+        if isinstance(exc, _Problem):
+            raise
+        fail(f"cannot read {_show(text)} ({getattr(exc, 'strerror', None) or exc})")
+    if b"<robot" not in head:
+        fail(f"{shown} is not a URDF (no <robot> element)")
+    if len(_URDF_SEEN) > 64:
+        _URDF_SEEN.clear()
+    _URDF_SEEN[urdf] = seen
+    return urdf
+
+
+#: URDF files found readable and holding a <robot>, by (device, inode, size, mtime): a file
+#: seen unchanged is not read again.
+_URDF_SEEN: dict[Path, tuple] = {}

@@ -503,8 +503,12 @@ CASES = {f.__name__[5:]: f for f in (case_fk, case_average_quaternion, case_dtw,
 
 # The file surfaces, each in a module of its own (they import Source and Wrong from here).
 from fuzz_planfiles import CASES as _PLAN_CASES  # noqa: E402
+from fuzz_scenes import CASES as _SCENE_CASES  # noqa: E402
 
 CASES.update(_PLAN_CASES)
+CASES.update({k: v for k, v in _SCENE_CASES.items() if k != "check_scene_cli"})
+#: the slow one (a subprocess per case): bench/fuzz.py runs it, test_fuzz_scenes.py a few
+SLOW_CASES = {"check_scene_cli": _SCENE_CASES["check_scene_cli"]}
 
 
 def _expect_clean(call, may_pass: bool, judge) -> str:
@@ -525,10 +529,11 @@ def _expect_clean(call, may_pass: bool, judge) -> str:
     return "ok"
 
 
-def classify(ctx: Context, name: str, src: Source) -> tuple[str, str]:
-    """(outcome, detail) of one case: ok, clean, wrong or traceback."""
+def classify(ctx: Context, name: str, src: Source, cases: dict | None = None) -> tuple[str, str]:
+    """(outcome, detail) of one case of `cases` (default CASES): ok, clean, wrong or
+    traceback."""
     try:
-        outcome = CASES[name](ctx, src) or "ok"
+        outcome = (CASES if cases is None else cases)[name](ctx, src) or "ok"
     except Wrong as exc:
         return "wrong", str(exc)
     except ValueError as exc:

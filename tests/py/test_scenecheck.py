@@ -1,6 +1,7 @@
 """The scene check (gco check-scene): every [cells] entry reached at its seat with manipulability,
-no link in the grid at the seat or at the demonstration start; experiments skip what fails; the
-expert says what rejected its draws."""
+no link in the grid at the seat or at the demonstration start, no building-services obstacle at
+the seat or on its column (one on the expert's way in is a note); experiments skip what fails;
+the expert says what rejected its draws."""
 
 from __future__ import annotations
 
@@ -154,3 +155,84 @@ def test_a_moved_and_turned_base_runs_phase2_or_skips_cleanly(tmp_path, capsys):
     err = capsys.readouterr().err
     for cell in skipped:
         assert f"warning: skipping target cell {cell}" in err
+
+
+# --- building-services obstacles (issue 21 item 7) ----------------------------------------
+def _with_obstacle(tmp_path: Path, name: str, size, position, base: Path = DEFAULT_SCENE) -> Path:
+    """A bundled scene with one more [[obstacles]] box, written to tmp."""
+    text = base.read_text().replace('"../urdf/', f'"{DEFAULT_SCENE.parent.parent}/urdf/')
+    size, position = [float(v) for v in size], [float(v) for v in position]
+    text += f'\n[[obstacles]]\nname = "{name}"\nsize = {list(size)}\nposition = {list(position)}\n'
+    path = tmp_path / f"{name}.toml"
+    path.write_text(text)
+    return path
+
+
+def test_a_box_through_a_seat_fails_that_cell_naming_it(tmp_path, capsys):
+    """A sprinkler head dropped through the seat of (2, 5): today's gco plan would report
+    "tile hits sprinkler_head" only after planning; the check names it first."""
+    ws = load_worksite(_with_obstacle(tmp_path, "sprinkler_head", [0.05, 0.05, 0.12],
+                                      [1.2, -0.6, 2.85]))
+    assert tuple(ws.cell_center(2, 5)[:2]) == pytest.approx((1.2, -0.6))
+    checks = {c.cell: c for c in check_scene(ws)}
+    bad = checks[(2, 5)]
+    assert bad.problems == ["at the seat, the tile hits sprinkler_head (or comes within 5 mm of "
+                            "it, the margin plans keep)"], bad.problems
+    assert all(c.ok for cell, c in checks.items() if cell != (2, 5))
+    assert main(["check-scene", str(ws.path)]) == 1
+    out = capsys.readouterr().out
+    assert "target cell (2, 5): at the seat, the tile hits sprinkler_head" in out
+    assert "failing: (2, 5)" in out
+
+
+@pytest.mark.parametrize("position, size, where", [
+    ([1.2, -0.6, 2.60], [0.05, 0.05, 0.05], "below the seat"),  # in the opening's column
+    ([1.2, -0.6, 2.865], [0.05, 0.05, 0.02], "above the seat"),  # where it is levelled
+])
+def test_a_box_on_the_seats_column_fails_the_cell(tmp_path, position, size, where):
+    ws = load_worksite(_with_obstacle(tmp_path, "box", size, position))
+    (check,) = check_scene(ws, cells=[(2, 5)])
+    assert len(check.problems) == 1 and check.problems[0].startswith(where), check.problems
+    assert "the tile hits box" in check.problems[0]
+
+
+def test_a_box_elsewhere_in_the_plenum_passes(tmp_path, capsys):
+    # over cell (5, 1), far from every listed cell and every way in
+    far = load_worksite(_with_obstacle(tmp_path, "duct_far", [0.3, 0.3, 0.3], [-1.5, 1.2, 3.3]))
+    assert all(c.ok and not c.notes for c in check_scene(far))
+    # beside the seat, 6 mm from the seated tile's side: 1 mm outside the 5 mm margin
+    half = far.tile_size[0] / 2
+    near = load_worksite(_with_obstacle(tmp_path, "rod", [0.01, 0.01, 0.5],
+                                        [1.2 + half + 0.006 + 0.005, -0.6, 3.2]))
+    (check,) = check_scene(near, cells=[(2, 5)])
+    assert not any("seat" in p for p in check.problems), check.problems
+    assert main(["check-scene", str(far.path)]) == 0
+
+
+def test_an_obstacle_on_the_experts_way_in_is_a_note_not_a_failure():
+    """The obstacle scenes of gco experiment hitl are made so that plans meet their obstacle:
+    going round it is refinement's job, so the cell passes, with a note."""
+    from gco.worksite import SCENES_DIR
+
+    ws = load_worksite(SCENES_DIR / "cable_tray.toml")
+    (check,) = check_scene(ws, cells=[(2, 5)])
+    assert check.ok, check.problems
+    assert check.notes and "meets cable_tray" in check.notes[0]
+    assert "; note: the expert's typical demonstration meets cable_tray" in str(check)
+    assert check.as_dict()["notes"] == check.notes
+
+
+def test_a_warning_while_checking_is_the_cells_problem(worksite, monkeypatch, capfd):
+    import gco.expert
+
+    real = gco.expert.Expert.nominal_path
+
+    def noisy(self, *args, **kwargs):
+        np.float64(1e308) * 10.0  # numpy warns: overflow
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(gco.expert.Expert, "nominal_path", noisy)
+    (check,) = check_scene(worksite, cells=[(2, 5)])
+    assert check.problems == ["RuntimeWarning while checking the cell: overflow encountered "
+                              "in scalar multiply"], check.problems
+    assert capfd.readouterr().err == ""

@@ -1,4 +1,5 @@
-"""The worksite: strict TOML validation, real geometry, and FCL / PyBullet agreement."""
+"""The worksite: strict TOML validation (one line naming the file, the line and the key), bounded
+resources, real geometry, and FCL / PyBullet agreement."""
 
 from __future__ import annotations
 
@@ -34,7 +35,7 @@ def world(ws):
 def _variant(tmp_path: Path, old: str, new: str) -> Path:
     text = DEFAULT_SCENE.read_text()
     assert re.search(old, text, flags=re.M), old
-    text = re.sub(old, new, text, count=1, flags=re.M)
+    text = re.sub(old, lambda _: new, text, count=1, flags=re.M)  # `new` verbatim
     path = tmp_path / "scene.toml"
     path.write_text(text.replace('"../urdf/', f'"{DEFAULT_SCENE.parent.parent}/urdf/'))
     return path
@@ -74,6 +75,190 @@ def test_not_toml_and_missing_file(tmp_path):
         load_worksite(bad)
     with pytest.raises(ValueError, match="not found"):
         load_worksite(tmp_path / "nope.toml")
+
+
+def _one_line_error(path: Path) -> str:
+    """load_worksite's ValueError for `path`: one line that names the file."""
+    with pytest.raises(ValueError) as info:
+        load_worksite(path)
+    msg = str(info.value)
+    assert len(msg.splitlines()) == 1 and "\n" not in msg, msg
+    assert str(path) in msg, msg
+    return msg
+
+
+def _line(path: Path, pattern: str) -> int:
+    """The 1-based line of the first line of `path` matching `pattern`."""
+    return next(n for n, line in enumerate(path.read_text().splitlines(), 1)
+                if re.search(pattern, line))
+
+
+@pytest.mark.parametrize("old,new,table,wrong,near", [
+    (r"^plane_height = 2.80", "plane_hieght = 2.80", "grid", "plane_hieght", "plane_height"),
+    (r"^thickness = 0.20", "thicknes = 0.20", "slab", "thicknes", "thickness"),
+    (r"^base_yaw = 0.0", "base_yw = 0.0", "robot", "base_yw", "base_yaw"),
+    (r"^targets = ", "target = ", "cells", "target", "targets"),
+    (r"^seed = 0", "sead = 0", "tolerance", "sead", "seed"),
+    (r"^rpy = \[0.0, 0.0, 0.0\]", "rpi = [0.0, 0.0, 0.0]", "obstacles", "rpi", "rpy"),
+])
+def test_an_unknown_key_names_the_file_the_line_and_the_nearest_key(tmp_path, old, new, table,
+                                                                   wrong, near):
+    path = _variant(tmp_path, old, new)
+    msg = _one_line_error(path)
+    dotted = f"obstacles[0].{wrong}" if table == "obstacles" else f"{table}.{wrong}"
+    assert msg == (f"{path}:{_line(path, '^' + wrong + ' =')}: unknown key '{dotted}' in "
+                   f"[{table}]; did you mean '{near}'?"), msg
+
+
+def test_an_unknown_table_is_named_with_its_line(tmp_path):
+    path = _variant(tmp_path, r"^\[slab\]", "[slabs]")
+    line = _line(path, r"^\[slabs\]")
+    assert _one_line_error(path) == (f"{path}:{line}: unknown key 'slabs' at the top level; "
+                                     "did you mean 'slab'?")
+    # a key of a table written before any table: where it belongs
+    path = _variant(tmp_path, r"^\[grid\]", "rows = 7\n[grid]")
+    msg = _one_line_error(path)
+    assert f"{path}:{_line(path, '^rows = 7')}: unknown key 'rows' at the top level; it is " \
+           "a key of [grid]" in msg
+
+
+@pytest.mark.parametrize("old,new,key", [
+    (r"^plane_height = 2.80", "plane_height = true", "grid.plane_height"),
+    (r"^plane_height = 2.80", 'plane_height = "2.80"', "grid.plane_height"),
+    (r"^plane_height = 2.80", "plane_height = inf", "grid.plane_height"),
+    (r"^plane_height = 2.80", "plane_height = nan", "grid.plane_height"),
+    (r"^plane_height = 2.80", "plane_height = 1e300", "grid.plane_height"),
+    (r"^plane_height = 2.80", "plane_height = 0x" + "f" * 300, "grid.plane_height"),
+    (r"^plane_height = 2.80", "plane_height = -2.80", "grid.plane_height"),
+    (r"^origin = .*", "origin = [-2.1, -inf]", "grid.origin"),
+    (r"^origin = .*", "origin = [-2.1, false]", "grid.origin"),
+    (r"^module = 0.600", "module = [0.6, 0.6, 0.6]", "grid.module"),
+    (r"^module = 0.600", "module = 600.0", "grid.module"),
+    (r"^rows = 7", "rows = 7.0", "grid.rows"),
+    (r"^rows = 7", "rows = 99999999999999999999999999", "grid.rows"),
+    (r"^thickness = 0.20", "thickness = 0", "slab.thickness"),
+    (r"^thickness = 0.20", "thickness = -0.2", "slab.thickness"),
+    (r"^thickness = 0.20", "thickness = 5e-324", "slab.thickness"),
+    (r"^mass = 1.6", "mass = false", "tile.mass"),
+    (r"^mass = 1.6", "mass = 1979-05-27", "tile.mass"),
+    (r"^mass = 1.6", "mass = 1e9", "tile.mass"),
+    (r"^base_yaw = 0.0", "base_yaw = 1e9", "robot.base_yaw"),
+    (r"^tip_link = .*", 'tip_link = "tcp\\nx"', "robot.tip_link"),
+    (r"^tip_link = .*", 'tip_link = ""', "robot.tip_link"),
+    (r"^targets = \[\[2, 5\]", "targets = [[2.0, 5]", "cells.targets"),
+    (r"^targets = \[\[2, 5\]", "targets = [[2, 5], [2, 5]", "cells.targets"),
+    (r"^targets = \[\[2, 5\]", "targets = [[true, 5]", "cells.targets"),
+    (r"^rpy = \[0.0, 0.0, 0.0\]", "rpy = [0.0, 0.0, 720.0]", "obstacles[0].rpy"),
+    (r"^name = \"duct_col0\"", 'name = "duct\\u2028col0"', "obstacles[0].name"),
+    (r"^name = \"duct_col0\"", 'name = "tile"', "obstacles[0].name"),
+    (r"^seed = 0", "seed = -1", "tolerance.seed"),
+    (r"^tee_offset = .*", "tee_offset = 5.0", "tolerance.tee_offset"),
+    (r"^tee_twist = .*", "tee_twist = nan", "tolerance.tee_twist"),
+])
+def test_strict_types_and_bounds_name_the_key_and_its_line(tmp_path, old, new, key):
+    path = _variant(tmp_path, old, new)
+    msg = _one_line_error(path)
+    assert re.match(rf"{re.escape(str(path))}:\d+: {re.escape(key)}: ", msg), msg
+    first = new.split("\n")[-1].split(" =")[0]
+    assert msg.startswith(f"{path}:{_line(path, '^' + re.escape(first) + ' =')}: "), msg
+
+
+def test_bounded_resources_before_parsing(tmp_path):
+    from gco.worksite import MAX_SCENE_BYTES
+
+    text = _variant(tmp_path, r"^\[grid\]", "[grid]").read_text()
+    path = tmp_path / "big.toml"
+    path.write_text(text + "#" * MAX_SCENE_BYTES)
+    assert "larger than 1048576 bytes" in _one_line_error(path)
+    path.write_text(text + "#" * (MAX_SCENE_BYTES - len(text) - 1) + "\n")  # at the limit
+    assert load_worksite(path).rows == 7
+    for deep in ("x = " + "[" * 5000 + "]" * 5000, "x = " + "{a = " * 3000 + "1" + "}" * 3000):
+        path.write_text(deep + "\n" + text)
+        assert "nested too deeply" in _one_line_error(path)
+    path.write_bytes(text.encode() + b"# caf\xe9\n")
+    assert f"{path}:{text.count(chr(10)) + 1}: not UTF-8 text (byte 0xe9" in _one_line_error(path)
+    path.write_text("rows = " + "1" * 5000 + "\n" + text)
+    assert "an integer of more than" in _one_line_error(path)
+    path.write_text(text.replace("rows = 7", "rows = 7\x00", 1))
+    assert f"{path}:{_line(path, '^rows = 7')}: not valid TOML" in _one_line_error(path)
+    # a directory and a device are no scene files
+    assert "not a regular file" in _one_line_error(tmp_path)
+    with pytest.raises(ValueError, match="not a regular file"):
+        load_worksite("/dev/null")
+
+
+def test_the_urdf_must_be_a_readable_urdf_file(tmp_path):
+    (tmp_path / "a_dir").mkdir()
+    (tmp_path / "notes.txt").write_text("not xml")
+    (tmp_path / "loop.urdf").symlink_to(tmp_path / "loop.urdf")
+    for value, says in [('"missing.urdf"', "file not found"), ('"a_dir"', "is a directory"),
+                        ('"/dev/zero"', "not a regular file"), ('"notes.txt"', "not a URDF"),
+                        ('"loop.urdf"', "robot.urdf"), ('"a\\u0000b"', "expected a file path"),
+                        ('"' + "x" * 3000 + '"', "cannot read"), ("3", "expected a file path"),
+                        ('""', "expected a file path")]:
+        path = _variant(tmp_path, r"^urdf = .*$", f"urdf = {value}")
+        msg = _one_line_error(path)
+        assert f"{path}:{_line(path, '^urdf =')}: robot.urdf: " in msg and says in msg, msg
+
+
+def test_a_malformed_urdf_is_one_error_and_nothing_on_stderr(tmp_path, capfd):
+    from gco.worksite import DEFAULT_SCENE
+
+    urdf = (DEFAULT_SCENE.parent.parent / "urdf" / "kuka_kr120r2500pro.urdf").read_text()
+    bad = tmp_path / "bad.urdf"
+    bad.write_text(urdf[: len(urdf) // 2])
+    ws = load_worksite(_variant(tmp_path, r"^urdf = .*$", f'urdf = "{bad}"'))
+    capfd.readouterr()
+    with pytest.raises(ValueError) as info:
+        ws.robot()
+    msg = str(info.value)
+    assert "malformed URDF" in msg and str(bad) in msg and "\n" not in msg
+    assert capfd.readouterr().err == ""  # urdfdom's own words are in the line, if anywhere
+
+
+def test_a_warning_while_validating_is_a_clean_error(tmp_path, monkeypatch):
+    import gco.worksite as worksite
+
+    def noisy_pose(*args, **kwargs):
+        np.float64(1e308) * 10.0  # numpy warns: overflow
+        return pose(*args, **kwargs)
+
+    monkeypatch.setattr(worksite, "pose", noisy_pose)
+    path = _variant(tmp_path, r"^rows = 7", "rows = 7")
+    with _no_warning_escapes():
+        msg = _one_line_error(path)
+    assert "RuntimeWarning while validating the scene: overflow" in msg, msg
+
+
+class _no_warning_escapes:
+    """Fails when a warning leaves the block (as a printed second line would)."""
+
+    def __enter__(self):
+        import warnings
+
+        self._cm = warnings.catch_warnings(record=True)
+        self._log = self._cm.__enter__()
+        warnings.simplefilter("always")
+
+    def __exit__(self, *exc):
+        self._cm.__exit__(*exc)
+        assert not self._log, [str(w.message) for w in self._log]
+
+
+def test_what_loads_is_what_the_file_says(tmp_path):
+    """Valid TOML the bundled files do not use (CRLF line ends, integers for floats, inline
+    tables, dotted and quoted keys, a large seed) loads to exactly its values."""
+    text = _variant(tmp_path, r"^plane_height = 2.80", "plane_height = 3").read_text()
+    text = text.replace("[slab]\nheight = 3.60", "[slab]\n\"height\" = 3.60")
+    text = re.sub(r"^seed = 0", "seed = 18446744073709551615", text, flags=re.M)
+    text = text.replace("mass = 1.6 ", "mass = 2 ", 1)
+    path = tmp_path / "crlf.toml"
+    path.write_bytes(text.replace("\n", "\r\n").encode())
+    ws = load_worksite(path)
+    assert ws.plane_height == 3.0 and isinstance(ws.plane_height, float)
+    assert ws.slab_height == 3.6 and ws.tile_mass == 2.0
+    assert ws.tolerance.seed == 2**64 - 1
+    assert ws.rows == 7 and ws.target_cells[0] == (2, 5)
 
 
 # --- geometry -----------------------------------------------------------------------------
