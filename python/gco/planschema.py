@@ -114,6 +114,20 @@ class Limits(_Strict):
         return self
 
 
+#: the motion parts a trajectory may name (gco.cycle.MOTIONS)
+PART_NAMES = ("approach", "lift", "transfer_in", "skill", "retract", "transfer_out")
+#: joint steps at most this long (rad) hold still: a stop between two parts
+SAME_WAYPOINT = 1e-9
+
+
+class Part(_Strict):
+    """A motion part of the trajectory: samples first..last, timed from rest to rest."""
+
+    name: Literal[PART_NAMES]  # type: ignore[valid-type]
+    first: Index
+    last: Index
+
+
 class Trajectory(_Strict):
     time: Vector
     positions: Matrix
@@ -121,6 +135,8 @@ class Trajectory(_Strict):
     accelerations: Matrix
     limits: Limits
     timing: Literal["gco.timed_trajectory", "toppra"] = "gco.timed_trajectory"
+    #: the motion parts in order, covering every sample; between two the joints stop
+    parts: Annotated[list[Part], Field(min_length=1, max_length=16)]
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -138,9 +154,22 @@ class Trajectory(_Strict):
             raise ValueError("time must start at 0 and strictly increase")
         if t[-1] > MAX_TIME_S:
             raise ValueError(f"time ends at {t[-1]:g} s, past ROS's int32 seconds")
-        why = rate_violation(t, q, self.velocities, self.accelerations, self.limits)
-        if why:
-            raise ValueError(why)
+        if self.parts[0].first != 0 or self.parts[-1].last != n - 1 or any(
+                b.first != a.last + 1 for a, b in zip(self.parts, self.parts[1:])) or any(
+                p.last <= p.first for p in self.parts):
+            raise ValueError(f"parts must cover samples 0 to {n - 1} in order, each part two "
+                             "samples or more")
+        for a, b in zip(self.parts, self.parts[1:]):
+            j = a.last
+            if np.abs(q[j + 1] - q[j]).max() > SAME_WAYPOINT or np.any(self.velocities[[j, j + 1]]):
+                raise ValueError(f"between parts {a.name} and {b.name} the joints must stop "
+                                 f"(samples {j} and {j + 1})")
+        for part in self.parts:
+            sl = slice(part.first, part.last + 1)
+            why = rate_violation(t[sl] - t[part.first], q[sl], self.velocities[sl],
+                                 self.accelerations[sl], self.limits)
+            if why:
+                raise ValueError(f"part {part.name}: {why}")
         return self
 
 
@@ -177,6 +206,13 @@ def rate_violation(t, q, vel, acc, limits) -> str:
             return (f"{name}[{k}] of joint {limits.joint_names[j]} is {got[k, j]:.6g}, over its "
                     f"limit {lim[j]:.6g}")
     return ""
+
+
+class Cycle(_Strict):
+    """The durations of a cycle's parts and stops (s) and their sum, the cycle time."""
+
+    durations: dict[Identifier, Annotated[float, Field(ge=0, allow_inf_nan=False)]]
+    cycle_s: Annotated[float, Field(gt=0, allow_inf_nan=False)]
 
 
 class Binding(_Strict):
@@ -237,6 +273,7 @@ class PlanFile(_Strict):
     skill_choice: Optional[dict[str, Any]] = None
     refinement: Optional[dict[str, Any]] = None
     bindings: Bindings
+    cycle: Optional[Cycle] = None
     approval: Optional[Approval] = None
 
     @model_validator(mode="after")
@@ -261,6 +298,16 @@ class PlanFile(_Strict):
             if self.status != "Ok":
                 raise ValueError(f"trajectory: a plan with status {self.status} has nothing "
                                  "to send")
+            names = [p.name for p in tr.parts]
+            if self.cycle is None and names != ["skill"]:
+                raise ValueError(f"trajectory.parts: {names} without a cycle")
+            if self.cycle is not None:
+                if abs(sum(self.cycle.durations.values()) - self.cycle.cycle_s) > 1e-6 or \
+                        abs(tr.time[-1] - self.cycle.cycle_s) > 1e-6:
+                    raise ValueError("cycle.cycle_s must be the sum of its durations and the "
+                                     "trajectory's")
+        elif self.cycle is not None:
+            raise ValueError("cycle: a plan without a trajectory has no cycle")
         P, r = self.cylinder_positions, self.cylinder_minimum_radius
         if (P is None) != (r is None):
             raise ValueError("cylinder_positions and cylinder_minimum_radius go together")

@@ -77,10 +77,17 @@ class TimedTrajectory:
     accelerations: np.ndarray
     limits: JointLimits
     timing: str = "gco.timed_trajectory"
+    #: the motion parts, [{name, first, last}] over the samples, timed from rest to rest; the
+    #: joints stop between two (gco.cycle); None: one part, the skill
+    parts: list | None = None
 
     @property
     def duration(self) -> float:
         return float(self.time[-1])
+
+    @property
+    def part_list(self) -> list[dict]:
+        return self.parts or [dict(name="skill", first=0, last=len(self.time) - 1)]
 
 
 
