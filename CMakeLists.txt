@@ -54,10 +54,11 @@ target_compile_features(gco PUBLIC cxx_std_17)
 target_include_directories(gco PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-# Only Eigen is public; KDL, FCL and urdfdom stay behind pimpl.
+# Only Eigen is public; KDL, FCL, urdfdom and OMPL stay behind pimpl. console_bridge (urdfdom's
+# logger, found with it) is named because robot.cpp takes urdfdom's messages from it.
 target_link_libraries(gco
   PUBLIC Eigen3::Eigen
-  PRIVATE gco::orocos_kdl fcl ccd urdfdom::urdfdom_model
+  PRIVATE gco::orocos_kdl gco::ompl fcl ccd urdfdom::urdfdom_model console_bridge::console_bridge
           $<BUILD_INTERFACE:gco_warnings> $<BUILD_INTERFACE:gco_sanitize>)
 
 # ---------------------------------------------------------------- install / export

@@ -7,7 +7,8 @@ BUILD := build/py
 JOBS ?= 2
 EXTRAS ?= test,cluster
 APT_PACKAGES := g++ cmake ninja-build libeigen3-dev libfcl-dev libccd-dev liborocos-kdl-dev \
-                liburdfdom-dev libgtest-dev xvfb xdotool \
+                liburdfdom-dev libompl-dev libboost-serialization-dev libboost-filesystem-dev \
+                libboost-system-dev libgtest-dev xvfb xdotool \
                 libgl1-mesa-dri
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)

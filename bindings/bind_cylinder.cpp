@@ -10,6 +10,12 @@ namespace gco::bindings {
 
 namespace {
 
+std::string shape_text(const py::array& a) {
+  std::string shape = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(a.shape(i));
+  return shape + (a.ndim() == 1 ? ",)" : ")");
+}
+
 // (m, n, k) array-like → m matrices n × k, or a sequence of (n, k) arrays.
 template <int K>
 std::vector<Eigen::Matrix<double, Eigen::Dynamic, K>> stack_arg(const py::handle& obj,
@@ -25,10 +31,8 @@ std::vector<Eigen::Matrix<double, Eigen::Dynamic, K>> stack_arg(const py::handle
   }
   const auto a = float_array_arg(obj, name);
   if (a.ndim() != 3 || a.shape(2) != K) {
-    std::string shape = "(";
-    for (py::ssize_t i = 0; i < a.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(a.shape(i));
     throw py::value_error(name + " must have shape (m, n, " + std::to_string(K) + "), got " +
-                          shape + ")");
+                          shape_text(a));
   }
   const py::ssize_t m = a.shape(0), n = a.shape(1);
   const double* d = a.data();
@@ -49,6 +53,22 @@ std::vector<Eigen::Matrix<double, Eigen::Dynamic, K>> stack_arg(const py::handle
   return out;
 }
 
+// Orientations given but empty ([], (), a (0, 4) or a (0, n, 4) array) are an error, all with
+// one message: no orientations is None (or the argument omitted), never an empty set.
+void reject_empty(const py::handle& obj, const std::string& name) {
+  std::string shape;
+  if (py::isinstance<py::list>(obj) || py::isinstance<py::tuple>(obj)) {
+    if (py::len(obj) != 0) return;
+    shape = "(0,)";  // what numpy makes of an empty sequence
+  } else {
+    const auto a = float_array_arg(obj, name);
+    if (a.size() != 0) return;
+    shape = shape_text(a);
+  }
+  throw py::value_error(name + " is empty (shape " + shape + "): pass None, or omit it, for a " +
+                        "cylinder without orientations, else an (m, n, 4) array");
+}
+
 bool aligned_set_bound() { return py::detail::get_type_info(typeid(AlignedSet)) != nullptr; }
 
 AlignedSet aligned_arg(const py::handle& positions, const py::handle& orientations) {
@@ -62,6 +82,7 @@ AlignedSet aligned_arg(const py::handle& positions, const py::handle& orientatio
   }
   set.positions = stack_arg<3>(positions, "positions");
   if (!orientations.is_none()) {
+    reject_empty(orientations, "orientations");
     set.orientations = stack_arg<4>(orientations, "orientations");
     for (std::size_t i = 0; i < set.orientations.size(); ++i) {
       const auto& q = set.orientations[i];
@@ -129,7 +150,8 @@ Parameters
 positions : (m, n, 3) array, a sequence of m (n, 3) arrays, or a gco.AlignedSet
     Aligned demonstration positions, metres; m >= 3, n >= 2.
 orientations : (m, n, 4) array of unit quaternions (x, y, z, w), optional
-    Needed by the orientation constraint. Must be None when an AlignedSet is given.
+    Needed by the orientation constraint. None (the default) means none; an empty one ([],
+    a (0, 4) array) is an error. Must be None when an AlignedSet is given.
 minimum_radius : float
     Radius floor and the radius of degenerate sections, metres.
 boundary_samples : int
@@ -145,7 +167,8 @@ GeneralizedCylinder
 Raises
 ------
 ValueError
-    Fewer than 3 demonstrations, wrong shapes, mismatched lengths, non-finite values.
+    Fewer than 3 or more than 200 demonstrations, wrong shapes, empty orientations, mismatched
+    lengths, non-finite values.
 )doc")
       .def_property_readonly("sections", &GeneralizedCylinder::sections, "Number of sections n.")
       .def_property_readonly(
@@ -264,7 +287,8 @@ A (3,) point uniformly distributed inside section s, reproducible from ``seed``.
            py::arg("boundary_samples") = 64,
            py::call_guard<py::gil_scoped_release>(), R"doc(
 (n * boundary_samples, 3) boundary points for plotting; row s * boundary_samples + j is g_s at
-angle 2πj / boundary_samples.
+angle 2πj / boundary_samples. ValueError for boundary_samples outside [3, 4096] or more than
+10^7 points (n * boundary_samples).
 )doc")
       .def("__repr__", [](const GeneralizedCylinder& gc) {
         return "<gco.GeneralizedCylinder " + std::to_string(gc.demonstrations().demonstrations()) +

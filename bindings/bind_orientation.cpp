@@ -191,7 +191,8 @@ policy : CriticalPolicy
     ``component_half_diagonal`` of the installation plane, plus the insertion point.
     EverySection: every waypoint.
 k : int
-    NearPlane only: 0 = all near-plane waypoints, else k spread evenly among them.
+    NearPlane only: 0 = all near-plane waypoints, else k spread evenly among them; in
+    [0, 10^6].
 plane_point, plane_normal : (3,) arrays
     The installation plane.
 component_half_diagonal : float
@@ -229,7 +230,8 @@ Adaptive key placement for a slerp profile over len(reference) waypoints.
 
 Keys start as ``start`` at 0, ``final`` at the last waypoint and the reference at ``forced``;
 then, k times, the candidate where the slerp between its neighbouring keys departs most from
-its reference orientation (N, 4) becomes a key. Returns the chosen and forced indices, sorted.
+its reference orientation (N, 4) becomes a key (k in [0, 10^6]). Returns the chosen and forced
+indices, sorted.
 )doc");
 
   m.def(
@@ -243,6 +245,7 @@ its reference orientation (N, 4) becomes a key. Returns the chosen and forced in
       py::arg("n"), py::arg("start"), py::arg("critical"), py::arg("final"), R"doc(
 (n, 4) orientation per waypoint: slerp between ``start`` at 0, the critical orientations at their
 indices, and ``final`` at n - 1 (quaternions x, y, z, w; consecutive rows share a hemisphere).
+ValueError for n outside [1, 10^6] or critical indices outside [0, n - 1] or not increasing.
 )doc");
 }
 

@@ -138,7 +138,7 @@ ik_position_tolerance, ik_orientation_tolerance, ik_max_iterations, ik_restarts,
       .def_readwrite("anchor_hold", &PlannerOptions::anchor_hold,
                      "metres at the end already on the anchored path")
       .def_readwrite("seat_symmetry", &PlannerOptions::seat_symmetry,
-                     "equivalent yaws of the seated component (square tile 4, rectangle 2)")
+                     "equivalent yaws of the seated component (square tile 4, rectangle 2), 1..360")
       .def_readwrite("start_clearance", &PlannerOptions::start_clearance,
                      "m: a possible start keeps the carried component this far from the robot")
       .def_readwrite("validate", &PlannerOptions::validate)

@@ -386,8 +386,8 @@ angle_scale : float, default 0.1
 Raises
 ------
 ValueError
-    n < 2, n smaller than the number of key points, a key point out of range, non-integer key
-    points, negative angle_scale.
+    n outside [2, 10^6], n smaller than the number of key points, a key point out of range,
+    non-integer key points, negative angle_scale.
 )doc");
 
   m.def(
@@ -425,7 +425,7 @@ Parameters
 a : (N, 3) positions or (N, 7) poses (x, y, z, qx, qy, qz, qw)
 b : (M, 3) or (M, 7), as a
 band : int, default -1
-    Sakoe-Chiba half-width |i - j| <= max(band, |N - M|); < 0 for none.
+    Sakoe-Chiba half-width |i - j| <= max(band, |N - M|), at most 2**30; < 0 for none.
 angle_scale : float, metres per radian (default PreprocessOptions().angle_scale); poses only
 
 Returns

@@ -345,7 +345,7 @@ slows the motion uniformly (velocities x s, accelerations x s^2).
 
 Parameters
 ----------
-q : (N, dof) joint path
+q : (N, dof) joint path, 1 <= N <= 10^6, dof >= 1
 velocity_limits, acceleration_limits : (dof,) positive
 velocity_scale : float in (0, 1]
 

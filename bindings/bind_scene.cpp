@@ -143,7 +143,7 @@ Sets the carried component (the tile); its pose is relative to the tool frame (t
       .def_property("contact_tolerance", &Scene::contact_tolerance, &Scene::set_contact_tolerance,
                     "Contacts shallower than this (m) are not collisions.")
       .def_property("resolution", &Scene::resolution, &Scene::set_resolution,
-                    "Motion resolution of continuous sweeps (m).")
+                    "Motion resolution of continuous sweeps (m), finite and >= 1e-6.")
       .def_property_readonly("has_robot", &Scene::has_robot)
       .def_property("holding_links", &Scene::holding_links, &Scene::set_holding_links,
                     "Links the carried component may touch (the tool that holds it).")

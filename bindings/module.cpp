@@ -14,4 +14,5 @@ PYBIND11_MODULE(_core, m) {
   bind_scene(m);
   bind_planner(m);
   bind_passage(m);
+  bind_transfer(m);  // after the scene and the robot: its signature names both
 }

@@ -8,6 +8,7 @@ find_dependency(orocos_kdl)
 find_dependency(ccd)
 find_dependency(fcl)
 find_dependency(urdfdom)
+find_dependency(ompl)
 
 if(NOT TARGET gco::orocos_kdl)
   find_library(GCO_OROCOS_KDL_LIBRARY NAMES ${orocos_kdl_LIBRARIES} orocos-kdl
@@ -19,4 +20,12 @@ if(NOT TARGET gco::orocos_kdl)
   set_target_properties(gco::orocos_kdl PROPERTIES
     INTERFACE_LINK_LIBRARIES "${GCO_OROCOS_KDL_LIBRARY};Eigen3::Eigen"
     INTERFACE_INCLUDE_DIRECTORIES "${orocos_kdl_INCLUDE_DIRS}")
+endif()
+
+# Debian's OMPL 1.5 config gives variables, not an imported target: wrap them as gco::ompl.
+if(NOT TARGET gco::ompl)
+  add_library(gco::ompl INTERFACE IMPORTED)
+  set_target_properties(gco::ompl PROPERTIES
+    INTERFACE_LINK_LIBRARIES "${OMPL_LIBRARIES}"
+    INTERFACE_INCLUDE_DIRECTORIES "${OMPL_INCLUDE_DIRS}")
 endif()

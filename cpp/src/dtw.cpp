@@ -8,6 +8,8 @@
 
 #include "gco/preprocessing.hpp"
 
+#include "bounds.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -37,7 +39,11 @@ constexpr std::uint8_t kUpBit = 1;
 constexpr std::uint8_t kLeftBit = 2;
 
 // 2^30 direction bytes (1 GiB) is already far beyond any demonstration; beyond it, ask for a band.
-constexpr std::size_t kMaxCells = std::size_t{1} << 30;
+// The same number bounds the band: a pair that fits has max(n, m) <= 2^30 (a path visits a
+// cell on every diagonal), so a wider band would not constrain it.
+constexpr std::size_t kMaxCells = static_cast<std::size_t>(kMaxDtwBand);
+
+void check_band(Eigen::Index band) { detail::check_optional_range("dtw: band", band, kMaxDtwBand); }
 
 void check_sequence(const Positions& p, const char* name) {
   if (p.rows() == 0) throw std::invalid_argument(std::string("dtw: ") + name + " is empty");
@@ -246,6 +252,7 @@ std::vector<double> reversed_columns(const Positions& p) {
 }  // namespace
 
 DtwResult dtw(const Positions& a, const Positions& b, Eigen::Index band) {
+  check_band(band);
   check_sequence(a, "a");
   check_sequence(b, "b");
   const Eigen::Index n = a.rows(), m = b.rows();
@@ -260,6 +267,7 @@ DtwResult dtw(const Positions& a, const Positions& b, Eigen::Index band) {
 
 DtwResult dtw(const Positions& a, const Quaternions& qa, const Positions& b,
               const Quaternions& qb, double angle_scale, Eigen::Index band) {
+  check_band(band);
   check_sequence(a, "a");
   check_sequence(b, "b");
   if (qa.rows() != a.rows() || qb.rows() != b.rows()) {

@@ -1,5 +1,7 @@
 #include "gco/generalized_cylinder.hpp"
 
+#include "bounds.hpp"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -138,6 +140,8 @@ GeneralizedCylinder GeneralizedCylinder::encode(const AlignedSet& aligned,
         "GeneralizedCylinder needs at least 3 demonstrations for a closed cross-section spline, "
         "got " + std::to_string(m));
   }
+  detail::check_range<std::size_t>("GeneralizedCylinder.encode", "demonstrations", m, 3,
+                                   kMaxDemonstrations);
   options.check();
   const Eigen::Index n = aligned.positions.front().rows();
   if (n < 2) throw std::invalid_argument("aligned demonstrations need at least 2 samples, got " +
@@ -558,12 +562,16 @@ Positions GeneralizedCylinder::mesh(int boundary_samples, Eigen::Index first, Ei
                                 std::to_string(last) + ") not within [0, " +
                                 std::to_string(sections()) + ")");
   }
-  if (boundary_samples < 3 || boundary_samples > CylinderOptions::kMaxBoundarySamples) {
-    throw std::invalid_argument("boundary_samples must be in [3, " +
-                                std::to_string(CylinderOptions::kMaxBoundarySamples) + "], got " +
-                                std::to_string(boundary_samples));
+  detail::check_range("mesh", "boundary_samples", boundary_samples, 3,
+                      CylinderOptions::kMaxBoundarySamples);
+  const Eigen::Index rows = (last - first) * boundary_samples;  // <= 4096 x sections: no overflow
+  if (rows > CylinderOptions::kMaxMeshPoints) {
+    throw std::invalid_argument("mesh: sections x boundary_samples must be at most " +
+                                std::to_string(CylinderOptions::kMaxMeshPoints) + ", got " +
+                                std::to_string(last - first) + " x " +
+                                std::to_string(boundary_samples) + " = " + std::to_string(rows));
   }
-  Positions out((last - first) * boundary_samples, 3);
+  Positions out(rows, 3);
   // The directions once (the same values boundary_point computes from the angle).
   std::vector<double> dx(static_cast<std::size_t>(boundary_samples)), dy(dx.size());
   for (int j = 0; j < boundary_samples; ++j) {

@@ -6,6 +6,8 @@
 #include "gco/preprocessing.hpp"
 #include "gco/robot.hpp"
 
+#include "bounds.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -33,11 +35,7 @@ void non_negative(double v, const char* owner, const char* field) {
 
 template <typename T>
 void within(T v, T lo, T hi, const char* owner, const char* field) {
-  if (v < lo || v > hi) {
-    std::ostringstream range;
-    range << "in [" << lo << ", " << hi << "]";
-    fail(owner, field, range.str().c_str(), v);
-  }
+  if (!(v >= lo && v <= hi)) detail::out_of_range(std::string(owner) + "." + field, lo, hi, v);
 }
 
 }  // namespace
@@ -73,6 +71,7 @@ void PreprocessOptions::check() const {
     fail("PreprocessOptions", "max_disagreement", "finite (<= 0: no check)", max_disagreement);
   }
   if (min_demonstrations < 1) fail("PreprocessOptions", "min_demonstrations", ">= 1", min_demonstrations);
+  detail::check_optional_range<Eigen::Index>("PreprocessOptions.band", band, kMaxDtwBand);
 }
 
 void CylinderOptions::check() const {
@@ -93,7 +92,7 @@ void InsertionWindow::check() const {
 }
 
 void CriticalOptions::check() const {
-  if (k < 0) fail("CriticalOptions", "k", ">= 0", k);
+  within<Eigen::Index>(k, 0, kMaxWaypoints, "CriticalOptions", "k");
   if (anchored_from < -1) fail("CriticalOptions", "anchored_from", "a row or -1 (none)", anchored_from);
   if (!plane_point.allFinite()) {
     throw std::invalid_argument("CriticalOptions.plane_point must be finite");
@@ -118,7 +117,7 @@ void PlannerOptions::check() const {
   }
   positive(anchor_length, "PlannerOptions", "anchor_length");
   non_negative(anchor_hold, "PlannerOptions", "anchor_hold");
-  if (seat_symmetry < 1) fail("PlannerOptions", "seat_symmetry", ">= 1", seat_symmetry);
+  within(seat_symmetry, 1, kMaxSeatSymmetry, "PlannerOptions", "seat_symmetry");
   if (!(start_clearance >= 0 && start_clearance <= 0.1)) {
     fail("PlannerOptions", "start_clearance", "in [0, 0.1] m", start_clearance);
   }

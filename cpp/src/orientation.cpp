@@ -1,5 +1,7 @@
 #include "gco/orientation.hpp"
 
+#include "bounds.hpp"
+
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
@@ -216,10 +218,6 @@ CriticalOrientations critical_orientations(const GeneralizedCylinder& gc,
         throw std::invalid_argument(
             "critical_orientations: component_half_diagonal must be >= 0 and finite");
       }
-      if (options.k < 0) throw std::invalid_argument("critical_orientations: k must be >= 0");
-      if (options.anchored_from < -1) {
-        throw std::invalid_argument("critical_orientations: anchored_from must be a row or -1");
-      }
       const Eigen::Vector3d u = options.plane_normal / nn;
       std::vector<Eigen::Index> near;
       for (Eigen::Index i = 0; i < r; ++i) {
@@ -290,7 +288,7 @@ std::vector<Eigen::Index> place_keys(const Quaternions& reference,
                                      const std::vector<Eigen::Index>& forced) {
   const Eigen::Index n = reference.rows();
   if (n < 1) throw std::invalid_argument("place_keys: reference has no rows");
-  if (k < 0) throw std::invalid_argument("place_keys: k must be >= 0");
+  detail::check_range<Eigen::Index>("place_keys", "k", k, 0, kMaxWaypoints);
   auto check = [&](Eigen::Index i, const char* what) {
     if (i < 0 || i >= n) {
       throw std::invalid_argument(std::string("place_keys: ") + what + " index " +
@@ -362,7 +360,7 @@ std::vector<Eigen::Index> place_keys(const Quaternions& reference,
 Quaternions orientation_profile(Eigen::Index n, const Eigen::Quaterniond& start,
                                 const CriticalOrientations& critical,
                                 const Eigen::Quaterniond& final) {
-  if (n < 1) throw std::invalid_argument("orientation_profile: n must be >= 1");
+  detail::check_range<Eigen::Index>("orientation_profile", "n", n, 1, kMaxWaypoints);
   const auto& idx = critical.indices;
   if (static_cast<Eigen::Index>(idx.size()) != critical.orientations.rows()) {
     throw std::invalid_argument("orientation_profile: " + std::to_string(idx.size()) +

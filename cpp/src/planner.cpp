@@ -1,5 +1,7 @@
 #include "gco/planner.hpp"
 
+#include "bounds.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -59,6 +61,8 @@ void check_set(const AlignedSet& set) {
     throw std::invalid_argument("the planner needs at least 3 aligned demonstrations, got " +
                                 std::to_string(set.demonstrations()));
   }
+  detail::check_range<std::size_t>("planner", "demonstrations", set.demonstrations(), 3,
+                                   kMaxDemonstrations);
   if (set.orientations.size() != set.positions.size()) {
     throw std::invalid_argument("aligned set has " + std::to_string(set.positions.size()) +
                                 " position tracks but " + std::to_string(set.orientations.size()) +

@@ -1,5 +1,7 @@
 #include "gco/preprocessing.hpp"
 
+#include "bounds.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -304,10 +306,7 @@ Demonstration remove_idle(const Demonstration& demo, double idle_position, doubl
 Demonstration resample(const Demonstration& demo, Eigen::Index n,
                        const std::vector<Eigen::Index>& keypoints, double angle_scale) {
   check_demo(demo, "resample");
-  if (n < 2 || n > kMaxResampleSamples) {
-    throw std::invalid_argument("resample: n must be in [2, " + std::to_string(kMaxResampleSamples) +
-                                "], got " + std::to_string(n));
-  }
+  detail::check_range<Eigen::Index>("resample", "n", n, 2, kMaxResampleSamples);
   if (!std::isfinite(angle_scale) || angle_scale < 0.0) {
     throw std::invalid_argument("resample: angle_scale must be finite and >= 0, got " +
                                 std::to_string(angle_scale));
@@ -440,8 +439,11 @@ void warp_onto(const Demonstration& demo, const DtwResult& r, bool ref_first, Ei
   orientations = std::move(aligned.orientations);
 }
 
-void check_resampled(const std::vector<Demonstration>& resampled) {
+void check_resampled(const std::vector<Demonstration>& resampled, Eigen::Index band) {
   if (resampled.empty()) throw std::invalid_argument("align: no demonstrations");
+  detail::check_range<std::size_t>("align", "demonstrations", resampled.size(), 1,
+                                   kMaxDemonstrations);
+  detail::check_optional_range("align: band", band, kMaxDtwBand);
   const Eigen::Index n = resampled.front().size();
   for (std::size_t k = 0; k < resampled.size(); ++k) {
     const auto& d = resampled[k];
@@ -524,7 +526,7 @@ AlignedSet align_members(const std::vector<Demonstration>& resampled,
 
 AlignedSet align(const std::vector<Demonstration>& resampled, AlignmentReference reference,
                  Eigen::Index band, std::vector<double>* costs, Eigen::Index* reference_index) {
-  check_resampled(resampled);
+  check_resampled(resampled, band);
   std::vector<std::size_t> members(resampled.size());
   for (std::size_t k = 0; k < members.size(); ++k) members[k] = k;
   PairTable pairs(resampled, band);
@@ -707,6 +709,8 @@ void check_agreement(const std::vector<Demonstration>& resampled,
 // ----------------------------------------------------------------------------- pipeline
 Preprocessed preprocess(const std::vector<Demonstration>& demos, const PreprocessOptions& options) {
   if (demos.empty()) throw std::invalid_argument("preprocess: no demonstrations");
+  detail::check_range<std::size_t>("preprocess", "demonstrations", demos.size(), 1,
+                                   kMaxDemonstrations);
   options.check();
   for (std::size_t k = 0; k < demos.size(); ++k) {
     try {

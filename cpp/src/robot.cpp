@@ -6,6 +6,7 @@
 // against KDL.
 #include "gco/robot.hpp"
 
+#include <console_bridge/console.h>
 #include <kdl/chain.hpp>
 #include <kdl/frames.hpp>
 #include <kdl/segment.hpp>
@@ -14,15 +15,18 @@
 #include <Eigen/Cholesky>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <random>
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace gco {
 
@@ -53,6 +57,104 @@ void check_pose(const Pose& p, const std::string& what) {
   if (std::abs(n - 1.0) > 1e-6) {
     throw std::invalid_argument(what + " quaternion is not unit (norm " + std::to_string(n) + ")");
   }
+}
+
+// ------------------------------------------------------- urdfdom's messages
+// urdfdom says why a URDF is malformed only through console_bridge, whose default handler
+// prints to stderr (several lines per problem). While urdfdom parses, UrdfLog takes the place of
+// console_bridge's handler and keeps the parsing thread's messages, which then go into the
+// exception (or, after a successful build, are logged as before); other threads' messages pass on
+// to the handler it replaced. The handler is process-wide, so one parse runs at a time.
+
+struct LogLine {
+  console_bridge::LogLevel level;
+  std::string text;
+  std::string file;
+  int line;
+};
+
+class UrdfLogHandler final : public console_bridge::OutputHandler {
+ public:
+  // console_bridge calls this under its own lock, as it does useOutputHandler.
+  void log(const std::string& text, console_bridge::LogLevel level, const char* filename,
+           int line) override {
+    if (std::this_thread::get_id() == owner.load()) {
+      if (sink) sink->push_back({level, text, filename ? filename : "", line});
+      return;
+    }
+    console_bridge::OutputHandler* next = forward.load();
+    if (next && static_cast<int>(level) >= forward_level.load()) next->log(text, level, filename, line);
+  }
+
+  std::atomic<std::thread::id> owner{};  ///< the parsing thread; none between parses
+  std::atomic<console_bridge::OutputHandler*> forward{nullptr};  ///< the handler replaced
+  std::atomic<int> forward_level{0};     ///< the log level the other threads had
+  std::vector<LogLine>* sink = nullptr;  ///< touched by the owner thread only
+};
+
+// Never destroyed: console_bridge keeps a "previous handler" pointer to it after a parse.
+UrdfLogHandler& urdf_log_handler() {
+  static UrdfLogHandler* handler = new UrdfLogHandler;
+  return *handler;
+}
+
+/// Installs the handler for its lifetime; the previous handler and log level come back however
+/// the parse ends.
+class UrdfLog {
+ public:
+  explicit UrdfLog(std::vector<LogLine>& sink) : lock_(mutex()) {
+    UrdfLogHandler& h = urdf_log_handler();
+    previous_ = console_bridge::getOutputHandler();
+    level_ = console_bridge::getLogLevel();
+    h.sink = &sink;
+    h.forward = previous_;
+    h.forward_level = static_cast<int>(level_);
+    h.owner = std::this_thread::get_id();
+    // urdfdom reports a malformed document at ERROR: keep it even when logging is off.
+    if (level_ > console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
+      console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_ERROR);
+    }
+    console_bridge::useOutputHandler(&h);
+  }
+  ~UrdfLog() {
+    console_bridge::useOutputHandler(previous_);
+    console_bridge::setLogLevel(level_);
+    UrdfLogHandler& h = urdf_log_handler();
+    h.owner = std::thread::id();
+    h.sink = nullptr;
+  }
+  UrdfLog(const UrdfLog&) = delete;
+  UrdfLog& operator=(const UrdfLog&) = delete;
+
+ private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  std::lock_guard<std::mutex> lock_;
+  console_bridge::OutputHandler* previous_ = nullptr;
+  console_bridge::LogLevel level_ = console_bridge::CONSOLE_BRIDGE_LOG_WARN;
+};
+
+/// The messages on one line: whitespace runs (urdfdom's texts hold newlines) become one space,
+/// messages are joined by "; ".
+std::string one_line(const std::vector<LogLine>& log) {
+  std::string out;
+  for (const LogLine& l : log) {
+    std::string text;
+    for (const char c : l.text) {
+      const bool space = c == ' ' || c == '\t' || c == '\n' || c == '\r';
+      if (space) {
+        if (!text.empty() && text.back() != ' ') text += ' ';
+      } else {
+        text += c;
+      }
+    }
+    while (!text.empty() && text.back() == ' ') text.pop_back();
+    if (text.empty()) continue;
+    out += (out.empty() ? "" : "; ") + text;
+  }
+  return out;
 }
 
 std::string status_list(const std::vector<std::string>& names) {
@@ -659,18 +761,40 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& base_li
   if (xml.find_first_not_of(" \t\r\n") == std::string::npos) {
     throw std::invalid_argument("malformed URDF: the document is empty");
   }
+  std::vector<LogLine> log;  // what urdfdom said while parsing, instead of printing it
   urdf::ModelInterfaceSharedPtr parsed;
-  try {
-    parsed = urdf::parseURDF(xml);
-  } catch (const std::exception& e) {
-    throw std::invalid_argument(std::string("malformed URDF: ") + e.what());
+  std::string thrown;
+  {
+    const UrdfLog capture(log);
+    try {
+      parsed = urdf::parseURDF(xml);
+    } catch (const std::exception& e) {
+      thrown = e.what();
+    }
+  }
+  const std::string said = one_line(log);
+  if (!thrown.empty()) {
+    throw std::invalid_argument("malformed URDF: " + thrown + (said.empty() ? "" : "; " + said));
   }
   if (!parsed) {
     throw std::invalid_argument(
-        "malformed URDF: urdfdom could not parse it (not XML, no <robot>, or an invalid "
-        "link/joint; urdfdom printed the detail on stderr)");
+        "malformed URDF: " +
+        (said.empty() ? std::string("urdfdom could not parse it (not XML, no <robot>, or an "
+                                    "invalid link/joint)")
+                      : "urdfdom: " + said));
   }
-  return Robot(build_model(parsed, base_link, tip_link));
+  std::shared_ptr<const Model> model;
+  try {
+    model = build_model(parsed, base_link, tip_link);
+  } catch (const std::invalid_argument& e) {
+    if (said.empty()) throw;
+    throw std::invalid_argument(std::string(e.what()) + " (urdfdom: " + said + ")");
+  }
+  // A URDF that builds: urdfdom's warnings, if any, are logged as urdfdom would have.
+  for (const LogLine& l : log) {
+    console_bridge::log(l.file.c_str(), l.line, l.level, "%s", l.text.c_str());
+  }
+  return Robot(std::move(model));
 }
 
 Robot Robot::from_urdf_file(const std::string& path, const std::string& base_link,

@@ -3,6 +3,8 @@
 #include "gco/robot.hpp"
 #include "gco/volume.hpp"
 
+#include "bounds.hpp"
+
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/convex.h>
@@ -17,6 +19,7 @@
 #include <functional>
 #include <limits>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <unordered_set>
@@ -944,9 +947,11 @@ void Scene::set_contact_tolerance(double tolerance) {
 double Scene::contact_tolerance() const { return impl_->tolerance; }
 
 void Scene::set_resolution(double resolution) {
-  if (!std::isfinite(resolution) || resolution <= 0.0) {
-    throw std::invalid_argument("Scene.set_resolution: resolution must be > 0 and finite, got " +
-                                std::to_string(resolution));
+  if (!(std::isfinite(resolution) && resolution >= kMinResolution)) {
+    std::ostringstream s;
+    s << "Scene.set_resolution: resolution must be finite and >= " << kMinResolution
+      << " m, got " << resolution;
+    throw std::invalid_argument(s.str());
   }
   impl_->resolution = resolution;
 }
@@ -1057,10 +1062,7 @@ void Scene::set_robot_checks(bool enabled) {
 bool Scene::robot_checks() const { return impl_->robot_checks; }
 
 TubeReport Scene::check_cylinder(const GeneralizedCylinder& gc, int boundary_samples) const {
-  if (boundary_samples < 3 || boundary_samples > 16) {
-    throw std::invalid_argument("Scene.check_cylinder: boundary_samples must be in [3, 16], got " +
-                                std::to_string(boundary_samples));
-  }
+  detail::check_range("Scene.check_cylinder", "boundary_samples", boundary_samples, 3, 16);
   TubeReport report;
   const Impl& impl = *impl_;
   const Eigen::Index n = gc.sections();

@@ -5,6 +5,8 @@
 // fails.
 #include "gco/robot.hpp"
 
+#include "bounds.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -44,7 +46,9 @@ Eigen::VectorXd time_parameterize(const Eigen::MatrixXd& q, const Eigen::VectorX
                                   const Eigen::VectorXd& acceleration_limits,
                                   double velocity_scale) {
   const Eigen::Index n = q.rows(), dof = q.cols();
-  if (n < 1) throw std::invalid_argument("time_parameterize: q has no waypoints");
+  detail::check_range<Eigen::Index>("time_parameterize", "waypoints (rows of q)", n, 1,
+                                    kMaxWaypoints);
+  if (dof < 1) throw std::invalid_argument("time_parameterize: q has no joints (0 columns)");
   if (!q.allFinite()) throw std::invalid_argument("time_parameterize: q has a non-finite value");
   if (velocity_limits.size() != dof)
     throw std::invalid_argument("time_parameterize: velocity_limits must have " +

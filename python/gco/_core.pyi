@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AlignedSet', 'AlignmentReference', 'Collision', 'CriticalOrientations', 'CriticalPolicy', 'Demonstration', 'GeneralizedCylinder', 'IkOptions', 'IkResult', 'IkStatus', 'Method', 'OrientedBox', 'Passage', 'PathIkResult', 'Plan', 'PlanStatus', 'Planner', 'PlannerOptions', 'PreprocessOptions', 'PreprocessReport', 'Preprocessed', 'Reproduction', 'Robot', 'Scene', 'Smoothed', 'Spread', 'StageTimes', 'StartCase', 'StartCheck', 'SweepReport', 'Trajectory', 'TubeCollision', 'TubeReport', 'align', 'average_quaternion', 'component_half_diagonal', 'connect_start', 'critical_orientations', 'dtw', 'insertion_point', 'intersection_volume', 'minimum_roll', 'opening_passage', 'orientation_profile', 'passage_height', 'place_keys', 'preprocess', 'rdp_keypoints', 'remove_idle', 'reproduce', 'resample', 'slice_fits', 'slice_width', 'smooth', 'time_parameterize', 'timed_trajectory', 'translate_to_target', 'volumetric_difference', 'volumetric_threshold']
+__all__: list[str] = ['AlignedSet', 'AlignmentReference', 'Collision', 'CriticalOrientations', 'CriticalPolicy', 'Demonstration', 'GeneralizedCylinder', 'IkOptions', 'IkResult', 'IkStatus', 'Method', 'OrientedBox', 'Passage', 'PathIkResult', 'Plan', 'PlanStatus', 'Planner', 'PlannerOptions', 'PreprocessOptions', 'PreprocessReport', 'Preprocessed', 'Reproduction', 'Robot', 'Scene', 'Smoothed', 'Spread', 'StageTimes', 'StartCase', 'StartCheck', 'SweepReport', 'Trajectory', 'TransferOptions', 'TransferResult', 'TransferStatus', 'TubeCollision', 'TubeReport', 'align', 'average_quaternion', 'component_half_diagonal', 'connect_start', 'critical_orientations', 'dtw', 'insertion_point', 'intersection_volume', 'minimum_roll', 'opening_passage', 'orientation_profile', 'passage_height', 'place_keys', 'plan_transfer', 'preprocess', 'rdp_keypoints', 'remove_idle', 'reproduce', 'resample', 'slice_fits', 'slice_width', 'smooth', 'time_parameterize', 'timed_trajectory', 'translate_to_target', 'volumetric_difference', 'volumetric_threshold']
 class Demonstration:
     """
     A demonstration: timed tool poses in the world frame.
@@ -850,7 +850,8 @@ class GeneralizedCylinder:
         positions : (m, n, 3) array, a sequence of m (n, 3) arrays, or a gco.AlignedSet
             Aligned demonstration positions, metres; m >= 3, n >= 2.
         orientations : (m, n, 4) array of unit quaternions (x, y, z, w), optional
-            Needed by the orientation constraint. Must be None when an AlignedSet is given.
+            Needed by the orientation constraint. None (the default) means none; an empty one ([],
+            a (0, 4) array) is an error. Must be None when an AlignedSet is given.
         minimum_radius : float
             Radius floor and the radius of degenerate sections, metres.
         boundary_samples : int
@@ -866,7 +867,8 @@ class GeneralizedCylinder:
         Raises
         ------
         ValueError
-            Fewer than 3 demonstrations, wrong shapes, mismatched lengths, non-finite values.
+            Fewer than 3 or more than 200 demonstrations, wrong shapes, empty orientations, mismatched
+            lengths, non-finite values.
         """
     def __len__(self) -> int:
         ...
@@ -908,7 +910,8 @@ class GeneralizedCylinder:
     def mesh(self, boundary_samples: typing.SupportsInt | typing.SupportsIndex = 64) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
         """
         (n * boundary_samples, 3) boundary points for plotting; row s * boundary_samples + j is g_s at
-        angle 2πj / boundary_samples.
+        angle 2πj / boundary_samples. ValueError for boundary_samples outside [3, 4096] or more than
+        10^7 points (n * boundary_samples).
         """
     def nearest_section(self, p: typing.Any) -> int:
         """
@@ -1384,7 +1387,7 @@ class Scene:
     @property
     def resolution(self) -> float:
         """
-        Motion resolution of continuous sweeps (m).
+        Motion resolution of continuous sweeps (m), finite and >= 1e-6.
         """
     @resolution.setter
     def resolution(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1710,7 +1713,7 @@ class PlannerOptions:
     @property
     def seat_symmetry(self) -> int:
         """
-        equivalent yaws of the seated component (square tile 4, rectangle 2)
+        equivalent yaws of the seated component (square tile 4, rectangle 2), 1..360
         """
     @seat_symmetry.setter
     def seat_symmetry(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1925,6 +1928,169 @@ class Passage:
         """
         The smallest tilt (rad) whose slice through the tees fits the opening
         """
+class TransferOptions:
+    """
+    Options of plan_transfer (angles in rad, times in s); each set value is range-checked.
+    
+    Attributes
+    ----------
+    max_planning_time : float
+        Bound on RRT-Connect's search, (0, 600] s (planning stops at the first path).
+    check_resolution : float
+        Longest joint-space step OMPL's motion checker takes unchecked, (0, 1] rad.
+    range : float
+        RRT-Connect's extension step, rad; 0: OMPL's default.
+    waypoint_spacing : float
+        Largest joint step between waypoints of the returned path, (0, 1] rad.
+    seed : int
+        Seeds the state sampler and the simplifier.
+    attempts : int
+        Plans tried when the continuous sweep finds a contact between checked states, [1, 16];
+        each retry halves check_resolution and takes the next seed.
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def attempts(self) -> int:
+        ...
+    @attempts.setter
+    def attempts(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def check_resolution(self) -> float:
+        ...
+    @check_resolution.setter
+    def check_resolution(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_planning_time(self) -> float:
+        ...
+    @max_planning_time.setter
+    def max_planning_time(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def range(self) -> float:
+        ...
+    @range.setter
+    def range(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+    @seed.setter
+    def seed(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def waypoint_spacing(self) -> float:
+        ...
+    @waypoint_spacing.setter
+    def waypoint_spacing(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class TransferStatus:
+    """
+    Outcome of plan_transfer.
+    
+    Members:
+    
+      Ok : found, simplified and proven by the continuous sweep
+    
+      StartInCollision : the start is not valid
+    
+      GoalInCollision : the goal is not valid
+    
+      NoPath : no path within max_planning_time
+    
+      SweepCollision : every attempt met something between OMPL's checked states
+    """
+    GoalInCollision: typing.ClassVar[TransferStatus]
+    NoPath: typing.ClassVar[TransferStatus]
+    Ok: typing.ClassVar[TransferStatus]
+    StartInCollision: typing.ClassVar[TransferStatus]
+    SweepCollision: typing.ClassVar[TransferStatus]
+    __members__: typing.ClassVar[dict[str, TransferStatus]]
+    @typing.overload
+    def __eq__(self, other: TransferStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: TransferStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class TransferResult:
+    """
+    A planned transfer.
+    
+    Attributes
+    ----------
+    status : TransferStatus
+    path : (N, dof) array
+        The joint path from the start to the goal (empty unless status is Ok).
+    planning_ms, simplify_ms, validation_ms : float
+        RRT-Connect, OMPL's simplifier and the continuous sweeps, over all attempts.
+    attempts, planned_states, simplified_states : int
+    collision : Collision
+        What the start, the goal or the last sweep met (status is not Ok).
+    sweep : SweepReport
+        The final continuous sweep.
+    """
+    def ok(self) -> bool:
+        ...
+    @property
+    def attempts(self) -> int:
+        ...
+    @property
+    def collision(self) -> Collision:
+        ...
+    @property
+    def path(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def planned_states(self) -> int:
+        ...
+    @property
+    def planning_ms(self) -> float:
+        ...
+    @property
+    def simplified_states(self) -> int:
+        ...
+    @property
+    def simplify_ms(self) -> float:
+        ...
+    @property
+    def status(self) -> TransferStatus:
+        ...
+    @property
+    def sweep(self) -> SweepReport:
+        ...
+    @property
+    def validation_ms(self) -> float:
+        ...
 def align(demos: typing.Any, reference: AlignmentReference = AlignmentReference.Medoid, band: typing.SupportsInt | typing.SupportsIndex = -1) -> tuple[AlignedSet, numpy.typing.NDArray[numpy.float64], int]:
     """
     Aligns demonstrations that already have the same length n onto a reference by DTW.
@@ -1979,7 +2145,8 @@ def critical_orientations(gc: GeneralizedCylinder, policy: CriticalPolicy = Crit
         ``component_half_diagonal`` of the installation plane, plus the insertion point.
         EverySection: every waypoint.
     k : int
-        NearPlane only: 0 = all near-plane waypoints, else k spread evenly among them.
+        NearPlane only: 0 = all near-plane waypoints, else k spread evenly among them; in
+        [0, 10^6].
     plane_point, plane_normal : (3,) arrays
         The installation plane.
     component_half_diagonal : float
@@ -2014,7 +2181,7 @@ def dtw(a: typing.Any, b: typing.Any, band: typing.SupportsInt | typing.Supports
     a : (N, 3) positions or (N, 7) poses (x, y, z, qx, qy, qz, qw)
     b : (M, 3) or (M, 7), as a
     band : int, default -1
-        Sakoe-Chiba half-width |i - j| <= max(band, |N - M|); < 0 for none.
+        Sakoe-Chiba half-width |i - j| <= max(band, |N - M|), at most 2**30; < 0 for none.
     angle_scale : float, metres per radian (default PreprocessOptions().angle_scale); poses only
     
     Returns
@@ -2053,6 +2220,7 @@ def orientation_profile(n: typing.SupportsInt | typing.SupportsIndex, start: typ
     """
     (n, 4) orientation per waypoint: slerp between ``start`` at 0, the critical orientations at their
     indices, and ``final`` at n - 1 (quaternions x, y, z, w; consecutive rows share a hemisphere).
+    ValueError for n outside [1, 10^6] or critical indices outside [0, n - 1] or not increasing.
     """
 def passage_height(length: typing.SupportsFloat | typing.SupportsIndex, thickness: typing.SupportsFloat | typing.SupportsIndex, tee_depth: typing.SupportsFloat | typing.SupportsIndex, tilt: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
@@ -2065,7 +2233,22 @@ def place_keys(reference: typing.Any, candidates: collections.abc.Sequence[typin
     
     Keys start as ``start`` at 0, ``final`` at the last waypoint and the reference at ``forced``;
     then, k times, the candidate where the slerp between its neighbouring keys departs most from
-    its reference orientation (N, 4) becomes a key. Returns the chosen and forced indices, sorted.
+    its reference orientation (N, 4) becomes a key (k in [0, 10^6]). Returns the chosen and forced
+    indices, sorted.
+    """
+def plan_transfer(scene: Scene, robot: Robot, from_q: typing.Any, to_q: typing.Any, options: TransferOptions | None = None) -> TransferResult:
+    """
+    A collision-free joint path from ``from_q`` to ``to_q``: OMPL's RRT-Connect in the robot's joint
+    box with ``scene`` as validity checker (its robot, carried component and obstacles), shortened by
+    OMPL's simplifier, interpolated to ``options.waypoint_spacing`` and proven by the scene's
+    continuous joint sweep. Reproducible from ``options.seed``.
+    
+    Raises
+    ------
+    ValueError
+        Sizes other than the robot's dof, non-finite values, joints outside the limits.
+    RuntimeError
+        A scene without a robot.
     """
 def preprocess(demos: typing.Any, options: typing.Any = None) -> Preprocessed:
     """
@@ -2151,8 +2334,8 @@ def resample(demo: Demonstration, n: typing.SupportsInt | typing.SupportsIndex =
     Raises
     ------
     ValueError
-        n < 2, n smaller than the number of key points, a key point out of range, non-integer key
-        points, negative angle_scale.
+        n outside [2, 10^6], n smaller than the number of key points, a key point out of range,
+        non-integer key points, negative angle_scale.
     """
 def slice_fits(chord: typing.SupportsFloat | typing.SupportsIndex, width: typing.SupportsFloat | typing.SupportsIndex, twist: typing.SupportsFloat | typing.SupportsIndex, opening: typing.Any) -> bool:
     """
@@ -2178,7 +2361,7 @@ def time_parameterize(q: typing.Any, velocity_limits: typing.Any, acceleration_l
     
     Parameters
     ----------
-    q : (N, dof) joint path
+    q : (N, dof) joint path, 1 <= N <= 10^6, dof >= 1
     velocity_limits, acceleration_limits : (dof,) positive
     velocity_scale : float in (0, 1]
     

@@ -12,6 +12,8 @@ foreach(source ${GCO_TEST_SOURCES})
 endforeach()
 # KDL is the reference the Eigen chain is checked against.
 target_link_libraries(test_robot_kdl PRIVATE gco::orocos_kdl urdfdom::urdfdom_model)
+# The URDF tests install their own console_bridge handler (urdfdom's logger).
+target_link_libraries(test_robot PRIVATE console_bridge::console_bridge)
 
 # A downstream project must find the installed package and link gco::gco.
 add_test(NAME downstream_find_package

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "expect_invalid.hpp"
 #include "tube_fixtures.hpp"
 
 using namespace gco;
@@ -377,6 +378,46 @@ TEST(GeneralizedCylinder, HoverKeepsFramesAndReproductionSteady) {
     for (Eigen::Index t = 1; t < n; ++t) {
       EXPECT_LE((rep.positions.row(t) - rep.positions.row(t - 1)).norm(), demo_step) << "t " << t;
     }
+  }
+}
+
+// ---------------------------------------------------------------- bounded sizes (issue 26)
+
+TEST(GeneralizedCylinder, AMeshBeyondItsPointBoundIsAnInvalidArgument) {
+  // 2500 sections: mesh(4096) would be 10^7 + 240,000 rows (it was allocated, 246 MB).
+  const auto gc = GeneralizedCylinder::encode(
+      tubes::tube(tubes::straight_line(), 3, 2500, [](double) { return kR; }));
+  gco::test::expect_invalid([&] { gc.mesh(4096); },
+                            {"mesh: sections x boundary_samples", "at most 10000000",
+                             "got 2500 x 4096 = 10240000"});
+  gco::test::expect_invalid([&] { gc.mesh(4097, 0, 1); },
+                            {"mesh: boundary_samples", "[3, 4096]", "got 4097"});
+  gco::test::expect_invalid([&] { gc.mesh(2); }, {"mesh: boundary_samples", "got 2"});
+  // Exactly at the bound: every row is the boundary point.
+  const Positions mesh = gc.mesh(4000);
+  ASSERT_EQ(mesh.rows(), CylinderOptions::kMaxMeshPoints);
+  for (const Eigen::Index i : {Eigen::Index{0}, Eigen::Index{4321}, mesh.rows() / 2, mesh.rows() - 1}) {
+    EXPECT_NEAR((mesh.row(i) - gc.axis().row(i / 4000)).norm(),
+                gc.boundary_radius(i / 4000, 2 * kPi * static_cast<double>(i % 4000) / 4000), 1e-12);
+  }
+}
+
+TEST(GeneralizedCylinder, MoreDemonstrationsThanTheBoundAreAnInvalidArgument) {
+  // Each section solves an m × m spline system (m² memory, m³ time).
+  const auto circle = [](double) { return kR; };
+  gco::test::expect_invalid(
+      [&] {
+        GeneralizedCylinder::encode(tubes::tube(tubes::straight_line(),
+                                                static_cast<int>(kMaxDemonstrations) + 1, 4, circle));
+      },
+      {"GeneralizedCylinder.encode: demonstrations", "[3, 200]", "got 201"});
+  // At the bound: 200 points on a circle give the circle.
+  const auto gc = GeneralizedCylinder::encode(
+      tubes::tube(tubes::straight_line(), static_cast<int>(kMaxDemonstrations), 4, circle));
+  EXPECT_EQ(gc.demonstrations().demonstrations(), kMaxDemonstrations);
+  for (Eigen::Index s = 0; s < gc.sections(); ++s) {
+    EXPECT_NEAR(gc.area(s), kPi * kR * kR, 1e-9 * kR * kR) << s;
+    EXPECT_NEAR(gc.boundary_radius(s, 0.123), kR, 1e-9) << s;
   }
 }
 

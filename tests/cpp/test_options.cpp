@@ -7,6 +7,8 @@
 #include <limits>
 #include <string>
 
+#include "expect_invalid.hpp"
+
 namespace {
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
@@ -128,6 +130,56 @@ TEST(TimeParameterize, MotionLostBelowTheTimesResolutionIsAnError) {
   const Eigen::VectorXd t =
       gco::time_parameterize(path, Eigen::VectorXd::Ones(1), Eigen::VectorXd::Ones(1));
   EXPECT_GT(t(2), t(1));
+}
+
+// ---------------------------------------------------------------- bounded sizes (issue 26)
+
+TEST(Options, CountsBeyondTheirBoundsNameTheFieldTheValueAndTheRange) {
+  using gco::test::expect_invalid;
+  gco::CriticalOptions k;
+  k.k = gco::kMaxWaypoints + 1;
+  expect_invalid([&] { k.check(); }, {"CriticalOptions.k", "[0, 1000000]", "got 1000001"});
+  k.k = gco::kMaxWaypoints;
+  EXPECT_NO_THROW(k.check());
+  gco::PlannerOptions p;
+  p.seat_symmetry = gco::PlannerOptions::kMaxSeatSymmetry + 1;  // each yaw is tried: a loop
+  expect_invalid([&] { p.check(); }, {"PlannerOptions.seat_symmetry", "[1, 360]", "got 361"});
+  p.seat_symmetry = std::numeric_limits<int>::max();
+  expect_invalid([&] { p.check(); }, {"PlannerOptions.seat_symmetry", "got 2147483647"});
+  p.seat_symmetry = gco::PlannerOptions::kMaxSeatSymmetry;
+  EXPECT_NO_THROW(p.check());
+  p.critical.k = gco::kMaxWaypoints + 1;  // nested
+  expect_invalid([&] { p.check(); }, {"CriticalOptions.k"});
+  gco::PreprocessOptions o;
+  o.band = gco::kMaxDtwBand + 1;
+  expect_invalid([&] { o.check(); }, {"PreprocessOptions.band", "< 0 (none) or in [0, 1073741824]",
+                                      "got 1073741825"});
+  for (const Eigen::Index band : {gco::kMaxDtwBand, Eigen::Index{0}, Eigen::Index{-1},
+                                  std::numeric_limits<Eigen::Index>::min()}) {
+    o.band = band;
+    EXPECT_NO_THROW(o.check()) << band;
+  }
+}
+
+TEST(TimeParameterize, SizesOutsideTheirBoundsAreInvalidArguments) {
+  using gco::test::expect_invalid;
+  const Eigen::VectorXd one = Eigen::VectorXd::Ones(1);
+  // No joint column: the old code took the largest of no values (a crash).
+  const Eigen::MatrixXd no_joints(5, 0);
+  expect_invalid([&] { gco::time_parameterize(no_joints, Eigen::VectorXd(), Eigen::VectorXd()); },
+                 {"time_parameterize", "no joints"});
+  expect_invalid([&] { gco::timed_trajectory(no_joints, Eigen::VectorXd(), Eigen::VectorXd()); },
+                 {"time_parameterize", "no joints"});
+  expect_invalid([&] { gco::time_parameterize(Eigen::MatrixXd(0, 1), one, one); },
+                 {"time_parameterize: waypoints", "[1, 1000000]", "got 0"});
+  const Eigen::MatrixXd long_path = Eigen::VectorXd::LinSpaced(gco::kMaxWaypoints + 1, 0.0, 1.0);
+  expect_invalid([&] { gco::time_parameterize(long_path, one, one); },
+                 {"time_parameterize: waypoints", "[1, 1000000]", "got 1000001"});
+  // Within the bound, still the velocity limit: 1 rad at 1 rad/s takes at least 1 s.
+  const Eigen::MatrixXd path = Eigen::VectorXd::LinSpaced(1000, 0.0, 1.0);
+  const Eigen::VectorXd t = gco::time_parameterize(path, one, Eigen::VectorXd::Constant(1, 100.0));
+  ASSERT_EQ(t.size(), 1000);
+  EXPECT_GE(t(999), 1.0 * (1 - 1e-12));
 }
 
 }  // namespace

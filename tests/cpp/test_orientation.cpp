@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <set>
 
+#include "expect_invalid.hpp"
 #include "tube_fixtures.hpp"
 
 using namespace gco;
@@ -362,4 +364,56 @@ TEST(PlaceKeys, RejectsBadInput) {
   EXPECT_THROW(gco::place_keys(ref, {1}, -1, id, id), std::invalid_argument);
   EXPECT_THROW(gco::place_keys(gco::Quaternions(0, 4), {}, 1, id, id), std::invalid_argument);
   EXPECT_THROW(gco::place_keys(gco::Quaternions::Zero(3, 4), {1}, 1, id, id), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------- bounded sizes (issue 26)
+
+TEST(OrientationProfile, AWaypointCountBeyondTheBoundIsAnInvalidArgumentNotAnAllocation) {
+  // n used to be allocated as asked: 2^31 waypoints (68 GB) ended in std::bad_alloc.
+  const CriticalOrientations none;
+  const Eigen::Quaterniond a = Eigen::Quaterniond::Identity();
+  const Eigen::Quaterniond b(Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ()));
+  for (const Eigen::Index n : {Eigen::Index{0}, Eigen::Index{-3}, kMaxWaypoints + 1,
+                               Eigen::Index{1} << 31, std::numeric_limits<Eigen::Index>::max()}) {
+    gco::test::expect_invalid([&] { orientation_profile(n, a, none, b); },
+                              {"orientation_profile: n", "[1, 1000000]", "got " + std::to_string(n)});
+  }
+  // At the bound the profile is still the slerp from start to final.
+  const Quaternions p = orientation_profile(kMaxWaypoints, a, none, b);
+  ASSERT_EQ(p.rows(), kMaxWaypoints);
+  for (const Eigen::Index i : {Eigen::Index{0}, kMaxWaypoints / 3, kMaxWaypoints - 1}) {
+    const double t = static_cast<double>(i) / static_cast<double>(kMaxWaypoints - 1);
+    EXPECT_LT(angle_between(quaternion_at(p, i), a.slerp(t, b)), 1e-9) << i;
+  }
+}
+
+TEST(PlaceKeys, KBeyondTheBoundIsAnInvalidArgument) {
+  const gco::Quaternions ref = about_z({0.0, 0.1, 0.4, 0.2, 0.0});
+  const Eigen::Quaterniond id = Eigen::Quaterniond::Identity();
+  for (const Eigen::Index k : {kMaxWaypoints + 1, std::numeric_limits<Eigen::Index>::max()}) {
+    gco::test::expect_invalid([&] { gco::place_keys(ref, {1, 2, 3}, k, id, id); },
+                              {"place_keys: k", "[0, 1000000]", "got " + std::to_string(k)});
+  }
+  // k at the bound is "as many as help": the candidates that depart, then it stops.
+  EXPECT_EQ(gco::place_keys(ref, {1, 2, 3}, kMaxWaypoints, id, id),
+            gco::place_keys(ref, {1, 2, 3}, 3, id, id));
+}
+
+TEST(CriticalOrientations, KBeyondTheBoundIsAnInvalidArgument) {
+  const auto gc = GeneralizedCylinder::encode(tubes::tube(tubes::straight_line(), 4, 60, pinched_radius));
+  CriticalOptions o;
+  o.policy = CriticalPolicy::NearPlane;
+  o.plane_point = Eigen::Vector3d(0, 0, 1.2);
+  o.component_half_diagonal = 0.2;
+  o.k = kMaxWaypoints + 1;
+  gco::test::expect_invalid([&] { critical_orientations(gc, o); },
+                            {"CriticalOptions.k", "[0, 1000000]", "got 1000001"});
+  // k = the bound takes every near-plane waypoint, as k = 0 does.
+  o.k = kMaxWaypoints;
+  const auto all_k = critical_orientations(gc, o);
+  o.k = 0;
+  const auto all = critical_orientations(gc, o);
+  EXPECT_EQ(all_k.indices, all.indices);
+  EXPECT_GT(all.indices.size(), 3u);
+  EXPECT_TRUE(all_k.orientations.isApprox(all.orientations));
 }

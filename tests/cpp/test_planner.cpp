@@ -1,6 +1,7 @@
 #include <gco/planner.hpp>
 #include <gtest/gtest.h>
 
+#include "expect_invalid.hpp"
 #include "fixtures.hpp"
 
 #include <cmath>
@@ -85,6 +86,28 @@ TEST(Adaptation, RejectsTooFewDemonstrations) {
   set.orientations.resize(2);
   EXPECT_THROW(gco::translate_to_target(set, Eigen::Vector3d::Zero()), std::invalid_argument);
   EXPECT_THROW(planner().plan(set, pose({1.3, 0, 1.7}), pose({1.3, 0, 2.2})), std::invalid_argument);
+}
+
+TEST(Adaptation, RejectsMoreDemonstrationsThanTheBound) {
+  // 201 demonstrations: the planner refuses them before connecting or encoding anything.
+  auto set = tube(0.05, 20, 0.3);
+  const gco::AlignedSet four = set;
+  while (set.demonstrations() <= gco::kMaxDemonstrations) {
+    set.positions.push_back(four.positions[set.demonstrations() % 4]);
+    set.orientations.push_back(four.orientations[set.orientations.size() % 4]);
+  }
+  ASSERT_EQ(set.demonstrations(), gco::kMaxDemonstrations + 1);
+  const std::initializer_list<std::string> message{"planner: demonstrations", "[3, 200]", "got 201"};
+  gco::test::expect_invalid([&] { gco::connect_start(set, pose({1.0, 0.3, 0.9}), 0.02); }, message);
+  gco::test::expect_invalid([&] { gco::translate_to_target(set, Eigen::Vector3d::Zero()); }, message);
+  gco::test::expect_invalid([&] { planner().plan(set, pose({1.3, 0, 1.7}), pose({1.3, 0, 2.2})); },
+                            message);
+  // At the bound the adaptation works as for four.
+  set.positions.pop_back();
+  set.orientations.pop_back();
+  const auto joined = gco::connect_start(set, pose({1.0, 0.3, 0.9}), 0.02);
+  EXPECT_EQ(joined.demonstrations(), gco::kMaxDemonstrations);
+  EXPECT_EQ(joined.samples(), gco::connect_start(four, pose({1.0, 0.3, 0.9}), 0.02).samples());
 }
 
 TEST(Planner, StartInsideTheCylinderStartsFromItsSection) {

@@ -10,6 +10,8 @@
 #include <set>
 #include <vector>
 
+#include "expect_invalid.hpp"
+
 namespace {
 
 using gco::Demonstration;
@@ -629,6 +631,58 @@ TEST(Dtw, RejectsEmptyAndNonFinite) {
   Positions bad = a;
   bad(2, 2) = kInf;
   EXPECT_THROW(gco::dtw(a, bad), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------- bounded sizes (issue 26)
+
+TEST(Resample, NOutsideItsBoundNamesTheRange) {
+  const auto d = random_walk(20, 1);
+  for (const Index n : {Index{1}, gco::kMaxResampleSamples + 1, std::numeric_limits<Index>::max()}) {
+    gco::test::expect_invalid([&] { gco::resample(d, n); },
+                              {"resample: n", "[2, 1000000]", "got " + std::to_string(n)});
+  }
+}
+
+TEST(Dtw, ABandBeyondTheBoundIsAnInvalidArgumentAndTheBoundIsNoBand) {
+  // A band near 2^63 overflowed the band arithmetic: the cost came back inf.
+  std::mt19937_64 rng(3);
+  const Positions a = random_positions(7, rng), b = random_positions(9, rng);
+  Quaternions qa = Quaternions::Zero(7, 4), qb = Quaternions::Zero(9, 4);
+  qa.col(3).setOnes();
+  qb.col(3).setOnes();
+  for (const Index band : {gco::kMaxDtwBand + 1, Index{1} << 62, std::numeric_limits<Index>::max()}) {
+    gco::test::expect_invalid([&] { gco::dtw(a, b, band); },
+                              {"dtw: band", "< 0 (none) or in [0, 1073741824]", std::to_string(band)});
+    gco::test::expect_invalid([&] { gco::dtw(a, qa, b, qb, 0.1, band); }, {"dtw: band"});
+    gco::test::expect_invalid(
+        [&] { gco::align({random_walk(6, 1), random_walk(6, 2)}, gco::AlignmentReference::First, band); },
+        {"align: band"});
+  }
+  const auto none = gco::dtw(a, b, -1);
+  for (const Index band : {gco::kMaxDtwBand, std::numeric_limits<Index>::min()}) {
+    const auto r = gco::dtw(a, b, band);
+    EXPECT_EQ(r.cost, none.cost);
+    EXPECT_EQ(r.path, none.path);
+    EXPECT_EQ(gco::dtw(a, qa, b, qb, 0.1, band).cost, none.cost);  // identity orientations
+  }
+  EXPECT_EQ(none.cost, dtw_ref(a, b, -1).cost);
+}
+
+TEST(Preprocess, MoreDemonstrationsThanTheBoundAreAnInvalidArgument) {
+  // Every pair is aligned and kept (m² DTW paths): 201 demonstrations are refused up front.
+  const std::vector<Demonstration> many(gco::kMaxDemonstrations + 1, random_walk(12, 4));
+  gco::PreprocessOptions o;
+  o.samples = 8;
+  gco::test::expect_invalid([&] { gco::preprocess(many, o); },
+                            {"preprocess: demonstrations", "[1, 200]", "got 201"});
+  std::vector<Demonstration> resampled(gco::kMaxDemonstrations + 1, gco::resample(random_walk(12, 4), 8));
+  gco::test::expect_invalid([&] { gco::align(resampled, gco::AlignmentReference::First, -1); },
+                            {"align: demonstrations", "[1, 200]", "got 201"});
+  // At the bound: identical demos align onto themselves.
+  resampled.pop_back();
+  const gco::AlignedSet set = gco::align(resampled, gco::AlignmentReference::First, -1);
+  ASSERT_EQ(set.demonstrations(), gco::kMaxDemonstrations);
+  for (const auto& p : set.positions) EXPECT_TRUE(p.isApprox(resampled.front().positions));
 }
 
 }  // namespace

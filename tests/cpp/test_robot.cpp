@@ -6,12 +6,19 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <console_bridge/console.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <mutex>
 #include <random>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace {
 
@@ -567,6 +574,112 @@ TEST(RobotFromString, PrismaticAndContinuousJointsChain) {
   const auto res = r.inverse_kinematics(t, Eigen::VectorXd::Zero(2), opt);
   EXPECT_TRUE(res.ok());
   EXPECT_NEAR(res.q(0), -0.1, 1e-7);
+}
+
+// ---------------------------------------------------- urdfdom's messages (issue 26)
+
+/// A URDF urdfdom rejects, with its reason on console_bridge: a revolute joint without limits.
+std::string no_limits_urdf(const std::string& joint) {
+  return "<robot name='x'><link name='base_link'/><link name='tcp'/><joint name='" + joint +
+         "' type='revolute'><parent link='base_link'/><child link='tcp'/>"
+         "<axis xyz='0 0 1'/></joint></robot>";
+}
+
+/// The message of the std::invalid_argument `call` throws ("" when it throws none).
+template <typename Call>
+std::string message_of(Call&& call) {
+  try {
+    call();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+/// A console_bridge handler that keeps what it is given (console_bridge serialises the calls).
+struct Recorder final : console_bridge::OutputHandler {
+  std::vector<std::string> lines;
+  void log(const std::string& text, console_bridge::LogLevel, const char*, int) override {
+    lines.push_back(text);
+  }
+};
+
+TEST(RobotFromString, AMalformedUrdfCarriesUrdfdomsReasonOnOneLineAndPrintsNothing) {
+  const std::string file = ::testing::TempDir() + "gco_no_limits.urdf";
+  std::ofstream(file) << no_limits_urdf("elbow");
+  ::testing::internal::CaptureStderr();
+  ::testing::internal::CaptureStdout();
+  const std::string from_string = message_of([] { Robot::from_urdf_string(no_limits_urdf("elbow")); });
+  const std::string from_file = message_of([&] { Robot::from_urdf_file(file); });
+  const std::string not_xml = message_of([] { Robot::from_urdf_string("<robot name='x'><link"); });
+  const std::string printed = ::testing::internal::GetCapturedStderr() +
+                              ::testing::internal::GetCapturedStdout();
+  std::remove(file.c_str());
+  EXPECT_EQ(printed, "") << "urdfdom printed instead of the exception";
+  for (const std::string& m : {from_string, from_file}) {
+    EXPECT_NE(m.find("malformed URDF"), std::string::npos) << m;
+    EXPECT_NE(m.find("Joint [elbow] is of type REVOLUTE but it does not specify limits"),
+              std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+  EXPECT_NE(from_file.find(file), std::string::npos) << from_file;
+  EXPECT_NE(not_xml.find("malformed URDF: urdfdom: "), std::string::npos) << not_xml;
+  EXPECT_EQ(not_xml.find('\n'), std::string::npos) << not_xml;
+}
+
+TEST(RobotFromString, TheUsersLogHandlerAndLevelComeBackUntouched) {
+  console_bridge::OutputHandler* const original = console_bridge::getOutputHandler();
+  const console_bridge::LogLevel level = console_bridge::getLogLevel();
+  Recorder mine;
+  console_bridge::useOutputHandler(&mine);
+  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);  // logging off
+  const std::string m = message_of([] { Robot::from_urdf_string(no_limits_urdf("wrist")); });
+  EXPECT_NE(m.find("Joint [wrist]"), std::string::npos) << m;  // still the reason
+  EXPECT_EQ(console_bridge::getOutputHandler(), &mine);
+  EXPECT_EQ(console_bridge::getLogLevel(), console_bridge::CONSOLE_BRIDGE_LOG_NONE);
+  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_WARN);
+  EXPECT_NO_THROW(Robot::from_urdf_file(std::string(GCO_ASSETS_DIR) + "/urdf/kuka_kr120r2500pro.urdf"));
+  EXPECT_TRUE(mine.lines.empty());  // urdfdom's words went to the exception, none to the handler
+  CONSOLE_BRIDGE_logError("after the parse");
+  EXPECT_EQ(mine.lines, std::vector<std::string>{"after the parse"});
+  console_bridge::useOutputHandler(original);
+  console_bridge::setLogLevel(level);
+}
+
+TEST(RobotFromString, ConcurrentParsesEachGetTheirOwnReasonAndOtherThreadsLogAsBefore) {
+  console_bridge::OutputHandler* const original = console_bridge::getOutputHandler();
+  Recorder mine;
+  console_bridge::useOutputHandler(&mine);
+  std::atomic<bool> parsing{true};
+  std::thread noise([&] {  // logs while the others parse: every line reaches `mine`, once
+    for (int i = 0; i < 200; ++i) CONSOLE_BRIDGE_logError("noise %d", i);
+    while (parsing) CONSOLE_BRIDGE_logError("noise %d", 200);
+  });
+  std::vector<std::thread> threads;
+  std::mutex failures_mutex;
+  std::vector<std::string> failures;
+  for (int t = 0; t < 6; ++t) {
+    threads.emplace_back([&, t] {
+      for (int k = 0; k < 20; ++k) {
+        const std::string joint = "j" + std::to_string(t) + "_" + std::to_string(k);
+        const std::string m = message_of([&] { Robot::from_urdf_string(no_limits_urdf(joint)); });
+        const auto at = m.find("does not specify limits");
+        if (m.find("Joint [" + joint + "]") == std::string::npos || at == std::string::npos ||
+            m.find("does not specify limits", at + 1) != std::string::npos) {
+          const std::lock_guard<std::mutex> lock(failures_mutex);
+          failures.push_back(joint + ": " + m);
+        }
+      }
+    });
+  }
+  for (auto& th : threads) th.join();
+  parsing = false;
+  noise.join();
+  console_bridge::useOutputHandler(original);
+  EXPECT_TRUE(failures.empty()) << failures.front();
+  ASSERT_GE(mine.lines.size(), 200u);
+  for (int i = 0; i < 200; ++i) EXPECT_EQ(mine.lines[static_cast<std::size_t>(i)], "noise " + std::to_string(i));
+  for (const std::string& line : mine.lines) EXPECT_EQ(line.rfind("noise ", 0), 0u) << line;
 }
 
 TEST(TimeParameterize, StraightLineMatchesTheTrapezoidalOptimum) {

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "expect_invalid.hpp"
 #include "fixtures.hpp"
 #include "tube_fixtures.hpp"
 
@@ -361,6 +362,27 @@ TEST(Scene, RejectsBadInput) {
   EXPECT_THROW(s.set_carried(make_box("t", {0.5, 0.5, 0.0}, {0, 0, 0})), std::invalid_argument);
   EXPECT_THROW(s.set_contact_tolerance(-1e-3), std::invalid_argument);
   EXPECT_THROW(s.set_resolution(0.0), std::invalid_argument);
+}
+
+TEST(Scene, AResolutionBelowTheBoundIsAnInvalidArgument) {
+  // A continuous sweep bisects down to the resolution: 1e-300 m asked for ~2^64 checks along a
+  // contact.
+  Scene s;
+  for (const double r : {1e-7, 1e-300, 5e-324, 0.0, -1.0, std::nan(""), HUGE_VAL}) {
+    gco::test::expect_invalid([&] { s.set_resolution(r); },
+                              {"Scene.set_resolution: resolution", ">= 1e-06 m"});
+  }
+  EXPECT_EQ(s.resolution(), 1e-4);  // unchanged by the rejected values
+  // At the bound, a sweep across a box still finds it between two waypoints far apart.
+  s.add_obstacle(make_box("post", {0.05, 0.05, 1.0}, {0, 0, 0}));
+  s.set_carried(make_box("tile", {0.1, 0.1, 0.01}, {0, 0, 0}));
+  s.set_resolution(Scene::kMinResolution);
+  EXPECT_EQ(s.resolution(), Scene::kMinResolution);
+  const gco::SweepReport hit = s.sweep_poses({pose({-1, 0, 0}), pose({1, 0, 0})}, true, false);
+  EXPECT_FALSE(hit.collision_free);
+  EXPECT_EQ(hit.first.obstacle, "post");
+  EXPECT_GT(hit.first.fraction, 0.0);
+  EXPECT_TRUE(s.sweep_poses({pose({-1, 0.5, 0}), pose({1, 0.5, 0})}, true, false).collision_free);
 }
 
 }  // namespace

@@ -121,6 +121,23 @@ def test_value_errors_name_the_problem():
         gc.contains([0, 0, np.inf])
 
 
+def test_empty_orientations_are_rejected_alike_and_none_means_without():
+    """[] used to drop the orientations silently while a (0, 4) array was an error: an explicitly
+    given but empty orientation set is one error, whatever its form; None is "without"."""
+    pos, _ = circle_tube(n=20)
+    messages = set()
+    for empty in ([], (), np.zeros((0, 4)), np.zeros((0, 20, 4)), np.zeros(0)):
+        with pytest.raises(ValueError, match="orientations is empty") as info:
+            gco.GeneralizedCylinder.encode(pos, empty)
+        assert "None" in str(info.value)
+        messages.add(str(info.value).replace("(0,)", "(0, 4)").replace("(0, 20, 4)", "(0, 4)"))
+    assert len(messages) == 1, messages  # one message, only the shape differs
+    assert gco.GeneralizedCylinder.encode(pos, None).orientations is None
+    assert gco.GeneralizedCylinder.encode(pos).orientations is None
+    quat = np.tile([0.0, 0.0, 0.0, 1.0], (4, 20, 1))
+    assert gco.GeneralizedCylinder.encode(pos, list(quat)).orientations.shape == (4, 20, 4)
+
+
 def test_accepts_an_aligned_set():
     if not hasattr(gco, "AlignedSet"):
         pytest.skip("gco.AlignedSet is bound by the preprocessing area (not merged here yet)")

@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import copy
+import os
+import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +15,8 @@ import pytest
 
 import gco
 
-URDF_DIR = Path(__file__).resolve().parents[2] / "assets" / "urdf"
+ROOT = Path(__file__).resolve().parents[2]
+URDF_DIR = ROOT / "assets" / "urdf"
 ROBOTS = ["kuka_kr120r2500pro.urdf", "kuka_kr6r900sixx.urdf"]
 
 
@@ -231,6 +236,50 @@ def test_bad_urdf_raise_value_error(loaded):
         gco.Robot.from_urdf_file(loaded.path, "base_link", "missing_tip")
     with pytest.raises(ValueError, match="no movable joints"):
         gco.Robot.from_urdf_file(loaded.path, "flange", "tool0")
+
+
+# urdfdom rejects it, and says why only through console_bridge (on stderr, by default).
+NO_LIMITS_URDF = ("<robot name='x'><link name='base_link'/><link name='tcp'/>"
+                  "<joint name='elbow' type='revolute'><parent link='base_link'/>"
+                  "<child link='tcp'/><axis xyz='0 0 1'/></joint></robot>")
+NO_LIMITS_REASON = "Joint [elbow] is of type REVOLUTE but it does not specify limits"
+
+
+def test_a_malformed_urdf_carries_urdfdoms_reason_and_prints_nothing(tmp_path, capfd):
+    path = tmp_path / "broken.urdf"
+    path.write_text(NO_LIMITS_URDF)
+    with pytest.raises(ValueError) as from_file:
+        gco.Robot.from_urdf_file(str(path))
+    with pytest.raises(ValueError) as from_string:
+        gco.Robot.from_urdf_string(NO_LIMITS_URDF)
+    with pytest.raises(ValueError, match="malformed URDF: urdfdom: ") as not_xml:
+        gco.Robot.from_urdf_string("<robot name='x'><link")
+    out, err = capfd.readouterr()
+    assert (out, err) == ("", ""), "urdfdom printed instead of the exception"
+    for info in (from_file, from_string):
+        assert NO_LIMITS_REASON in str(info.value)
+    assert str(path) in str(from_file.value)
+    for info in (from_file, from_string, not_xml):
+        assert "\n" not in str(info.value)
+
+
+def test_check_scene_on_a_broken_urdf_is_one_line_and_exit_2(tmp_path):
+    """The default scene copied next to a broken URDF (the scene's urdf key is relative to it)."""
+    text, n = re.subn(r"^urdf = .*$", 'urdf = "broken.urdf"',
+                      (ROOT / "assets" / "scenes" / "ceiling_t24.toml").read_text(),
+                      count=1, flags=re.M)
+    assert n == 1
+    (tmp_path / "broken.urdf").write_text(NO_LIMITS_URDF)
+    (tmp_path / "scene.toml").write_text(text)
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "python"))
+    env.pop("GCO_TRACEBACK", None)
+    r = subprocess.run([sys.executable, "-m", "gco.cli", "check-scene", str(tmp_path / "scene.toml")],
+                       env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.splitlines()
+    assert len(lines) == 1, r.stderr
+    assert NO_LIMITS_REASON in lines[0] and "broken.urdf" in lines[0], lines[0]
+    assert "Traceback" not in r.stderr
 
 
 def test_facts(loaded):

@@ -11,3 +11,4 @@
 #include "gco/generalized_cylinder.hpp"
 #include "gco/orientation.hpp"
 #include "gco/planner.hpp"
+#include "gco/transfer.hpp"

@@ -24,6 +24,9 @@ struct CylinderOptions {
   double tangent_span = 5e-3;
 
   static constexpr int kMaxBoundarySamples = 4096;  ///< upper bound of boundary_samples and mesh()
+  /// Upper bound of the rows of one mesh() call, sections × boundary_samples (10^7 points,
+  /// 240 MB): mesh(64) of a 10^5-section cylinder fits.
+  static constexpr Eigen::Index kMaxMeshPoints = 10000000;
   /// Upper bound of minimum_radius and tangent_span (m), the bound of every coordinate: areas
   /// stay finite.
   static constexpr double kMaxLength = 1e6;
@@ -51,9 +54,10 @@ struct CylinderOptions {
 /// at minimum_radius. Never NaN.
 class GeneralizedCylinder {
  public:
-  /// Eq. 2 and the cross sections. Throws std::invalid_argument when fewer than 3
-  /// demonstrations, fewer than 2 samples, sizes disagree, or a value is not finite.
-  /// Orientations may be empty (then the orientation constraint is unavailable).
+  /// Eq. 2 and the cross sections. Throws std::invalid_argument when fewer than 3 or more than
+  /// kMaxDemonstrations (200) demonstrations (each section solves an m × m spline system),
+  /// fewer than 2 samples, sizes disagree, or a value is not finite. Orientations may be empty
+  /// (then the orientation constraint is unavailable).
   static GeneralizedCylinder encode(const AlignedSet& aligned, const CylinderOptions& options = {});
 
   Eigen::Index sections() const { return axis_.rows(); }
@@ -83,8 +87,11 @@ class GeneralizedCylinder {
   /// A point uniformly distributed inside section s (rejection sampling; std::mt19937_64).
   Eigen::Vector3d sample(Eigen::Index s, std::uint64_t seed) const;
   /// Surface points for plotting: row s * boundary_samples + j is g_s at angle 2πj/boundary_samples.
+  /// Throws std::invalid_argument, before anything is allocated, for boundary_samples outside
+  /// [3, CylinderOptions::kMaxBoundarySamples] or more than CylinderOptions::kMaxMeshPoints rows.
   Positions mesh(int boundary_samples) const;
-  /// The same rows for sections [first, last) only (row (s − first) * boundary_samples + j).
+  /// The same rows for sections [first, last) only (row (s − first) * boundary_samples + j);
+  /// the same bounds, and [first, last) within [0, sections()).
   Positions mesh(int boundary_samples, Eigen::Index first, Eigen::Index last) const;
   /// No boundary point of section s lies farther than this from Γ(s) (a bound from the
   /// spline's knot values and slopes, not a maximum).

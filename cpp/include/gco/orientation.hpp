@@ -54,7 +54,8 @@ enum class Spread {
 
 struct CriticalOptions {
   CriticalPolicy policy = CriticalPolicy::Single;
-  /// NearPlane: 0 = all near-plane waypoints, else k spread among them (10, 100, 204).
+  /// NearPlane: 0 = all near-plane waypoints, else k spread among them (10, 100, 204); in
+  /// [0, kMaxWaypoints] (a k above the near-plane count takes them all).
   Eigen::Index k = 0;
   Spread spread = Spread::Even;
   /// Adaptive spread: the orientation profile's first and last keys (the start orientation and
@@ -68,8 +69,9 @@ struct CriticalOptions {
   Eigen::Vector3d plane_normal = Eigen::Vector3d::UnitZ();  ///< its normal (any length > 0)
   double component_half_diagonal = 0.0;  ///< half the largest bounding-box diagonal, metres
   InsertionWindow window;                ///< for the insertion point
-  /// Throws std::invalid_argument naming the field: k >= 0, a finite plane point, a finite
-  /// non-zero normal, a finite half diagonal >= 0, a valid window.
+  /// Throws std::invalid_argument naming the field: k in [0, kMaxWaypoints], anchored_from
+  /// >= -1, a finite plane point, a finite non-zero normal, a finite half diagonal >= 0, a
+  /// valid window.
   void check() const;
 };
 
@@ -86,8 +88,9 @@ struct CriticalOrientations {
 /// its section (k > 0: k of them, spread evenly or by place_keys); the insertion point is always
 /// included.
 /// EverySection: every waypoint. Cost is one 4×4 eigenproblem per chosen index plus one O(n)
-/// scan. Throws std::invalid_argument when the GC has no orientations, on a zero plane normal,
-/// a negative k or half diagonal, or a trajectory longer than the GC.
+/// scan. Throws std::invalid_argument when the GC has no orientations, on invalid options
+/// (CriticalOptions::check: a zero plane normal, k outside [0, kMaxWaypoints], a negative half
+/// diagonal), or a trajectory longer than the GC.
 CriticalOrientations critical_orientations(const GeneralizedCylinder& gc,
                                            const CriticalOptions& options,
                                            const Positions* trajectory = nullptr);
@@ -97,7 +100,7 @@ CriticalOrientations critical_orientations(const GeneralizedCylinder& gc,
 /// then, k times, the candidate where the slerp between its neighbouring keys departs most (by
 /// angle) from its reference orientation becomes a key. Stops early when no candidate departs by more than 1e-7 rad.
 /// Returns the chosen candidates plus `forced`, sorted and unique. Throws std::invalid_argument
-/// on an index outside the waypoints, a negative k or a zero quaternion.
+/// on an index outside the waypoints, k outside [0, kMaxWaypoints] or a zero quaternion.
 std::vector<Eigen::Index> place_keys(const Quaternions& reference,
                                      const std::vector<Eigen::Index>& candidates, Eigen::Index k,
                                      const Eigen::Quaterniond& start, const Eigen::Quaterniond& final,
@@ -105,8 +108,9 @@ std::vector<Eigen::Index> place_keys(const Quaternions& reference,
 
 /// n orientations: slerp (shortest arc) between the start orientation at 0, the critical
 /// orientations at their indices in order, and the final orientation at n − 1. A critical index
-/// at 0 or n − 1 takes precedence over start / final. Throws std::invalid_argument on n < 1,
-/// indices out of [0, n−1] or not increasing, or a row count that differs from the indices.
+/// at 0 or n − 1 takes precedence over start / final. Throws std::invalid_argument, before
+/// anything is allocated, on n outside [1, kMaxWaypoints] (10^6), on indices out of [0, n−1]
+/// or not increasing, or a row count that differs from the indices.
 Quaternions orientation_profile(Eigen::Index n, const Eigen::Quaterniond& start,
                                 const CriticalOrientations& critical,
                                 const Eigen::Quaterniond& final);

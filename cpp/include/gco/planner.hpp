@@ -92,7 +92,7 @@ struct PlannerOptions {
   bool anchor_goal = true;
   double anchor_length = 0.10;  ///< metres of axis over which η fades to 0 (> 0)
   double anchor_hold = 0.05;    ///< metres at the end already on the anchored path (>= 0)
-  int seat_symmetry = 1;        ///< equivalent yaws of the seated component (>= 1)
+  int seat_symmetry = 1;        ///< equivalent yaws of the seated component, in [1, kMaxSeatSymmetry]
   /// A start is physically possible only with the carried component at least this far (m)
   /// from the robot's links (Scene::check_robot_clearance; check_start). Finite, in [0, 0.1].
   double start_clearance = 2e-3;
@@ -100,11 +100,14 @@ struct PlannerOptions {
   bool continuous = true;   ///< also check between waypoints
   std::uint64_t seed = 0;   ///< first waypoint on section 1 in the Outside case; IK restarts
 
+  /// Upper bound of seat_symmetry (each equivalent yaw is tried): one per degree.
+  static constexpr int kMaxSeatSymmetry = 360;
+
   /// Throws std::invalid_argument naming the field and its range: every nested option
   /// (CriticalOptions, CylinderOptions, IkOptions) valid, coplanar_tolerance and
   /// connection_spacing finite and >= 0, guide >= -1, shift_ratio in [0, 1], anchor_length
-  /// finite and > 0, anchor_hold finite and >= 0, seat_symmetry >= 1, start_clearance in
-  /// [0, 0.1].
+  /// finite and > 0, anchor_hold finite and >= 0, seat_symmetry in [1, kMaxSeatSymmetry],
+  /// start_clearance in [0, 0.1].
   void check() const;
 };
 
@@ -164,7 +167,8 @@ class Planner {
   /// demonstrations where they are (the target gives the final orientation); GCT and GCOT first
   /// translate them so each ends at the target and adapt to the start (StartCase). `seed_q` seeds
   /// the IK of the first waypoint (empty: the robot's nominal configuration). Throws
-  /// std::invalid_argument on fewer than 3 demos, non-finite input or a wrong seed size.
+  /// std::invalid_argument on fewer than 3 or more than kMaxDemonstrations demos, invalid
+  /// options (PlannerOptions::check), non-finite input or a wrong seed size.
   Plan plan(const AlignedSet& demonstrations, const Pose& start, const Pose& target,
             const PlannerOptions& options = {},
             const Eigen::VectorXd& seed_q = Eigen::VectorXd()) const;
@@ -191,7 +195,10 @@ AlignedSet translate_to_target(const AlignedSet& demonstrations, const Eigen::Ve
 
 /// Step 2, Fig. 15c: a straight line from `start` to each demonstration's first sample,
 /// prepended to it (the same number of line samples for all, so the set stays aligned).
-/// Orientations slerp from `start`'s to each demonstration's first.
+/// Orientations slerp from `start`'s to each demonstration's first. Throws
+/// std::invalid_argument for fewer than 3 or more than kMaxDemonstrations demonstrations, a
+/// spacing that is not finite and > 0, or one that would need more than kMaxConnectionSamples
+/// line samples.
 AlignedSet connect_start(const AlignedSet& demonstrations, const Pose& start, double spacing);
 
 }  // namespace gco

@@ -44,10 +44,16 @@ Demonstration remove_idle(const Demonstration& demo, double idle_position, doubl
 /// intervals are shared among the key-point segments greedily, each extra interval going to the
 /// segment whose spacing is currently longest (this minimises the largest spacing). Positions and
 /// time are interpolated linearly, orientations by slerp (made sign-continuous). A segment of zero
-/// arc length is parameterised by time. Throws std::invalid_argument when n < 2, n is smaller than
-/// the number of key points, a key point is out of range, or angle_scale is negative.
+/// arc length is parameterised by time. Throws std::invalid_argument, before anything is
+/// allocated, when n is outside [2, kMaxResampleSamples] (10^6), n is smaller than the number of
+/// key points, a key point is out of range, or angle_scale is negative.
 Demonstration resample(const Demonstration& demo, Eigen::Index n,
                        const std::vector<Eigen::Index>& keypoints = {}, double angle_scale = 0.1);
+
+/// Upper bound of a Sakoe–Chiba band (dtw, align, PreprocessOptions::band; < 0 means none):
+/// the direction matrix is capped at 2^30 cells, so a wider band never constrains a pair that
+/// fits, and the band arithmetic cannot overflow.
+constexpr Eigen::Index kMaxDtwBand = Eigen::Index{1} << 30;
 
 /// Result of DTW: total cost and the warping path from (0, 0) to (rows(a) − 1, rows(b) − 1).
 struct DtwResult {
@@ -58,11 +64,11 @@ struct DtwResult {
 /// Exact DTW on positions. Local cost: the Euclidean distance |a_i − b_j|, summed along the path
 /// (not the root of summed squares that dtaidistance and tslearn use). Steps (1,1), (1,0),
 /// (0,1). `band` < 0: no constraint; otherwise a Sakoe–Chiba band |i − j| ≤ max(band, |n − m|)
-/// (widened so that the end is reachable). Ties prefer the diagonal, then (i − 1, j), then
+/// (widened so that the end is reachable), band at most kMaxDtwBand (2^30). Ties prefer the diagonal, then (i − 1, j), then
 /// (i, j − 1). One O(nm) pass over anti-diagonals (vectorised) with three rolling cost
 /// diagonals and a band-compact uint8 direction matrix for the path. Throws
-/// std::invalid_argument on an empty or non-finite input, or when the direction matrix would
-/// exceed 2^30 cells (use a band).
+/// std::invalid_argument on an empty or non-finite input, a band above kMaxDtwBand, or when the
+/// direction matrix would exceed 2^30 cells (use a band).
 DtwResult dtw(const Positions& a, const Positions& b, Eigen::Index band = -1);
 
 /// Exact DTW on poses, weighted as preprocessing weighs arc length: local cost
@@ -117,7 +123,7 @@ struct PreprocessOptions {
   double idle_position = 1e-5;   ///< idle threshold, metres
   double idle_angle = 1e-5;      ///< idle threshold, radians
   double angle_scale = 0.1;      ///< metres of arc length per radian of rotation
-  Eigen::Index band = -1;        ///< Sakoe–Chiba band half-width in samples; < 0: none
+  Eigen::Index band = -1;        ///< Sakoe–Chiba band half-width in samples (<= kMaxDtwBand); < 0: none
   AlignmentReference reference = AlignmentReference::Medoid;  ///< DTW reference
   // ---- robust steps (our extension; the paper assumes clean demonstrations)
   bool smooth = true;               ///< smooth() every demo before idle removal
@@ -158,12 +164,12 @@ struct PreprocessOptions {
   static constexpr Eigen::Index kMaxSamples = 10000;
   /// Throws std::invalid_argument naming the field and its range: samples in [2, kMaxSamples],
   /// every tolerance, floor, ratio and angle_scale finite and >= 0, smoothing_max_period and
-  /// max_disagreement finite, min_demonstrations >= 1.
+  /// max_disagreement finite, min_demonstrations >= 1, band < 0 or at most kMaxDtwBand.
   void check() const;
 };
 
-/// Upper bound of resample()'s n (it is linear in n; this bounds its memory).
-constexpr Eigen::Index kMaxResampleSamples = 1000000;
+/// Upper bound of resample()'s n (it is linear in n; this bounds its memory): kMaxWaypoints.
+constexpr Eigen::Index kMaxResampleSamples = kMaxWaypoints;
 
 /// What preprocess() did, one entry per demonstration (input order).
 struct PreprocessReport {
@@ -199,9 +205,10 @@ struct Preprocessed {
 /// Validates every demo (Demonstration::validate), smooths it, removes idle runs, finds RDP key
 /// points, resamples to n, drops outliers and aligns the kept ones to the reference by DTW:
 /// m' × n poses; orientations follow the position index map (see align()). Throws
-/// std::invalid_argument on an empty list, an invalid demo (a NaN sample, ...: the message names
-/// it), invalid options, or kept demos that disagree beyond max_disagreement (names the
-/// farthest; fewer than min_demonstrations consistent ones remain).
+/// std::invalid_argument on an empty list or more than kMaxDemonstrations (200), an invalid demo
+/// (a NaN sample, ...: the message names it), invalid options, or kept demos that disagree
+/// beyond max_disagreement (names the farthest; fewer than min_demonstrations consistent ones
+/// remain).
 Preprocessed preprocess(const std::vector<Demonstration>& demos,
                         const PreprocessOptions& options = {});
 
@@ -211,7 +218,8 @@ Preprocessed preprocess(const std::vector<Demonstration>& demos,
 /// orientation by slerp — so positions and orientations follow the same index map, every member
 /// has exactly n samples and a half-index is not rounded away. The reference is returned
 /// unchanged. `costs` (optional) receives each demo's DTW cost to the reference. Throws
-/// std::invalid_argument on an empty list or differing lengths.
+/// std::invalid_argument on an empty list, more than kMaxDemonstrations (200), differing lengths
+/// or a band above kMaxDtwBand.
 AlignedSet align(const std::vector<Demonstration>& resampled, AlignmentReference reference,
                  Eigen::Index band, std::vector<double>* costs = nullptr,
                  Eigen::Index* reference_index = nullptr);

@@ -75,7 +75,9 @@ class Robot {
  public:
   /// Throws std::invalid_argument for a missing file, a malformed URDF, an unknown link, a tip
   /// that does not descend from the base, an unsupported joint type, or a chain without
-  /// movable joints.
+  /// movable joints. urdfdom's own messages (console_bridge's log, printed on stderr by
+  /// default) are taken while it parses and put on the exception's one line instead; a URDF
+  /// that loads has its warnings logged as before. Parses are serialised (the log is global).
   static Robot from_urdf_file(const std::string& path, const std::string& base_link = "base_link",
                               const std::string& tip_link = "tcp");
   static Robot from_urdf_string(const std::string& xml, const std::string& base_link = "base_link",
@@ -158,7 +160,8 @@ class Robot {
 /// no joint exceeds its velocity limit on any segment (constant velocity between waypoints) and
 /// the velocity change at every waypoint, starting and ending at rest, stays within the
 /// acceleration limit. velocity_scale in (0, 1] slows the whole motion uniformly in time
-/// (velocities × s, accelerations × s²). Throws std::invalid_argument on bad sizes, NaN or
+/// (velocities × s, accelerations × s²). Throws std::invalid_argument on bad sizes (waypoints,
+/// the rows of q, outside [1, kMaxWaypoints]; no joint column; limits of another length), NaN or
 /// non-positive limits, times that overflow, and a segment moving more than 1e-9 rad whose
 /// duration is lost below the resolution of the times before it (a path too long for doubles).
 Eigen::VectorXd time_parameterize(const Eigen::MatrixXd& q, const Eigen::VectorXd& velocity_limits,

@@ -148,7 +148,11 @@ class Scene {
   /// non-finite value.
   void set_contact_tolerance(double tolerance);
   double contact_tolerance() const;
-  /// Motion resolution of continuous sweeps (m, default 1e-4). Throws unless positive and finite.
+  /// Smallest motion resolution (m): a continuous sweep bisects a segment until its motion
+  /// bound is below the resolution, so the checks per segment grow as motion / resolution.
+  static constexpr double kMinResolution = 1e-6;
+  /// Motion resolution of continuous sweeps (m, default 1e-4). Throws std::invalid_argument
+  /// unless finite and >= kMinResolution (1 µm).
   void set_resolution(double resolution);
   double resolution() const;
 

@@ -13,6 +13,19 @@ namespace gco {
 using Positions = Eigen::Matrix<double, Eigen::Dynamic, 3>;    ///< n × 3, one point per row
 using Quaternions = Eigen::Matrix<double, Eigen::Dynamic, 4>;  ///< n × 4, rows (x, y, z, w)
 
+/// Upper bound of a waypoint or sample count that a function allocates for from a number it is
+/// given, or of the waypoints it is given where its work grows with them: orientation_profile's
+/// n, resample's n (kMaxResampleSamples), CriticalOptions::k and place_keys' k, the waypoints
+/// of time_parameterize. 10^6 is far beyond any path (a plan has ~10^3 waypoints); beyond it a
+/// std::invalid_argument names the argument before anything is allocated.
+constexpr Eigen::Index kMaxWaypoints = 1000000;
+
+/// Upper bound of the demonstrations in one set (preprocess, align, GeneralizedCylinder::encode
+/// and so the planner): preprocessing aligns and keeps every pair by DTW (m² paths) and each
+/// cylinder section solves an m × m spline system (m³), so m is bounded where memory and time
+/// still are. Twice the CLI's 100 demonstrations per cell, which leaves room for corrections.
+constexpr std::size_t kMaxDemonstrations = 200;
+
 /// A 6-DOF pose: position in metres, unit quaternion.
 struct Pose {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
