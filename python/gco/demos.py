@@ -2,24 +2,43 @@
 
 CSV: a ``# frame: <link>`` line (the link whose poses these are; a file without one is read as
 ``tcp``, the tool's tip, the only frame gco learns from), then the header ``t,x,y,z,qx,qy,qz,qw``
-(extra columns are ignored, missing ones are an error), one row per sample: time (s) and the
-tcp pose in the world frame (m, unit quaternion x, y, z, w). NPZ bundle: ``names`` (k,), ``cells`` (k, 2), ``lengths`` (k,) and the concatenated
+(extra columns are ignored, missing or repeated ones are an error), one row per sample, every
+row with as many fields as the header: time (s) and the tcp pose in the world frame (m, unit
+quaternion x, y, z, w). UTF-8 (a leading byte-order mark is allowed), LF or CRLF line ends,
+blank lines skipped. A number is a decimal literal: an optional sign, digits with an optional
+fraction, an optional exponent (``-1.25``, ``.5``, ``3e-4``), spaces or tabs around it allowed;
+nothing else (no empty field, no ``1_0``, no hex, no inf or nan).
+
+NPZ bundle: ``names`` (k,), ``cells`` (k, 2) integers, ``lengths`` (k,) and the concatenated
 ``time`` (sum,), ``positions`` (sum, 3), ``orientations`` (sum, 4), plus ``scene`` (the worksite
-file name) and ``seed``.
+file name) and ``seed``; written bundles also hold ``data_sha256`` (a checksum of the arrays,
+checked on load) and, as a directory's cache, ``source_sha256`` (the content hash of the CSVs it
+was built from).
+
+Resources are bounded before anything is allocated: a CSV of at most MAX_CSV_BYTES, lines of at
+most MAX_LINE_BYTES bytes (Python csv's field limit), at most MAX_SAMPLES samples in a file,
+MAX_DEMOS demonstrations in a bundle, cells 0 <= row, col < MAX_CELL, names of at most MAX_NAME
+printable characters; an NPZ whose members (their zip sizes or their .npy headers) declare more
+than MAX_NPZ_BYTES is refused unread.
 
 Writes are atomic (a temporary file in the same directory, then os.replace): a crash or
-Ctrl-C never leaves a half-written file. Loading validates what it reads and raises ValueError
-naming the file and the row: a missing column, a non-number, NaN or inf, a non-unit
-quaternion, time that does not increase. Loaded demonstrations are ``gco.Demonstration``
-objects (validated again by the C++ core).
+Ctrl-C never leaves a half-written file. Loading validates what it reads and raises ValueError,
+one line naming the file (and the row): a missing column, a non-number, NaN or inf, a non-unit
+quaternion, time that does not increase, a corrupt or oversized file. Loaded demonstrations are
+``gco.Demonstration`` objects (validated again by the C++ core).
 """
 
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
+import math
+import operator
 import os
 import re
+import zipfile
+from array import array
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -27,10 +46,32 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from .atomic import write_bytes
+from .npzfile import Member, read_npz
+from .npzfile import one_line as _one_line
+from .npzfile import regular_size as _regular_size
+from .npzfile import where as _where
 
 COLUMNS = ("t", "x", "y", "z", "qx", "qy", "qz", "qw")
 FRAME = "tcp"
 QUATERNION_TOLERANCE = 1e-3
+
+# Bounds (checked before allocating).
+MAX_CSV_BYTES = 64 * 2**20        # one CSV file
+MAX_LINE_BYTES = 131072           # one CSV line (Python csv's field_size_limit default)
+MAX_SAMPLES = 4_000_000           # samples in one CSV or one bundle (64 bytes each)
+MAX_DEMOS = 10_000                # demonstrations in one bundle or directory
+MAX_NPZ_BYTES = 256 * 2**20       # an NPZ file, and the sum of the members it reads
+MAX_CELL = 10**6                  # 0 <= row, col < MAX_CELL
+MAX_NAME = 128                    # characters of a demonstration's name
+MAX_SCENE = 256                   # characters of the scene's file name
+MAX_COORDINATE = 1e12             # |position| in metres (the C++ core's bound)
+MAX_TIME = 1e15                   # |time| in seconds (the C++ core's bound)
+CACHE = "demos.npz"
+
+
+def _short(s: str, n: int = 40) -> str:
+    """repr of a field, cut to about n characters (a huge field makes a short message)."""
+    return repr(s) if len(s) <= n else repr(s[:n]) + f"... ({len(s)} characters)"
 
 
 def _demonstration(time, positions, orientations):
@@ -60,7 +101,14 @@ def _check_rows(where: str, t: np.ndarray, p: np.ndarray, q: np.ndarray, first_r
         i, j = np.argwhere(bad)[0]
         raise ValueError(f"{where}: row {row(i)}: column '{COLUMNS[j]}' is not finite "
                          f"({data[i, j]})")
-    norms = np.linalg.norm(q, axis=1)
+    limit = np.array([MAX_TIME] + [MAX_COORDINATE] * 3 + [np.inf] * 4)
+    big = np.abs(data) > limit
+    if big.any():
+        i, j = np.argwhere(big)[0]
+        raise ValueError(f"{where}: row {row(i)}: column '{COLUMNS[j]}' is out of range "
+                         f"({data[i, j]:g}; |value| <= {limit[j]:g})")
+    with np.errstate(over="ignore"):  # a component near 1e308: an infinite norm, refused
+        norms = np.linalg.norm(q, axis=1)
     off = np.abs(norms - 1.0) > QUATERNION_TOLERANCE
     if off.any():
         i = int(np.argmax(off))
@@ -80,7 +128,30 @@ def _arrays(demo) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.asarray(t, float), np.asarray(p, float), np.asarray(q, float)
 
 
+def _read_file(path: Path, limit: int, what: str) -> bytes:
+    """The bytes of a regular file of at most `limit` bytes; ValueError naming it otherwise."""
+    _regular_size(path, limit, what)
+    try:
+        with open(path, "rb") as f:
+            data = f.read(limit + 1)
+    except (OSError, MemoryError) as exc:
+        raise ValueError(f"{_where(path)}: cannot read ({_one_line(exc)})") from None
+    if len(data) > limit:
+        raise ValueError(f"{_where(path)}: more than the {limit} bytes a {what} may have")
+    return data
+
+
 # --- CSV ---------------------------------------------------------------------------------------
+# A number: an optional sign, digits with an optional fraction, an optional exponent, spaces or
+# tabs around it. The fast path: every character of the fields is one of _NUMBER_CHARS and
+# float() accepts the field, which over those characters is exactly this grammar (float's
+# other words, inf, nan, infinity, and its underscores and Unicode digits and spaces are
+# letters outside them); _NUMBER_RE names the first field that is not a number.
+_NUMBER_RE = re.compile(r"[ \t]*[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?[ \t]*")
+_NUMBER_CHARS = b"0123456789eE+-. \t\n"
+_CHUNK = 4096  # rows checked at once
+
+
 def csv_text(time, positions, orientations) -> str:
     """The CSV text of one demonstration (17 significant digits: a lossless round trip)."""
     t, p, q = np.asarray(time, float), np.asarray(positions, float), np.asarray(orientations, float)
@@ -101,39 +172,109 @@ def save_csv(path: str | Path, demo) -> None:
 def load_csv(path: str | Path):
     """Reads and validates one CSV demonstration; returns gco.Demonstration."""
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"{path}: no such file")
-    with open(path, newline="") as f:
-        skipped = _frame_line(path, f)
-        reader = csv.reader(f)
+    return _parse_csv(path, _read_file(path, MAX_CSV_BYTES, "demonstration CSV"))
+
+
+def _check_line_lengths(where: str, data: bytes) -> None:
+    """ValueError naming the first line of more than MAX_LINE_BYTES bytes."""
+    if len(data) <= MAX_LINE_BYTES:
+        return
+    ends = np.flatnonzero(np.frombuffer(data, dtype=np.uint8) == 10)
+    lengths = np.diff(ends, prepend=-1, append=len(data)) - 1
+    if lengths.max() > MAX_LINE_BYTES:
+        raise ValueError(f"{where}: line {int(np.argmax(lengths > MAX_LINE_BYTES)) + 1}: longer "
+                         f"than {MAX_LINE_BYTES} bytes")
+
+
+def _parse_csv(path: Path, data: bytes):
+    """The demonstration in the bytes of a CSV file (named `path` in errors)."""
+    where = _where(path)
+    _check_line_lengths(where, data)
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data[:exc.start].count(b"\n") + 1
+        raise ValueError(f"{where}: line {line}: not UTF-8 (byte 0x{data[exc.start]:02x} at "
+                         f"offset {exc.start})") from None
+    f = io.StringIO(text, newline="")
+    skipped = _frame_line(path, f)
+    reader = csv.reader(f, strict=True)
+    lineno = skipped + 1
+    try:
         try:
             header = [h.strip() for h in next(reader)]
         except StopIteration:
-            raise ValueError(f"{path}: empty file (expected header {','.join(COLUMNS)})") from None
+            raise ValueError(f"{where}: empty file (expected header {','.join(COLUMNS)})") from None
+        lineno = skipped + reader.line_num
         missing = [c for c in COLUMNS if c not in header]
         if missing:
-            raise ValueError(f"{path}: missing column(s) {', '.join(missing)} "
-                             f"(header: {','.join(header)})")
+            raise ValueError(f"{where}: line {lineno}: missing column(s) {', '.join(missing)} "
+                             f"(header: {_short(','.join(header), 80)})")
+        twice = [c for c in COLUMNS if header.count(c) > 1]
+        if twice:
+            raise ValueError(f"{where}: line {lineno}: column(s) {', '.join(twice)} appear more "
+                             "than once in the header")
+        width = len(header)
         idx = [header.index(c) for c in COLUMNS]
-        rows, lines = [], []
-        for lineno, row in enumerate(reader, start=2 + skipped):
-            if not row or all(not c.strip() for c in row):
-                continue
-            if len(row) < len(header):
-                raise ValueError(f"{path}: row {lineno}: {len(row)} fields, expected {len(header)}")
-            try:
-                rows.append([float(row[i]) for i in idx])
-                lines.append(lineno)
-            except ValueError:
-                bad = next(COLUMNS[k] for k, i in enumerate(idx) if not _is_float(row[i]))
-                raise ValueError(f"{path}: row {lineno}: column '{bad}' is not a number "
-                                 f"({row[idx[COLUMNS.index(bad)]]!r})") from None
-    if not rows:
-        raise ValueError(f"{path}: no samples")
-    data = np.array(rows)
+        pick = operator.itemgetter(*idx)
+        values = array("d")
+        lines = array("q")
+        fields: list[str] = []
+        for row in reader:
+            lineno = skipped + reader.line_num
+            if len(row) != width:
+                if not row or (len(row) == 1 and not row[0].strip()):
+                    continue  # a blank line
+                raise ValueError(f"{where}: row {lineno}: {len(row)} fields, expected {width}")
+            fields.extend(pick(row))
+            lines.append(lineno)
+            if len(lines) > MAX_SAMPLES:
+                raise ValueError(f"{where}: more than {MAX_SAMPLES} samples")
+            if len(fields) >= 8 * _CHUNK:
+                _numbers(where, fields, lines, values)
+                fields = []
+        _numbers(where, fields, lines, values)
+    except csv.Error as exc:
+        raise ValueError(f"{where}: row {skipped + reader.line_num}: not CSV "
+                         f"({_one_line(exc)})") from None
+    if not lines:
+        raise ValueError(f"{where}: no samples")
+    data = np.frombuffer(values, dtype=float).reshape(-1, 8).copy()
     t, p, q = data[:, 0], data[:, 1:4], data[:, 4:8]
-    _check_rows(str(path), t, p, q, lines=lines)
-    return _demonstration(t, p, q)
+    _check_rows(where, t, p, q, lines=lines)
+    try:
+        return _demonstration(t, p, q)
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from None
+
+
+def _numbers(where: str, fields: list[str], lines: array, values: array) -> None:
+    """Appends the numbers of `fields` (8 per row, the last len(fields) / 8 rows of `lines`) to
+    `values`; ValueError naming the row and column of the first field that is not a decimal
+    literal."""
+    if not fields:
+        return
+    joined = "\n".join(fields)
+    try:
+        ok = (joined.count("\n") == len(fields) - 1
+              and not joined.encode("ascii").translate(None, _NUMBER_CHARS))
+        if ok:
+            values.extend(map(float, fields))
+            return
+    except (UnicodeEncodeError, ValueError):
+        pass
+    first = len(lines) - len(fields) // 8
+    for k, s in enumerate(fields):
+        if _NUMBER_RE.fullmatch(s) is None:
+            if not s.strip():
+                what = "is empty"
+            elif s.strip().lstrip("+-").lower() in ("nan", "inf", "infinity"):
+                what = f"is not finite ({_short(s)})"
+            else:
+                what = f"is not a number ({_short(s)}; a decimal literal such as -1.5e-3)"
+            raise ValueError(f"{where}: row {lines[first + k // 8]}: column "
+                             f"'{COLUMNS[k % 8]}' {what}")
+    raise ValueError(f"{where}: a field is not a number")  # not reached: float() agrees
 
 
 def _frame_line(path: Path, f) -> int:
@@ -146,17 +287,9 @@ def _frame_line(path: Path, f) -> int:
         return 0
     key, _, link = line[1:].partition(":")
     if key.strip() != "frame" or link.strip() != FRAME:
-        raise ValueError(f"{path}: poses in {line[1:].strip()!r}; gco reads demonstrations of "
-                         f"the {FRAME} ('# frame: {FRAME}')")
+        raise ValueError(f"{_where(path)}: line 1: poses in {_short(line[1:].strip(), 60)}; gco "
+                         f"reads demonstrations of the {FRAME} ('# frame: {FRAME}')")
     return 1
-
-
-def _is_float(s: str) -> bool:
-    try:
-        float(s)
-        return True
-    except ValueError:
-        return False
 
 
 # --- NPZ bundle --------------------------------------------------------------------------------
@@ -169,6 +302,8 @@ class Bundle:
     names: list[str]
     scene: str = ""
     seed: int = -1
+    source_sha256: str = ""       # a directory's cache: the hash of the CSVs it was built from
+    data_sha256: str = ""         # the checksum of the arrays, when the file had one (verified)
 
     def for_cell(self, cell: tuple[int, int]) -> list:
         return [d for d, c in zip(self.demonstrations, self.cells) if tuple(c) == tuple(cell)]
@@ -182,33 +317,92 @@ class Bundle:
         return seen
 
 
+def _name_problem(name) -> str | None:
+    """Why `name` cannot name a demonstration (None when it can)."""
+    if not isinstance(name, str) or not name:
+        return "an empty name" if isinstance(name, str) else f"name {name!r} is not a string"
+    if len(name) > MAX_NAME:
+        return f"name {_short(name)} is longer than {MAX_NAME} characters"
+    if not name.isprintable():
+        return f"name {_short(name)} has unprintable characters"
+    return None
+
+
+def _cell(c) -> tuple[int, int]:
+    """A cell as a pair of ints in [0, MAX_CELL); ValueError otherwise (3.5 is not a cell)."""
+    try:
+        r, col = c
+        pair = (operator.index(r), operator.index(col))
+    except (TypeError, ValueError):
+        raise ValueError(f"cells: {c!r} is not a pair of integers") from None
+    if not all(0 <= v < MAX_CELL for v in pair):
+        raise ValueError(f"cells: {pair} is outside 0 <= row, col < {MAX_CELL}")
+    return pair
+
+
+def _data_sha256(names, cells, lengths, t, p, q) -> str:
+    """A checksum of a bundle's arrays (written as data_sha256, checked on load)."""
+    h = hashlib.sha256(b"gco demonstration bundle data v1\n")
+    h.update("\n".join(names).encode("utf-8", "surrogatepass") + b"\n")
+    for a, dt in ((cells, "<i8"), (lengths, "<i8"), (t, "<f8"), (p, "<f8"), (q, "<f8")):
+        a = np.ascontiguousarray(a, dtype=dt)
+        h.update(repr(a.shape).encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
 def bundle_bytes(demos: Sequence, cells: Sequence[tuple[int, int]], names: Sequence[str] | None = None,
-                 scene: str = "", seed: int = -1) -> bytes:
+                 scene: str = "", seed: int = -1, source_sha256: str = "") -> bytes:
     if len(demos) != len(cells):
         raise ValueError(f"cells: {len(cells)} cells for {len(demos)} demonstrations")
     if len(demos) == 0:
         raise ValueError("demos: an empty bundle")
+    if len(demos) > MAX_DEMOS:
+        raise ValueError(f"demos: {len(demos)} demonstrations, more than {MAX_DEMOS}")
     names = list(names) if names is not None else [f"demo_{i:02d}" for i in range(len(demos))]
+    if len(names) != len(demos):
+        raise ValueError(f"names: {len(names)} names for {len(demos)} demonstrations")
+    for name in names:
+        problem = _name_problem(name)
+        if problem:
+            raise ValueError(f"names: {problem}")
+    cells = [_cell(c) for c in cells]
+    if not isinstance(scene, str) or len(scene) > MAX_SCENE or not scene.isprintable():
+        raise ValueError(f"scene: {_short(str(scene))} is not a printable file name of at most "
+                         f"{MAX_SCENE} characters")
+    try:
+        seed = operator.index(seed)
+    except TypeError:
+        raise ValueError(f"seed: {seed!r} is not an integer") from None
+    if not -2**63 <= seed < 2**63:
+        raise ValueError(f"seed: {seed} does not fit in 64 bits")
+    if source_sha256 and not re.fullmatch(r"[0-9a-f]{64}", source_sha256):
+        raise ValueError(f"source_sha256: {_short(source_sha256)} is not a sha256 hex digest")
     arrays = [_arrays(d) for d in demos]
     for name, (t, p, q) in zip(names, arrays):
         _check_rows(name, t, p, q, first_row=0)
+    total = sum(len(a[0]) for a in arrays)
+    if total > MAX_SAMPLES:
+        raise ValueError(f"demos: {total} samples, more than {MAX_SAMPLES}")
+    cells_a = np.array(cells, dtype=np.int64).reshape(-1, 2)
+    lengths = np.array([len(a[0]) for a in arrays], dtype=np.int64)
+    t = np.concatenate([a[0] for a in arrays])
+    p = np.concatenate([a[1] for a in arrays])
+    q = np.concatenate([a[2] for a in arrays])
+    members = dict(names=np.array(names, dtype=f"U{max(64, max(len(n) for n in names))}"),
+                   cells=cells_a, lengths=lengths, time=t, positions=p, orientations=q,
+                   scene=np.array(scene, dtype="U256"), seed=np.array(seed, dtype=np.int64),
+                   data_sha256=np.array(_data_sha256(names, cells_a, lengths, t, p, q)))
+    if source_sha256:
+        members["source_sha256"] = np.array(source_sha256)
     buf = io.BytesIO()
     # np.savez without compression and with fixed member order is byte-for-byte deterministic
-    np.savez(buf,
-             names=np.array(names, dtype="U64"),
-             cells=np.array(cells, dtype=np.int64).reshape(-1, 2),
-             lengths=np.array([len(a[0]) for a in arrays], dtype=np.int64),
-             time=np.concatenate([a[0] for a in arrays]),
-             positions=np.concatenate([a[1] for a in arrays]),
-             orientations=np.concatenate([a[2] for a in arrays]),
-             scene=np.array(scene, dtype="U256"), seed=np.array(seed, dtype=np.int64))
+    np.savez(buf, **members)
     return _zip_fixed_dates(buf.getvalue())
 
 
 def _zip_fixed_dates(data: bytes) -> bytes:
     """Rewrites the zip with a fixed timestamp so the file depends only on its content."""
-    import zipfile
-
     src = zipfile.ZipFile(io.BytesIO(data))
     out = io.BytesIO()
     with zipfile.ZipFile(out, "w", compression=zipfile.ZIP_STORED) as dst:
@@ -220,61 +414,120 @@ def _zip_fixed_dates(data: bytes) -> bytes:
 
 
 def save_bundle(path: str | Path, demos: Sequence, cells: Sequence[tuple[int, int]],
-                names: Sequence[str] | None = None, scene: str = "", seed: int = -1) -> None:
+                names: Sequence[str] | None = None, scene: str = "", seed: int = -1,
+                source_sha256: str = "") -> None:
     """Writes an NPZ bundle atomically."""
-    write_bytes(Path(path), bundle_bytes(demos, cells, names, scene, seed))
+    write_bytes(Path(path), bundle_bytes(demos, cells, names, scene, seed, source_sha256))
+
+
+# What each member may be (gco.npzfile.Member): dtype kinds, dimensions, trailing shape, rows.
+_MEMBERS = {
+    "names": Member("U", 1, (), MAX_DEMOS, MAX_NAME), "cells": Member("iu", 2, (2,), MAX_DEMOS),
+    "lengths": Member("iu", 1, (), MAX_DEMOS), "time": Member("f", 1, (), MAX_SAMPLES),
+    "positions": Member("f", 2, (3,), MAX_SAMPLES),
+    "orientations": Member("f", 2, (4,), MAX_SAMPLES), "scene": Member("U", 0, (), 1, MAX_SCENE),
+    "seed": Member("iu", 0, ()), "data_sha256": Member("U", 0, (), 1, 64),
+    "source_sha256": Member("U", 0, (), 1, 64),
+}
+_REQUIRED = ("names", "cells", "lengths", "time", "positions", "orientations")
+
+
+def _read_npz(path: Path) -> dict[str, np.ndarray]:
+    """The members of an NPZ bundle gco knows, each checked against _MEMBERS and the bounds
+    before it is read (gco.npzfile); ValueError naming the file for anything else."""
+    return read_npz(path, _MEMBERS, _REQUIRED, MAX_NPZ_BYTES, "NPZ bundle")
 
 
 def load_bundle(path: str | Path) -> Bundle:
     """Reads and validates an NPZ bundle; ValueError names the member, demonstration and row."""
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"{path}: no such file")
+    where = _where(path)
+    z = _read_npz(path)
     try:
-        z = np.load(path, allow_pickle=False)
-    except Exception as exc:  # zipfile / format errors
-        raise ValueError(f"{path}: not an NPZ bundle ({exc})") from None
-    with z:
-        need = ("names", "cells", "lengths", "time", "positions", "orientations")
-        missing = [k for k in need if k not in z.files]
-        if missing:
-            raise ValueError(f"{path}: missing member(s) {', '.join(missing)}")
         names = [str(s) for s in z["names"]]
-        cells = z["cells"]
-        lengths = z["lengths"]
-        t, p, q = z["time"], z["positions"], z["orientations"]
-        scene = str(z["scene"]) if "scene" in z.files else ""
-        seed = int(z["seed"]) if "seed" in z.files else -1
+        scene = str(z["scene"][()]) if "scene" in z else ""
+        digest = str(z["data_sha256"][()]) if "data_sha256" in z else ""
+        source = str(z["source_sha256"][()]) if "source_sha256" in z else ""
+    except (ValueError, UnicodeError) as exc:
+        raise ValueError(f"{where}: unreadable strings ({_one_line(exc)})") from None
     k = len(names)
+    if k == 0:
+        raise ValueError(f"{where}: no demonstrations")
+    for name in names:
+        problem = _name_problem(name)
+        if problem:
+            raise ValueError(f"{where}: names: {problem}")
+    if not scene.isprintable():
+        raise ValueError(f"{where}: scene {_short(scene)} has unprintable characters")
+    cells, lengths = z["cells"], z["lengths"]
+    t, p, q = z["time"], z["positions"], z["orientations"]
     if cells.shape != (k, 2) or lengths.shape != (k,):
-        raise ValueError(f"{path}: cells {cells.shape} / lengths {lengths.shape} do not match "
+        raise ValueError(f"{where}: cells {cells.shape} / lengths {lengths.shape} do not match "
                          f"{k} names")
-    total = int(lengths.sum())
-    if (lengths < 2).any() or t.shape != (total,) or p.shape != (total, 3) or q.shape != (total, 4):
-        raise ValueError(f"{path}: arrays do not match lengths (time {t.shape}, positions "
+    if cells.size and ((cells < 0).any() or (cells >= MAX_CELL).any()):
+        i = int(np.argmax(((cells < 0) | (cells >= MAX_CELL)).any(axis=1)))
+        raise ValueError(f"{where}: demonstration '{names[i]}': cell {tuple(int(v) for v in cells[i])} "
+                         f"is outside 0 <= row, col < {MAX_CELL}")
+    sizes = [int(n) for n in lengths]
+    for name, n in zip(names, sizes):
+        if not 2 <= n <= MAX_SAMPLES:
+            raise ValueError(f"{where}: demonstration '{name}': length {n} (at least 2 samples "
+                             f"and at most {MAX_SAMPLES})")
+    total = sum(sizes)
+    if t.shape != (total,) or p.shape != (total, 3) or q.shape != (total, 4):
+        raise ValueError(f"{where}: arrays do not match lengths (time {t.shape}, positions "
                          f"{p.shape}, orientations {q.shape}, total {total})")
+    t, p, q = (np.asarray(a, dtype=float) for a in (t, p, q))
+    cells = cells.astype(np.int64)
+    lengths = np.array(sizes, dtype=np.int64)
     demos = []
     start = 0
-    for name, n in zip(names, lengths):
-        sl = slice(start, start + int(n))
-        _check_rows(f"{path}: demonstration '{name}'", t[sl], p[sl], q[sl], first_row=0)
-        demos.append(_demonstration(t[sl], p[sl], q[sl]))
-        start += int(n)
-    return Bundle(demos, [tuple(int(v) for v in c) for c in cells], names, scene, seed)
+    for name, n in zip(names, sizes):
+        sl = slice(start, start + n)
+        label = f"{where}: demonstration '{name}'"
+        _check_rows(label, t[sl], p[sl], q[sl], first_row=0)
+        try:
+            demos.append(_demonstration(t[sl], p[sl], q[sl]))
+        except ValueError as exc:
+            raise ValueError(f"{label}: {exc}") from None
+        start += n
+    if digest and digest != _data_sha256(names, cells, lengths, t, p, q):
+        raise ValueError(f"{where}: its arrays do not match their checksum data_sha256 (a "
+                         "corrupt or edited file)")
+    seed = int(z["seed"][()]) if "seed" in z else -1
+    if not -2**63 <= seed < 2**63:
+        raise ValueError(f"{where}: seed {seed} does not fit in 64 bits")
+    return Bundle(demos, [(int(r), int(c)) for r, c in cells], names, scene, seed, source, digest)
+
+
+def _source_sha256(files: Iterable[tuple[str, bytes]]) -> str:
+    """The content hash of a bundle directory's CSVs: their names and bytes, sorted by name."""
+    h = hashlib.sha256(b"gco demonstration CSVs v1\n")
+    for name, data in sorted(files):
+        raw = os.fsencode(name)
+        h.update(len(raw).to_bytes(8, "little") + raw + len(data).to_bytes(8, "little"))
+        h.update(data)
+    return h.hexdigest()
 
 
 def save_set(directory: str | Path, demos: Sequence, cells: Sequence[tuple[int, int]],
              names: Sequence[str], scene: str = "", seed: int = -1,
-             bundle_name: str = "demos.npz") -> list[Path]:
-    """Writes every demonstration as CSV plus the NPZ bundle; returns the paths written."""
+             bundle_name: str = CACHE) -> list[Path]:
+    """Writes every demonstration as CSV plus the NPZ bundle (keyed by the CSVs' content hash,
+    the directory's cache when they are all its CSVs); returns the paths written."""
     directory = Path(directory)
-    paths = []
+    paths, files = [], []
     for d, name in zip(demos, names):
+        problem = _name_problem(name)
+        if problem:
+            raise ValueError(f"names: {problem}")
         path = directory / f"{name}.csv"
-        save_csv(path, d)
+        data = csv_text(*_arrays(d)).encode()
+        write_bytes(path, data)
         paths.append(path)
+        files.append((path.name, data))
     bpath = directory / bundle_name
-    save_bundle(bpath, demos, cells, names, scene, seed)
+    save_bundle(bpath, demos, cells, names, scene, seed, source_sha256=_source_sha256(files))
     paths.append(bpath)
     return paths
 
@@ -290,58 +543,115 @@ def default_bundle() -> Path:
     return installed if installed.is_dir() else here.parents[1] / "data" / "demos"
 
 
-CSV_NAME = re.compile(r"^cell_(\d+)_(\d+)_.*\.csv$")
+CSV_NAME = re.compile(r"^cell_([0-9]+)_([0-9]+)_.*\.csv$")
+
+
+def _csv_cell(path: Path) -> tuple[int, int]:
+    """The cell in a bundle CSV's name (``cell_<row>_<col>_<name>.csv``); ValueError naming the
+    file when there is none, it is out of range, or the name cannot name a demonstration."""
+    m = CSV_NAME.match(path.name)
+    if m is None:
+        raise ValueError(f"{_where(path)}: a bundle's CSV is named cell_<row>_<col>_<name>.csv "
+                         "(the cell it demonstrates)")
+    problem = _name_problem(path.stem)
+    if problem:
+        raise ValueError(f"{_where(path)}: {problem}")
+    digits = [g.lstrip("0") or "0" for g in m.groups()]
+    if any(len(g) > len(str(MAX_CELL)) or int(g) >= MAX_CELL for g in digits):
+        r, c = (g if len(g) <= 24 else g[:24] + "..." for g in m.groups())
+        raise ValueError(f"{_where(path)}: cell ({r}, {c}) is outside 0 <= row, col < "
+                         f"{MAX_CELL}")
+    return int(digits[0]), int(digits[1])
+
+
+def _bundle_csvs(directory: Path) -> list[tuple[Path, tuple[int, int]]]:
+    """A directory's CSVs (sorted by name) with their cells."""
+    try:
+        paths = sorted(directory.glob("*.csv"), key=lambda p: p.name)
+    except OSError as exc:
+        raise ValueError(f"{_where(directory)}: cannot list ({_one_line(exc)})") from None
+    if len(paths) > MAX_DEMOS:
+        raise ValueError(f"{_where(directory)}: {len(paths)} CSVs, more than {MAX_DEMOS}")
+    return [(p, _csv_cell(p)) for p in paths]
+
+
+def _csv_bundle(directory: Path, entries) -> Bundle:
+    """The bundle of `entries` (_bundle_csvs), each file read once, with source_sha256 the
+    hash of exactly the bytes that were parsed."""
+    demos, files, total = [], [], 0
+    for path, _ in entries:
+        data = _read_file(path, MAX_CSV_BYTES, "demonstration CSV")
+        demos.append(_parse_csv(path, data))
+        files.append((path.name, data))
+        total += len(demos[-1].time)
+        if total > MAX_SAMPLES:
+            raise ValueError(f"{_where(directory)}: more than {MAX_SAMPLES} samples in its CSVs")
+    return Bundle(demos, [c for _, c in entries], [p.stem for p, _ in entries],
+                  source_sha256=_source_sha256(files))
 
 
 def csv_bundle(directory: str | Path) -> Bundle | None:
     """The ``cell_R_C_*.csv`` files of a directory as a bundle (sorted by name; the cell from
     the name), or None when there are none. ValueError names a CSV without a cell in its name."""
     directory = Path(directory)
-    paths = sorted(directory.glob("*.csv"))
-    if not paths:
+    entries = _bundle_csvs(directory)
+    return _csv_bundle(directory, entries) if entries else None
+
+
+def _cached(cache: Path) -> Bundle | None:
+    """The cache's bundle, or None when it is missing or cannot be read (it is rebuilt)."""
+    if not cache.is_file():
         return None
-    demos, cells, names = [], [], []
-    for path in paths:
-        m = CSV_NAME.match(path.name)
-        if m is None:
-            raise ValueError(f"{path}: a bundle's CSV is named cell_<row>_<col>_<name>.csv "
-                             "(the cell it demonstrates)")
-        demos.append(load_csv(path))
-        cells.append((int(m.group(1)), int(m.group(2))))
-        names.append(path.stem)
-    return Bundle(demos, cells, names)
+    try:
+        return load_bundle(cache)
+    except Exception:  # noqa: BLE001 - a cache that cannot be read is rebuilt from the CSVs
+        return None
 
 
 def load_directory(directory: str | Path) -> Bundle:
-    """A bundle directory: its CSVs are the demonstrations, demos.npz their cache, rebuilt
-    (atomically) when missing or older than a CSV. A directory without CSVs is its demos.npz."""
+    """A bundle directory: its CSVs are the demonstrations, demos.npz their cache, used when
+    its source_sha256 is the content hash of the CSVs (names and bytes), rebuilt (atomically,
+    keeping its scene, its seed and, for the same names, its order) when it is missing,
+    corrupt or of other content; a read-only directory is read from its CSVs (sorted by name).
+    A directory without CSVs is its demos.npz."""
     directory = Path(directory)
-    cache = directory / "demos.npz"
-    csvs = sorted(directory.glob("*.csv"))
-    if not csvs:
-        return load_bundle(cache)
-    newest = max(p.stat().st_mtime_ns for p in csvs)
-    if cache.is_file() and cache.stat().st_mtime_ns >= newest:
-        b = load_bundle(cache)
-        if sorted(b.names) == sorted(p.stem for p in csvs):
-            return b
-    b = csv_bundle(directory)
-    try:
-        old = load_bundle(cache) if cache.is_file() else None
-    except ValueError:  # a broken cache is rebuilt like a stale one
-        old = None
+    cache = directory / CACHE
+    entries = _bundle_csvs(directory)
+    if not entries:
+        if cache.is_file():
+            return load_bundle(cache)
+        raise ValueError(f"no demonstrations in {_where(directory)}: expected cell_R_C_*.csv "
+                         f"files or {CACHE}")
+    old = _cached(cache)
+    expected = sorted((p.stem, c) for p, c in entries)
+    same_names = old is not None and sorted(zip(old.names, old.cells)) == expected
+    if same_names and old.source_sha256 and old.data_sha256:  # only a checksummed cache
+        files = [(p.name, _read_file(p, MAX_CSV_BYTES, "demonstration CSV")) for p, _ in entries]
+        if old.source_sha256 == _source_sha256(files):
+            return old
+    b = _csv_bundle(directory, entries)
     if old is not None:
         b.scene, b.seed = old.scene, old.seed
+    if same_names:  # the cache's order (the generator's: its cells in their order) is kept
+        at = {name: i for i, name in enumerate(b.names)}
+        order = [at[name] for name in old.names]
+        b.demonstrations = [b.demonstrations[i] for i in order]
+        b.cells = [b.cells[i] for i in order]
+        b.names = [b.names[i] for i in order]
     try:
-        save_bundle(cache, b.demonstrations, b.cells, b.names, scene=b.scene, seed=b.seed)
-    except OSError:  # a read-only bundle (an installed package) is read from its CSVs each time
-        pass
+        save_bundle(cache, b.demonstrations, b.cells, b.names, scene=b.scene, seed=b.seed,
+                    source_sha256=b.source_sha256)
+    except (OSError, ValueError):  # a read-only bundle (an installed package), or something
+        pass                          # other than a file at demos.npz: read from the CSVs
     return b
 
 
 def load_demonstrations(bundle: str | Path) -> dict[tuple[int, int], list]:
     """The demonstrations of an NPZ bundle or a bundle directory (load_directory), by cell."""
-    path = Path(bundle)
+    if isinstance(bundle, (str, bytes)) and not bundle.strip():
+        raise ValueError("load_demonstrations: an empty path (expected a bundle directory or "
+                         "an .npz bundle)")
+    path = Path(os.fsdecode(bundle)) if isinstance(bundle, bytes) else Path(bundle)
     b = load_directory(path) if path.is_dir() else load_bundle(path)
     return {cell: b.for_cell(cell) for cell in b.target_cells}
 

@@ -504,8 +504,10 @@ CASES = {f.__name__[5:]: f for f in (case_fk, case_average_quaternion, case_dtw,
 # The file surfaces, each in a module of its own (they import Source and Wrong from here).
 from fuzz_planfiles import CASES as _PLAN_CASES  # noqa: E402
 from fuzz_scenes import CASES as _SCENE_CASES  # noqa: E402
+from fuzz_demofiles import CASES as _DEMO_CASES  # noqa: E402
 
 CASES.update(_PLAN_CASES)
+CASES.update(_DEMO_CASES)
 CASES.update({k: v for k, v in _SCENE_CASES.items() if k != "check_scene_cli"})
 #: the slow one (a subprocess per case): bench/fuzz.py runs it, test_fuzz_scenes.py a few
 SLOW_CASES = {"check_scene_cli": _SCENE_CASES["check_scene_cli"]}

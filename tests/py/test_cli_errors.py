@@ -65,7 +65,7 @@ CASES = [
      "not a directory"),
     # preview
     (["preview", "{truncated.npz}"], "not a readable plan file"),
-    (["preview", "{empty.npz}"], "not a readable plan file"),
+    (["preview", "{empty.npz}"], "missing member(s) meta"),
     (["preview", "{strings.npz}", "--out", "{dir}"], "joints"),
     (["preview", "{strings.npz}", "--out", "/dev/null"], "not a directory"),
     # execute

@@ -108,7 +108,7 @@ def test_corrupt_bundle(tmp_path):
     with pytest.raises(ValueError, match="missing member.*positions"):
         demos.load_bundle(tmp_path / "d.npz")
     (tmp_path / "e.npz").write_bytes(b"not a zip")
-    with pytest.raises(ValueError, match="not an NPZ"):
+    with pytest.raises(ValueError, match="not a readable NPZ bundle"):
         demos.load_bundle(tmp_path / "e.npz")
 
 
@@ -182,3 +182,303 @@ def test_corrupt_row_is_named_by_its_file_line_even_after_blank_lines(tmp_path):
     path.write_text("\n".join(rows) + "\n")
     with pytest.raises(ValueError, match="row 6: column 'x'"):
         load_csv(path)
+
+
+# --- issue 26: demonstrations read exactly, bounded resources ---------------------------------
+def _two_rows(x: str) -> str:
+    return HEADER + "0.0,0,0,0,0,0,0,1\n" + f"0.1,{x},0,0,0,0,0,1\n"
+
+
+@pytest.mark.parametrize("field,match", [
+    ("1_0", "not a number .'1_0'"),          # float() reads 10.0
+    ("0x1p3", "not a number .'0x1p3'; a decimal literal"),  # hex (the message says what is)
+    ("inf", "not finite .'inf'"),
+    ("nan", "not finite .'nan'"),
+    ("-Infinity", "not finite"),
+    ("", "is empty"),
+    ("   ", "is empty"),
+    ("\u0661", "not a number"),              # an Arabic-Indic digit: float() reads 1.0
+    ("1\u00a0", "not a number"),             # a no-break space: float() strips it
+    ("1e", "not a number"),
+    ("1.2.3", "not a number"),
+])
+def test_a_number_is_a_decimal_literal(tmp_path, field, match):
+    path = tmp_path / "d.csv"
+    path.write_text(_two_rows(field), encoding="utf-8")
+    with pytest.raises(ValueError, match=f"d.csv: row 3: column 'x' (is )?{match}"):
+        demos.load_csv(path)
+
+
+@pytest.mark.parametrize("field", [" 1.5 ", "\t-2\t", "+.5", "5.", "1e5", "1.E-3", "-0", "007"])
+def test_decimal_literals_read_as_float_reads_them(tmp_path, field):
+    path = tmp_path / "d.csv"
+    path.write_text(_two_rows(field))
+    got = demos.load_csv(path).positions[1][0]
+    assert got == float(field.strip()) and np.signbit(got) == np.signbit(float(field.strip()))
+
+
+def test_the_fast_number_check_is_the_strict_grammar():
+    """_numbers' fast path (characters, then float()) accepts exactly what _NUMBER_RE does."""
+    from array import array
+
+    rng = np.random.default_rng(26)
+    alphabet = list("0123456789eE+-. \t") + ["_", "x", "n", "i", "\u0661", "\u00a0"]
+    for _ in range(3000):
+        s = "".join(rng.choice(alphabet, size=rng.integers(0, 6)))
+        fields = ["0"] * 8
+        fields[3] = s
+        ok = demos._NUMBER_RE.fullmatch(s) is not None
+        try:
+            demos._numbers("f", fields, array("q", [2]), array("d"))
+            assert ok, repr(s)
+        except ValueError:
+            assert not ok, repr(s)
+
+
+@pytest.mark.parametrize("text,match", [
+    (HEADER + "0,0,0,0,0,0,0,1\n1,0,0,0,0,0,0,1,5\n", "row 3: 9 fields, expected 8"),
+    ("t,x,x,y,z,qx,qy,qz,qw\n0,0,0,0,0,0,0,0,1\n", "x appear more than once"),
+    (HEADER + '0,0,0,0,0,0,0,1\n1,"1.0"5,0,0,0,0,0,1\n', "row 3: not CSV"),
+    (HEADER + "0,0,0,0,0,0,0,1\n,,,,,,,\n", "row 3: column 't' is empty"),
+    (HEADER + "0,0,0,0,0,0,0,1\n1,1e13,0,0,0,0,0,1\n", "row 3: column 'x' is out of range"),
+])
+def test_malformed_rows_are_refused(tmp_path, text, match):
+    path = tmp_path / "d.csv"
+    path.write_text(text)
+    with pytest.raises(ValueError, match=match):
+        demos.load_csv(path)
+
+
+def test_encoding_bom_and_crlf(tmp_path):
+    path = tmp_path / "d.csv"
+    body = (HEADER + "0,0,0,0,0,0,0,1\n1,2.5,0,0,0,0,0,1\n").replace("\n", "\r\n")
+    path.write_bytes(b"\xef\xbb\xbf" + body.encode())
+    assert demos.load_csv(path).positions[1][0] == 2.5
+    path.write_bytes(body.encode().replace(b"2.5", b"2\xff5"))
+    with pytest.raises(ValueError, match=r"d.csv: line 3: not UTF-8"):
+        demos.load_csv(path)
+
+
+def test_oversized_field_and_file(tmp_path, monkeypatch):
+    path = tmp_path / "d.csv"
+    path.write_text(_two_rows("1" * 200_000))  # over csv's 131072-character field limit
+    with pytest.raises(ValueError, match="d.csv: line 3: longer than 131072 bytes"):
+        demos.load_csv(path)
+    path.write_text(_two_rows("1"))
+    monkeypatch.setattr(demos, "MAX_CSV_BYTES", 40)
+    with pytest.raises(ValueError, match=r"d.csv: \d+ bytes, more than the 40"):
+        demos.load_csv(path)
+
+
+def _npz(path, **members):
+    np.savez(path, **members)
+    return path
+
+
+def _members(n=4):
+    t, p, q = _random_demo(np.random.default_rng(7), n)
+    return dict(names=np.array(["a"]), cells=np.array([[1, 2]]), lengths=np.array([n]),
+                time=t, positions=p, orientations=q)
+
+
+def test_fractional_and_out_of_range_cells_in_a_bundle(tmp_path):
+    m = _members()
+    path = _npz(tmp_path / "f.npz", **{**m, "cells": np.array([[3.5, 5.5]])})
+    with pytest.raises(ValueError, match=r"f.npz: cells.npy: dtype <f8, expected integers"):
+        demos.load_bundle(path)
+    path = _npz(tmp_path / "g.npz", **{**m, "cells": np.array([[3, 10**7]])})
+    with pytest.raises(ValueError, match=r"g.npz: demonstration 'a': cell \(3, 10000000\) is "
+                                         r"outside 0 <= row, col < 1000000"):
+        demos.load_bundle(path)
+    with pytest.raises(ValueError, match="not a pair of integers"):
+        demos.bundle_bytes([_random_demo(np.random.default_rng(1), 4)], [(3.5, 5.5)])
+
+
+def test_bundle_names_are_bounded_and_printable(tmp_path):
+    m = _members()
+    for bad, match in ((np.array(["a\nb"]), "unprintable"), (np.array(["x" * 200]), "more than 128")):
+        with pytest.raises(ValueError, match=f"h.npz: .*{match}"):
+            demos.load_bundle(_npz(tmp_path / "h.npz", **{**m, "names": bad}))
+
+
+def _bomb_npy(shape) -> bytes:
+    """An .npy member whose header claims `shape` and that holds 64 bytes of data."""
+    import struct
+
+    header = repr({"descr": "<f8", "fortran_order": False, "shape": shape}) + " "
+    header += " " * (-(10 + len(header) + 1) % 64) + "\n"
+    return b"\x93NUMPY\x01\x00" + struct.pack("<H", len(header)) + header.encode() + bytes(64)
+
+
+def test_npz_bomb_is_refused_before_allocation(tmp_path, monkeypatch):
+    import io
+    import zipfile
+
+    m = _members()
+    path = tmp_path / "bomb.npz"
+    with zipfile.ZipFile(path, "w") as z:
+        for k, v in m.items():
+            buf = io.BytesIO()
+            np.save(buf, v)
+            z.writestr(f"{k}.npy", _bomb_npy((10**12,)) if k == "time" else buf.getvalue())
+    with pytest.raises(ValueError, match=r"bomb.npz: time.npy: header claims \(1000000000000,\)"):
+        demos.load_bundle(path)
+    # a member that inflates to more than MAX_NPZ_BYTES (here 1 MiB) is not inflated
+    monkeypatch.setattr(demos, "MAX_NPZ_BYTES", 2**20)
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as z:
+        for k, v in {**m, "positions": np.zeros((2**18, 3))}.items():
+            buf = io.BytesIO()
+            np.save(buf, v)
+            z.writestr(f"{k}.npy", buf.getvalue())
+    assert path.stat().st_size < 2**20
+    with pytest.raises(ValueError, match=r"bomb.npz: members declare \d+ bytes uncompressed"):
+        demos.load_bundle(path)
+
+
+def test_an_edited_bundle_is_caught_by_its_checksum(tmp_path):
+    rng = np.random.default_rng(8)
+    path = tmp_path / "b.npz"
+    demos.save_bundle(path, [_random_demo(rng, 10)], [(0, 0)], ["only"])
+    z = dict(np.load(path))
+    z["positions"] = z["positions"] + 1.0
+    np.savez(tmp_path / "c.npz", **z)
+    with pytest.raises(ValueError, match="c.npz: .*checksum data_sha256"):
+        demos.load_bundle(tmp_path / "c.npz")
+    del z["data_sha256"]  # an edit that drops the checksum is read as it is
+    np.savez(tmp_path / "d.npz", **z)
+    assert np.array_equal(demos.load_bundle(tmp_path / "d.npz").demonstrations[0].positions,
+                          z["positions"])
+
+
+def _csv_dir(directory: Path, n=3) -> list:
+    directory.mkdir(parents=True, exist_ok=True)
+    rng = np.random.default_rng(11)
+    ds = [_random_demo(rng, 20) for _ in range(n)]
+    for k, d in enumerate(ds):
+        demos.save_csv(directory / f"cell_{k}_{k + 1}_demo_{k}.csv", d)
+    return ds
+
+
+def _same(got, ds) -> None:
+    flat = [d for cell in got for d in got[cell]]
+    assert len(flat) == len(ds)
+    for d, (t, p, q) in zip(flat, ds):
+        assert np.array_equal(d.time, t) and np.array_equal(d.positions, p)
+        assert np.array_equal(d.orientations, q)
+
+
+def test_a_csv_changed_under_an_older_mtime_is_seen(tmp_path):
+    ds = _csv_dir(tmp_path)
+    demos.load_demonstrations(tmp_path)  # builds the cache
+    cache = tmp_path / "demos.npz"
+    assert str(np.load(cache)["source_sha256"]) == demos.load_bundle(cache).source_sha256 != ""
+    path = tmp_path / "cell_1_2_demo_1.csv"
+    stamp = path.stat().st_mtime_ns
+    t, p, q = ds[1]
+    ds[1] = (t, p + 0.5, q)
+    demos.save_csv(path, ds[1])
+    os.utime(path, ns=(stamp, stamp))  # older than the cache, as a copy or a checkout leaves it
+    assert path.stat().st_mtime_ns < cache.stat().st_mtime_ns
+    _same(demos.load_demonstrations(tmp_path), ds)
+    _same(demos.load_demonstrations(tmp_path), ds)  # from the rebuilt cache
+    assert np.array_equal(demos.load_bundle(cache).demonstrations[1].positions, p + 0.5)
+
+
+def _corruptions():
+    def truncate(b):
+        return b[: len(b) // 2]
+
+    def garbage(b):
+        return b"PK\x03\x04" + bytes(range(256)) * 4
+
+    def flip_data(b):  # a byte in an array's data: the zip's CRC
+        i = len(b) // 2
+        return b[:i] + bytes([b[i] ^ 0x55]) + b[i + 1:]
+
+    def bad_zlib(b):  # a deflated member whose stream is broken
+        import io
+        import zipfile
+
+        out = io.BytesIO()
+        with zipfile.ZipFile(io.BytesIO(b)) as src, \
+                zipfile.ZipFile(out, "w", compression=zipfile.ZIP_DEFLATED) as dst:
+            for info in src.infolist():
+                dst.writestr(info.filename, src.read(info))
+        raw = bytearray(out.getvalue())
+        i = raw.find(b"time.npy") + 40  # inside time.npy's deflate stream
+        raw[i:i + 16] = b"\xff" * 16
+        return bytes(raw)
+
+    def wrong_members(b):
+        import io
+
+        out = io.BytesIO()
+        np.savez(out, foo=np.zeros(3))
+        return out.getvalue()
+
+    return [truncate, garbage, flip_data, bad_zlib, wrong_members, lambda b: b""]
+
+
+@pytest.mark.parametrize("corrupt", _corruptions(), ids=lambda f: f.__name__)
+def test_a_corrupt_cache_is_rebuilt_from_the_csvs(tmp_path, corrupt):
+    ds = _csv_dir(tmp_path)
+    demos.load_demonstrations(tmp_path)
+    cache = tmp_path / "demos.npz"
+    good = cache.read_bytes()
+    cache.write_bytes(corrupt(good))
+    _same(demos.load_demonstrations(tmp_path), ds)
+    assert cache.read_bytes() == good  # rebuilt
+
+
+def test_a_read_only_directory_is_read_from_its_csvs(tmp_path, monkeypatch):
+    ds = _csv_dir(tmp_path)
+
+    def refuse(*a, **k):
+        raise PermissionError("read-only file system")
+
+    monkeypatch.setattr(demos, "write_bytes", refuse)
+    _same(demos.load_demonstrations(tmp_path), ds)
+    assert not (tmp_path / "demos.npz").exists()
+    (tmp_path / "demos.npz").write_bytes(b"stale junk")  # and a corrupt cache there is ignored
+    _same(demos.load_demonstrations(tmp_path), ds)
+
+
+def test_a_rebuilt_cache_keeps_the_order_of_the_old_one(tmp_path):
+    """An old cache (no source_sha256) of the same names: rebuilt in its order (the bundled
+    sets list their cells in the worksite's order, not sorted)."""
+    rng = np.random.default_rng(12)
+    ds = [_random_demo(rng, 10) for _ in range(3)]
+    names = ["cell_5_3_demo_0", "cell_1_3_demo_0", "cell_3_5_demo_0"]
+    cells = [(5, 3), (1, 3), (3, 5)]
+    demos.save_set(tmp_path, ds, cells, names, scene="s.toml", seed=4)
+    z = dict(np.load(tmp_path / "demos.npz"))
+    del z["source_sha256"]
+    np.savez(tmp_path / "demos.npz", **z)
+    b = demos.load_directory(tmp_path)
+    assert b.names == names and b.cells == cells and (b.scene, b.seed) == ("s.toml", 4)
+    assert demos.load_bundle(tmp_path / "demos.npz").source_sha256 == b.source_sha256 != ""
+
+
+def test_a_saved_set_is_its_directorys_cache(tmp_path, monkeypatch):
+    rng = np.random.default_rng(13)
+    demos.save_set(tmp_path, [_random_demo(rng, 10)], [(2, 2)], ["cell_2_2_a"])
+    monkeypatch.setattr(demos, "_csv_bundle", lambda *a: pytest.fail("the CSVs were parsed"))
+    assert list(demos.load_demonstrations(tmp_path)) == [(2, 2)]
+
+
+def test_a_huge_cell_in_a_file_name(tmp_path):
+    demos.save_csv(tmp_path / f"cell_{'9' * 20}_1_a.csv", _random_demo(np.random.default_rng(1)))
+    with pytest.raises(ValueError, match=r"cell_9+_1_a.csv: cell \(9+, 1\) is outside "
+                                         r"0 <= row, col < 1000000"):
+        demos.load_demonstrations(tmp_path)
+
+
+def test_empty_directory_and_empty_path(tmp_path):
+    with pytest.raises(ValueError, match=f"no demonstrations in {tmp_path}: expected "
+                                         r"cell_R_C_\*.csv files or demos.npz"):
+        demos.load_demonstrations(tmp_path)
+    (tmp_path / "README.md").write_text("not a demonstration")
+    with pytest.raises(ValueError, match="no demonstrations in"):
+        demos.load_demonstrations(tmp_path)
+    with pytest.raises(ValueError, match="empty path"):
+        demos.load_demonstrations("")
