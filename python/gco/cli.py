@@ -165,6 +165,18 @@ def _pose7(text: str):
     return np.asarray(vals)
 
 
+def _joints(text: str):
+    import numpy as np
+
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected joint values A1,...,A6 in rad, got {text!r}") from None
+    if not all(np.isfinite(vals)):
+        raise argparse.ArgumentTypeError(f"expected finite joint values, got {text!r}")
+    return np.asarray(vals)
+
+
 def _plan_path(text: str) -> str:
     if not text.lower().endswith((".json", ".npz")):
         raise argparse.ArgumentTypeError(f"plan files end in .json or .npz, got {text!r}")
@@ -272,12 +284,28 @@ def _plan(args) -> int:
     approved = None
     if plan.status == _core.PlanStatus.Ok:
         approved = True if ask_in_loop else decide(plan)
+    cycle = None
+    if plan.status == _core.PlanStatus.Ok and args.cycle and ws.feed is not None:
+        from .cycle import CycleFailed, plan_cycle
+
+        try:
+            cycle = plan_cycle(ws, robot, np.asarray(plan.joints), cell, seed=args.seed)
+        except CycleFailed as exc:
+            raise RuntimeError(f"no cycle around the plan: {exc}") from None
+        tin, tout = cycle.transfers["transfer_in"], cycle.transfers["transfer_out"]
+        print(f"cycle: transfers in {tin.planning_ms + tin.simplify_ms:.0f} ms and out "
+              f"{tout.planning_ms + tout.simplify_ms:.0f} ms (OMPL RRT-Connect, simplified), "
+              "both clear in the continuous sweep")
     rec = plan_record(plan, ws, cell, start, robot=robot, demonstrations=raw,
-                      demonstrations_path=bundle,
+                      demonstrations_path=bundle, cycle=cycle,
                       extra=dict(approved=bool(approved), skill_cell=list(skill_cell),
                                  refinement=res.as_dict(),
                                  **({} if choice is None else {"skill_choice": choice.as_dict()})))
     save_plan(args.out, rec)
+    if rec.cycle is not None:
+        print(f"cycle: {rec.cycle['cycle_s']:.1f} s (" + ", ".join(
+            f"{k} {v:.2f}" for k, v in rec.cycle["durations"].items()
+            if not k.startswith("stop_")) + ")")
     print(f"wrote {args.out} (approved: {'yes' if approved else 'no'})")
     return 0 if (plan.status == _core.PlanStatus.Ok and approved) else 1
 
@@ -303,10 +331,13 @@ def _execute(args) -> int:
     from .sim import World
 
     rec, ws, robot, _ = checked_plan(args.plan, args.scene, force=args.force)
-    tr = rec.trajectory  # the exported trajectory, played as it is exported
+    from .cycle import execution_events
+
+    tr = rec.trajectory  # the exported trajectory, played as it is exported: a whole cycle too
     with World(ws, gui=args.gui) as world:
         out = world.execute(rec.joints if tr is None else tr.positions, rec.cell, robot=robot,
-                            times=None if tr is None else tr.time)
+                            times=None if tr is None else tr.time,
+                            **({} if tr is None else execution_events(ws, tr)))
     print(f"outcome: {out.status}, volumetric difference {out.volumetric_difference * 1e6:.2f} "
           f"cm^3 (threshold {out.threshold * 1e6:.1f} cm^3), {out.duration:.2f} s"
           + (f", {out.message}" if out.message else ""))
@@ -317,7 +348,8 @@ def _export(args) -> int:
     from .export import export
 
     written = export(args.plan, args.format, args.out, force=args.force, scene=args.scene,
-                     replace=args.replace,
+                     replace=args.replace, speed_scale=args.speed_scale,
+                     from_joints=args.from_joints,
                      **({"krl_motion": args.krl_motion} if args.krl_motion else {}))
     print(written.summary)
     return 0
@@ -439,6 +471,10 @@ def main(argv: list[str] | None = None) -> int:
                     "and prompt y/n (default no); yes: approve (scripts); no: reject")
     pl.add_argument("--preview-dir", default="preview", help="where --approve ask writes the "
                     "preview images (default preview/)")
+    pl.add_argument("--cycle", action=argparse.BooleanOptionalAction, default=True,
+                    help="plan the whole cycle around the skill when the scene has a [feed]: "
+                    "take the tile there, transfer (OMPL), the skill, release, retract, "
+                    "transfer back (default); --no-cycle: the skill alone")
     pl.add_argument("--refine", action="store_true", help="on a collision (or a rejection with "
                     "--approve ask) ask for corrective demonstrations")
     pl.add_argument("--demonstrator", choices=("expert", "file", "keyboard"), default="expert",
@@ -480,6 +516,12 @@ def main(argv: list[str] | None = None) -> int:
                     "a scene other than the one it was planned on is refused")
     xp.add_argument("--force", action="store_true", help="export a plan that was not approved, "
                     "or whose scene or URDF changed (never one that fails its checks)")
+    xp.add_argument("--speed-scale", type=bounded_float(1e-3, 1.0), default=1.0,
+                    help="ros2-*, csv: slow the whole trajectory uniformly (1/S of the time, "
+                    "within the limits), e.g. 0.25 for a first run (default 1)")
+    xp.add_argument("--from-joints", type=_joints, default=None, help="ros2-*, csv: start with "
+                    "a move from this joint state A1,...,A6 (rad) to the plan's first point, "
+                    "planned by OMPL and checked like the cycle's transfers")
     xp.add_argument("--replace", action="store_true", help="ros2-bag: replace an existing bag "
                     "directory (one that holds only a rosbag2 bag)")
     xp.add_argument("--krl-motion", choices=("SPTP", "PTP"), default=None, help="krl: SPTP "

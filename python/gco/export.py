@@ -51,13 +51,16 @@ class Written:
 
 
 def export(plan_path, fmt: str, out, force: bool = False, scene=None, replace: bool = False,
-           **options) -> Written:
+           speed_scale: float = 1.0, from_joints=None, **options) -> Written:
     """Reads plan file `plan_path` and writes its trajectory to `out` in format `fmt`.
 
     The plan is checked as gco.binding.checked_plan does (schema and robot always; approval and
     the binding to its scene and URDF unless `force`), and `out` before anything is written:
     a file output replaces only a regular file; the bag's directory must not exist or be empty,
-    or with `replace` hold only a rosbag2 bag."""
+    or with `replace` hold only a rosbag2 bag. ROS 2 and CSV outputs may be slowed uniformly
+    (`speed_scale` in (0, 1]: 1/speed_scale of the time, within the limits) and start with a
+    move from the joint state `from_joints` (a transfer planned by OMPL and validated like
+    the cycle's, :func:`move_to_start`)."""
     from .planfile import checked_plan
 
     if fmt not in FORMATS:
@@ -74,6 +77,15 @@ def export(plan_path, fmt: str, out, force: bool = False, scene=None, replace: b
     if rec.trajectory is None:
         raise ValueError(f"{plan_path} has no trajectory (plan status {rec.status}): only a "
                          "collision-free plan is timed; re-plan it")
+    if speed_scale != 1.0 or from_joints is not None:
+        if fmt == "krl":
+            raise ValueError("krl: a KRL program is slowed by the controller's override and "
+                             "moves to its start with its first PTP; --speed-scale and "
+                             "--from-joints are for the ROS 2 and CSV outputs")
+        import dataclasses
+
+        rec = dataclasses.replace(rec, trajectory=move_to_start(rec, ws, robot, from_joints,
+                                                                speed_scale))
     if fmt == "ros2-bag":
         return write_bag(rec, out, replace=replace)
     if fmt == "ros2-yaml":
@@ -81,6 +93,36 @@ def export(plan_path, fmt: str, out, force: bool = False, scene=None, replace: b
     if fmt == "krl":
         return write_krl(rec, out, worksite=ws, robot=robot, **options)
     return write_csv(rec, out)
+
+
+def move_to_start(rec, worksite, robot, from_joints=None, speed_scale: float = 1.0):
+    """The plan's trajectory at `speed_scale` (gco.cycle.retimed), after a move from joint state
+    `from_joints` to its first sample: OMPL's transfer in the scene that first sample is in
+    (the tile on the tool for a plan of the skill alone; under the feed's next tile for a
+    cycle), proven by the continuous sweep. ValueError when there is none."""
+    from . import _core
+    from .cycle import cycle_scene, retimed
+
+    tr = rec.trajectory
+    if not (isinstance(speed_scale, (int, float)) and 0.0 < speed_scale <= 1.0):
+        raise ValueError(f"--speed-scale must be in (0, 1], got {speed_scale}")
+    path = None
+    if from_joints is not None:
+        q = np.asarray(from_joints, float)
+        lo, hi = np.asarray(robot.lower_limits, float), np.asarray(robot.upper_limits, float)
+        if q.shape != (robot.dof,) or not np.all(np.isfinite(q)):
+            raise ValueError(f"--from-joints: {robot.dof} finite joint values expected")
+        if np.any(q < lo) or np.any(q > hi):
+            raise ValueError("--from-joints: outside the robot's joint limits")
+        cycle = tr.part_list[0]["name"] != "skill"
+        scene = cycle_scene(worksite, robot, carry=not cycle, feed_tile=cycle)
+        t = _core.plan_transfer(scene, robot, q, tr.positions[0])
+        if not t.ok():
+            c = t.collision
+            raise ValueError(f"--from-joints: no clear move to the plan's start "
+                             f"({t.status.name}: {c.body} at {c.obstacle})")
+        path = np.asarray(t.path, float)
+    return retimed(tr, tr.limits, float(speed_scale), prepend=path, stop=worksite.tool.stop)
 
 
 def outputs(fmt: str, out: Path) -> list[Path]:
@@ -325,6 +367,36 @@ def _e6axis(deg) -> str:
     return "{" + axes + ",E1 0.0,E2 0.0,E3 0.0,E4 0.0,E5 0.0,E6 0.0}"
 
 
+def _load(mass: float, com, inertia) -> str:
+    """A KRL LOAD: kg, the centre of mass in mm (no rotation), the moments in kg m^2."""
+    x, y, z = (1000.0 * float(v) for v in com)
+    jx, jy, jz = (float(v) for v in inertia)
+    return (f"{{M {mass:.4f},CM {{X {x:.4f},Y {y:.4f},Z {z:.4f},A 0.0,B 0.0,C 0.0}},"
+            f"J {{X {jx:.6f},Y {jy:.6f},Z {jz:.6f}}}}}")
+
+
+def _vacuum(tool, on: bool, why: str) -> list[str]:
+    """The vacuum output set, and the wait for its switch (timer 1 as the timeout)."""
+    o, i = tool.vacuum_output, tool.vacuum_switch
+    cond = f"$IN[{i}]" if on else f"NOT $IN[{i}]"
+    return [f"; vacuum {'on' if on else 'off'}: {why}", f"$OUT[{o}]={'TRUE' if on else 'FALSE'}",
+            f"$TIMER[1]={-int(round(tool.switch_timeout * 1000))}", "$TIMER_STOP[1]=FALSE",
+            f"WAIT FOR {cond} OR $TIMER_FLAG[1]", "$TIMER_STOP[1]=TRUE",
+            f"IF NOT ({cond}) THEN", f"  HALT ; the vacuum switch $IN[{i}] did not follow "
+            f"within {tool.switch_timeout:g} s", "ENDIF"]
+
+
+def _junction(after: str, tool, stop_s: float) -> list[str]:
+    """What the controller does in the stop after part `after`: grip, release or only wait."""
+    if after == "approach":
+        return (_vacuum(tool, True, "grip the tile at the feed") +
+                [f"WAIT SEC {tool.grip:g}", "$LOAD=GCO_LOAD_TILE"])
+    if after == "skill":
+        return (_vacuum(tool, False, "release the tile on the flanges") +
+                ["$LOAD=GCO_LOAD_TOOL", f"WAIT SEC {tool.settle:g}"])
+    return [f"WAIT SEC {stop_s:g}"]
+
+
 def _percent(ratio: float) -> int:
     return int(min(100, max(1, math.ceil(100.0 * ratio - 1e-9))))
 
@@ -367,7 +439,12 @@ def write_krl(rec, out: Path, krl_motion: str = "SPTP", tolerance_deg: float = K
     if vmax.shape != (6,) or amax.shape != (6,) or not (np.all(vmax > 0) and np.all(amax > 0)):
         raise ValueError("max_velocity and max_acceleration need 6 positive values")
     q, t = tr.positions, tr.time
-    kept = thin(q, t, math.radians(tolerance_deg), min_motion_s)
+    parts = tr.part_list
+    # thinned part by part: a part's ends (where the arm stops) are always kept
+    kept = np.concatenate([p["first"] + thin(q[p["first"]:p["last"] + 1],
+                                             t[p["first"]:p["last"] + 1] - t[p["first"]],
+                                             math.radians(tolerance_deg), min_motion_s)
+                           for p in parts])
     chord = chord_deviation(q, t, kept)
     dev_deg = float(np.degrees(np.abs(chord - q).max()))
     import copy
@@ -392,6 +469,11 @@ def write_krl(rec, out: Path, krl_motion: str = "SPTP", tolerance_deg: float = K
     tool = compose(inverse(np.asarray(tool0.forward_kinematics(q_mid))),
                    np.asarray(robot.forward_kinematics(q_mid)))
     base = inverse(np.asarray(robot.base_pose, float))
+    from .cycle import payload
+
+    cfg = worksite.tool
+    loads = {k: payload(cfg, worksite.tile_size, worksite.tile_mass, tool, with_tile=k == "TILE")
+             for k in ("TOOL", "TILE")}
 
     dat = out.with_suffix(".dat")
     rows_dat = ["&ACCESS RVP", "&REL 1", f"DEFDAT {name} PUBLIC",
@@ -408,9 +490,17 @@ def write_krl(rec, out: Path, krl_motion: str = "SPTP", tolerance_deg: float = K
                  f"{dev_mm:.2f} mm (tcp)",
                  f"; duration of the timed trajectory {tr.duration:.3f} s",
                  f"DECL FRAME GCO_TOOL={_frame(tool)}",
-                 f"DECL FRAME GCO_BASE={_frame(base)}"]
+                 f"DECL FRAME GCO_BASE={_frame(base)}",
+                 "; $LOAD in the flange frame: the tool alone, and the tool holding the tile "
+                 f"({worksite.tile_mass:g} kg)"]
+    rows_dat += [f"DECL LOAD GCO_LOAD_{k}={_load(*v)}" for k, v in loads.items()]
+    rows_dat.append(f"; XPk is the trajectory's waypoint at GCO_T[k] s; parts: "
+                    + ", ".join(f"{p['name']} XP{int(np.searchsorted(kept, p['first'])) + 1}-"
+                                f"XP{int(np.searchsorted(kept, p['last'])) + 1}" for p in parts))
+    rows_dat.append(f"DECL REAL GCO_T[{len(kept)}]")
     for k, i in enumerate(kept):
         rows_dat.append(f"DECL E6AXIS XP{k + 1}={_e6axis(deg[i])}")
+        rows_dat.append(f"GCO_T[{k + 1}]={t[i]:.6f}")
     rows_dat.append("ENDDAT")
 
     vel_ratio = np.abs(tr.velocities) / vmax
@@ -422,12 +512,23 @@ def write_krl(rec, out: Path, krl_motion: str = "SPTP", tolerance_deg: float = K
             "; to the start, slowly"]
     rows += [f"$VEL_AXIS[{j + 1}]={int(start_velocity)}" for j in range(6)]
     rows += [f"$ACC_AXIS[{j + 1}]={int(start_velocity)}" for j in range(6)]
-    rows += ["PTP XP1", "; the planned path"]
+    cycle = parts[0]["name"] != "skill"
+    rows += [f"$LOAD=GCO_LOAD_{'TOOL' if cycle else 'TILE'}", "PTP XP1"]
+    if not cycle:
+        rows += _vacuum(cfg, True, "the tile is on the tool at the start")
+    part_of = np.zeros(len(kept), int)
+    for n, p in enumerate(parts):
+        part_of[(kept >= p["first"]) & (kept <= p["last"])] = n
     for k in range(1, len(kept)):
         a, b = kept[k - 1], kept[k]
+        if part_of[k] != part_of[k - 1]:  # a stop between two parts: the I/O of the cycle
+            rows += _junction(parts[part_of[k - 1]]["name"], cfg, float(t[b] - t[a]))
+            continue  # the same joints: no motion
+        if k == 1 or part_of[k] != part_of[k - 2]:
+            rows.append(f"; {parts[part_of[k]]['name']}")
         pv = _percent(float(vel_ratio[a:b + 1].max()))
         pa = _percent(float(acc_ratio[a:b + 1].max()))
-        last = k == len(kept) - 1
+        last = k == len(kept) - 1 or part_of[k + 1] != part_of[k]
         if krl_motion == "SPTP":
             with_ = ",".join([f"$VEL_AXIS[{j + 1}]={pv}" for j in range(6)]
                              + [f"$ACC_AXIS[{j + 1}]={pa}" for j in range(6)])
@@ -436,6 +537,8 @@ def write_krl(rec, out: Path, krl_motion: str = "SPTP", tolerance_deg: float = K
             rows += [f"$VEL_AXIS[{j + 1}]={pv}" for j in range(6)]
             rows += [f"$ACC_AXIS[{j + 1}]={pa}" for j in range(6)]
             rows.append(f"PTP XP{k + 1}" + ("" if last else " C_PTP"))
+    if not cycle:  # the skill alone ends at the seat: release there
+        rows += _junction("skill", cfg, cfg.settle)
     rows.append("END")
     write_text(dat, "\n".join(rows_dat) + "\n")
     write_text(out, "\n".join(rows) + "\n")

@@ -36,8 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .planschema import FORMAT, FORMAT_VERSION, SAME_WAYPOINT, validate
-from .timing import JointLimits, TimedTrajectory
+from .planschema import FORMAT, FORMAT_VERSION, validate
+from .timing import JointLimits, TimedTrajectory, distinct
 
 _PREFIX = "gco-plan-"
 #: the link whose poses a plan file holds, and the frame they are expressed in
@@ -48,6 +48,22 @@ _ARRAYS = ("joints", "poses", "cylinder_positions")
 _TRAJECTORY_ARRAYS = ("time", "positions", "velocities", "accelerations")
 #: the largest plan file read (bytes, and decompressed NPZ members)
 MAX_FILE_BYTES = 512 * 2**20
+
+
+def _npz_members() -> dict:
+    """What a plan NPZ's members may be (gco.npzfile.Member); the schema checks the rest."""
+    from .npzfile import Member
+    from .planschema import MAX_CYLINDER_POINTS, MAX_WAYPOINTS
+
+    rows = {"joints": (2, None), "poses": (2, (7,)), "trajectory_time": (1, ()),
+            **{f"trajectory_{k}": (2, None) for k in ("positions", "velocities", "accelerations")}}
+    out = {k: Member("iuf", nd, tr, MAX_WAYPOINTS) for k, (nd, tr) in rows.items()}
+    out["cylinder_positions"] = Member("iuf", 3, None, MAX_CYLINDER_POINTS)
+    out["meta"] = Member("U", 0, (), 1, MAX_FILE_BYTES // 4)
+    return out
+
+
+_NPZ_MEMBERS = _npz_members()
 
 
 @dataclass
@@ -143,13 +159,15 @@ def not_approved(record: PlanRecord, path) -> str:
 # ------------------------------------------------------------------------------- making
 def plan_record(plan, worksite, cell, start, extra: dict | None = None, robot=None,
                 limits: JointLimits | None = None, demonstrations=None,
-                demonstrations_path: str | Path = "") -> PlanRecord:
+                demonstrations_path: str | Path = "", cycle=None) -> PlanRecord:
     """The record of a gco.Plan: its joints and the tcp poses they reach (FK, for every
     method), the target cell, the scene, the status and validation result, the cylinder's
     aligned positions (``cylinder_positions``, so a preview draws the very cylinder), what it
     was made from (``bindings``: the scene, its URDF and `demonstrations`, {cell: [Demonstration]}
     read from `demonstrations_path`) and, for a collision-free plan, the timed trajectory within
-    `limits` (default: the robot description's, :func:`gco.timing.limits_of`). `extra` sets
+    `limits` (default: the robot description's, :func:`gco.timing.limits_of`): of the skill
+    alone, or with `cycle` (gco.cycle.CyclePlan around this plan's joints) of the whole cycle,
+    its parts' durations in ``cycle``. `extra` sets
     fields: ``skill_cell``, ``skill_choice``, ``refinement``, and ``approved`` (True or False: a
     decision recorded with :func:`approve`)."""
     from . import _core
@@ -174,7 +192,14 @@ def plan_record(plan, worksite, cell, start, extra: dict | None = None, robot=No
         cylinder_minimum_radius=float(cyl.minimum_radius),
         bindings=bindings(worksite, demonstrations, demonstrations_path))
     if plan.status == _core.PlanStatus.Ok and len(joints) >= 2:
-        rec.trajectory = trajectory(distinct(joints), limits or limits_of(worksite.urdf, robot))
+        limits = limits or limits_of(worksite.urdf, robot)
+        if cycle is None:
+            rec.trajectory = trajectory(distinct(joints), limits)
+        else:
+            from .cycle import cycle_trajectory
+
+            rec.trajectory, durations = cycle_trajectory(cycle, limits)
+            rec.cycle = dict(durations=durations, cycle_s=float(rec.trajectory.duration))
     extra = dict(extra or {})
     decision = extra.pop("approved", None)
     for k, v in extra.items():
@@ -184,17 +209,6 @@ def plan_record(plan, worksite, cell, start, extra: dict | None = None, robot=No
     if decision is not None and rec.status == "Ok":  # only a plan with a trajectory is decided on
         approve(rec, "approved" if decision else "rejected")
     return rec
-
-
-def distinct(q: np.ndarray) -> np.ndarray:
-    """The rows of joint path `q` that move from the one before (any joint by more than
-    SAME_WAYPOINT): a controller needs strictly increasing times, and a repeated waypoint would
-    be timed in no time."""
-    keep = np.concatenate([[True], np.abs(np.diff(q, axis=0)).max(axis=1) > SAME_WAYPOINT])
-    if not keep[-1]:  # end exactly where the path ends
-        keep[np.flatnonzero(keep)[-1]] = False
-        keep[-1] = True
-    return q[keep] if keep.sum() >= 2 else q[[0, -1]]
 
 
 def cylinder_of(record: PlanRecord):
@@ -278,9 +292,7 @@ def load_plan(path: str | Path) -> PlanRecord:
             return _record(validate(None, where, json_text=path.read_bytes()))
     except OSError as exc:
         raise ValueError(f"{path}: cannot read ({exc.strerror or exc})") from None
-    z = read_npz(path, MAX_FILE_BYTES, what="plan file")
-    if "meta" not in z or z["meta"].dtype.kind != "U" or z["meta"].ndim != 0:
-        raise ValueError(f"{path}: not a readable plan file (no 'meta' text)")
+    z = read_npz(path, _NPZ_MEMBERS, ("meta",), MAX_FILE_BYTES, "plan file")
     try:
         rec = json.loads(str(z["meta"]))
     except (json.JSONDecodeError, RecursionError) as exc:

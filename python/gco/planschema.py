@@ -28,6 +28,8 @@ import numpy as np
 from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, StringConstraints,
                       ValidationError, model_validator)
 
+from .timing import SAME_WAYPOINT  # joint steps this short hold still: a stop between parts
+
 FORMAT_VERSION = 3
 FORMAT = f"gco-plan-{FORMAT_VERSION}"
 
@@ -115,9 +117,8 @@ class Limits(_Strict):
 
 
 #: the motion parts a trajectory may name (gco.cycle.MOTIONS)
-PART_NAMES = ("approach", "lift", "transfer_in", "skill", "retract", "transfer_out")
-#: joint steps at most this long (rad) hold still: a stop between two parts
-SAME_WAYPOINT = 1e-9
+PART_NAMES = ("move_to_start", "approach", "lift", "transfer_in", "skill", "retract",
+              "transfer_out")
 
 
 class Part(_Strict):

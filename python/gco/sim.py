@@ -319,7 +319,8 @@ class World:
                 robot=None, velocity_scale: float = 1.0, contact_tolerance: float = 0.0005,
                 seat_tolerance: float = 0.004, settle_time: float = 1.5,
                 level_tilt: float = LEVEL_TILT,
-                frame_callback=None, frame_every: float = 0.0) -> Outcome:
+                frame_callback=None, frame_every: float = 0.0, grasp_at: float | None = None,
+                release_at: float | None = None, feed_tile: np.ndarray | None = None) -> Outcome:
         """Plays a joint path and classifies the run (:func:`gco.outcome.classify_outcome`).
 
         Parameters
@@ -337,6 +338,12 @@ class World:
         level_tilt : rad; a first grid contact, from below, of a tile tilted less than this is
             ``unable_to_pass`` (it cannot fit the opening) rather than ``collided``.
         frame_callback : called with (world, time) every frame_every seconds (rendering).
+        grasp_at, release_at, feed_tile : a whole cycle (gco.cycle): the tile starts released
+            at `feed_tile` (on the feed's rails) and is gripped at time `grasp_at`; it is released
+            during the stop that starts at `release_at`, halfway through it, once the simulated
+            arm (whose position control lags the trajectory) has come to rest; the path goes on
+            (retract, transfer back) and the tile is judged after it. Contacts of the tile with
+            the feed's rails while it is there are intended, as with the flanges at the seat.
         """
         p = self.p
         q_path = np.asarray(q_path, float)
@@ -354,7 +361,16 @@ class World:
         corner_list = [tuple(float(v) for v in c) for c in corners]
 
         self.set_joints(q_path[0])
-        self.grasp()
+        cycle = grasp_at is not None
+        if cycle:
+            if feed_tile is None or release_at is None:
+                raise ValueError("a cycle needs grasp_at, release_at and feed_tile")
+            self.place_probe(np.asarray(feed_tile, float))
+            release_stop = times[np.searchsorted(times, release_at, side="right")] - release_at
+            release_time = release_at + 0.5 * max(release_stop, 0.0)
+        else:
+            self.grasp()
+        gripped, released = not cycle, False
         contacts: list[Contact] = []
         max_low = -math.inf
         forces = [max(float(e), 1000.0) * 2 for e in self.effort_limits]
@@ -363,6 +379,12 @@ class World:
         k = 0
         for step in range(n_steps + 1):
             t = min(step * self.time_step, times[-1])
+            if cycle and not gripped and t >= grasp_at:
+                self.grasp()
+                gripped = True
+            if cycle and gripped and not released and t >= release_time:
+                self.release()
+                released = True
             while k < len(times) - 2 and times[k + 1] <= t:
                 k += 1
             span = times[k + 1] - times[k]
@@ -381,21 +403,26 @@ class World:
             near_seat = (float(np.max(np.abs(offset))) < seat_tolerance
                          and np.linalg.norm(offset) < seat_tolerance
                          and quat_angle(tp[3:], target_tile[3:]) < math.radians(3))
+            at_feed = cycle and (not gripped or t < grasp_at + 1.0) and float(
+                np.max(np.abs(tp[:3] - feed_tile[:3]))) < seat_tolerance + 0.06
             for c in self._contacts_now(k, t, contact_tolerance, tp):
                 if near_seat and c.part == "tile" and c.body.endswith("_flange"):
+                    continue
+                if at_feed and c.part == "tile" and c.body.startswith("feed_"):
                     continue
                 contacts.append(c)
             if frame_callback is not None and t >= next_frame:
                 frame_callback(self, t)
                 next_frame += frame_every if frame_every > 0 else math.inf
         # hold the last pose until the arm has converged
-        for _ in range(int(0.5 / self.time_step)):
+        for _ in range(0 if cycle else int(0.5 / self.time_step)):
             self._call(p.setJointMotorControlArray, self.robot, self.joints, p.POSITION_CONTROL,
                        targetPositions=list(q_path[-1]), targetVelocities=[0.0] * len(self.joints),
                        forces=forces, positionGains=[0.3] * len(self.joints))
             self._call(p.stepSimulation)
-        self.release()
-        self._retreat(robot, forces)
+        if not cycle:  # a cycle released the tile and retracted on its path
+            self.release()
+            self._retreat(robot, forces)
         for _ in range(int(settle_time / self.time_step)):
             self._call(p.stepSimulation)
         out = classify_outcome(contacts, self.tile_pose(), target_tile, self.tile_size,

@@ -119,6 +119,21 @@ def limits_of(urdf: str | Path, robot) -> JointLimits:
     return JointLimits(names, vel, acc, 1.0, str(urdf))
 
 
+#: joint steps at most this long (rad, every joint) are one waypoint to a controller
+SAME_WAYPOINT = 1e-9
+
+
+def distinct(q: np.ndarray) -> np.ndarray:
+    """The rows of joint path `q` that move from the one before (any joint by more than
+    SAME_WAYPOINT): a controller needs strictly increasing times, and a repeated waypoint would
+    be timed in no time."""
+    keep = np.concatenate([[True], np.abs(np.diff(q, axis=0)).max(axis=1) > SAME_WAYPOINT])
+    if not keep[-1]:  # end exactly where the path ends
+        keep[np.flatnonzero(keep)[-1]] = False
+        keep[-1] = True
+    return q[keep] if keep.sum() >= 2 else q[[0, -1]]
+
+
 def trajectory(q: np.ndarray, limits: JointLimits, velocity_scale: float | None = None) -> TimedTrajectory:
     """The timed trajectory of joint path `q` within `limits` (gco.timed_trajectory, C++)."""
     from . import _core

@@ -86,12 +86,21 @@ _SCHEMA: dict[str, dict[str, str]] = {
     "robot": {"urdf": "path", "base_link": "name", "tip_link": "name",
               "base_position": "vec3coord", "base_yaw": "angle", "platform_size": "vec3len"},
     "cells": {"demonstration": "cells", "targets": "cells"},
+    # the cycle around the skill (gco.cycle): where the tile is taken, and the tool
+    "feed": {"position": "vec3coord", "yaw": "angle", "lift": "len", "approach": "len",
+             "rail": "len"},
+    "tool": {"mass": "mass", "com": "vec3coord", "inertia": "vec3len", "vacuum_output": "io",
+             "vacuum_switch": "io", "switch_timeout": "seconds", "grip": "seconds",
+             "settle": "seconds", "retract": "len", "stop": "seconds"},
 }
+#: sections a scene may leave out ([feed]: no cycle; [tool]: gco.cycle.Tool's defaults)
+_OPTIONAL_SECTIONS = ("cells", "feed", "tool")
 _OBSTACLE_SCHEMA = {"name": "name", "size": "vec3len", "position": "vec3coord",
                     "rpy": "vec3angle"}
 _OPTIONAL = {("robot", "platform_size"), ("cells", "demonstration"), ("cells", "targets"),
              ("tile", "mass"), ("robot", "base_link"), ("robot", "tip_link"),
-             ("robot", "base_yaw")}
+             ("robot", "base_yaw"), *(("feed", k) for k in ("yaw", "lift", "approach", "rail")),
+             *(("tool", k) for k in _SCHEMA["tool"])}
 _TOLERANCE_ANGLES = ("tee_twist", "grid_rotation")
 _SECTIONS = (*_SCHEMA, "obstacles", "tolerance")
 
@@ -176,6 +185,12 @@ def _check_value(key: str, kind: str, value: Any, where=(None, None, None)) -> A
         if v <= 0:
             fail(f"must be > 0, got {_show(value)}")
         return v
+    if kind == "seconds":
+        return _num(key, value, 0.0, 60.0, " s", where)
+    if kind == "io":  # a controller's digital input or output number
+        if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 4096:
+            fail(f"expected an I/O number in [1, 4096], got {_show(value)}")
+        return value
     if kind == "int":
         if isinstance(value, bool) or not isinstance(value, int):
             fail(f"expected an integer, got {_show(value)} ({type(value).__name__})")
@@ -340,6 +355,9 @@ class Worksite:
     obstacles: list[Box] = field(default_factory=list)
     #: The [tolerance] table: how far a real site departs from this design (gco.asbuilt).
     tolerance: Tolerance = field(default_factory=Tolerance)
+    #: [feed] and [tool]: the cycle around the skill (gco.cycle); no feed, no cycle
+    feed: Any = None
+    tool: Any = None
 
     # --- derived geometry -------------------------------------------------------------------
     @property
@@ -467,6 +485,8 @@ class Worksite:
         out.append((SLAB, np.array([span[0] + 1.0, span[1] + 1.0, self.slab_thickness]),
                     pose([mid[0], mid[1], self.slab_height + self.slab_thickness / 2.0])))
         out.extend((n, s.copy(), p.copy()) for n, s, p in self.obstacles)
+        if self.feed is not None:  # on the robot's platform, not part of the as-built grid
+            out.extend(self.feed.frame(self.base_pose, self.tile_size))
         if as_built is not None:
             out = [as_built.place(b, self.plane_height) for b in out]
         return out
@@ -705,8 +725,9 @@ def _parse(raw: dict, path: Path) -> Worksite:
     for section, fields in _SCHEMA.items():
         table = raw.get(section)
         if table is None:
-            if section == "cells":
-                table = {}
+            if section in _OPTIONAL_SECTIONS:
+                v[section] = None
+                continue
             else:
                 raise _Problem(f"missing section '[{section}]'")
         if not isinstance(table, dict):
@@ -767,7 +788,7 @@ def _parse(raw: dict, path: Path) -> Worksite:
     if r["base_position"][2] >= g["plane_height"]:
         fail("robot", "base_position", "the base must be under the grid plane")
 
-    cells = v["cells"]
+    cells = v["cells"] or {}
     for key in ("demonstration", "targets"):
         for row, col in cells.get(key, []):
             if not (0 <= row < g["rows"] and 0 <= col < g["cols"]):
@@ -796,8 +817,9 @@ def _parse(raw: dict, path: Path) -> Worksite:
                     continue
                 raise _Problem(f"missing key 'obstacles[{i}].{key}'", "obstacles", None, i)
             vals[key] = _check_value(f"obstacles[{i}].{key}", kind, ob[key], ("obstacles", key, i))
-        if vals["name"] in names or is_structure(vals["name"]) or vals["name"] == "tile":
-            by = "" if vals["name"] in names else " (by the grid, the slab or the tile)"
+        if vals["name"] in names or is_structure(vals["name"]) or vals["name"] == "tile" \
+                or vals["name"].startswith("feed_"):
+            by = "" if vals["name"] in names else " (by the grid, the slab, the tile or the feed)"
             raise _Problem(f"obstacles[{i}].name: '{vals['name']}' is already used{by}",
                            "obstacles", "name", i)
         names.add(vals["name"])
@@ -809,6 +831,18 @@ def _parse(raw: dict, path: Path) -> Worksite:
         raise _Problem(f"'tolerance' must be a table, got {_show(raw_tol)}", "tolerance")
     tolerance = Tolerance.from_table(_check_tolerance(raw_tol))
 
+    from .cycle import Feed, Tool
+
+    feed = None
+    if v["feed"] is not None:
+        f = v["feed"]
+        if f["position"][2] < 0.05:
+            fail("feed", "position", "the grip must be at least 0.05 m above the robot's base "
+                 f"(its post stands on the platform), got z = {f['position'][2]:g}")
+        feed = Feed(position=f["position"], yaw=math.radians(f.get("yaw", 0.0)),
+                    **{k: f[k] for k in ("lift", "approach", "rail") if k in f})
+    tool = Tool(**{k: w for k, w in (v["tool"] or {}).items()})
+
     return Worksite(
         path=path.resolve(), module=module, rows=g["rows"], cols=g["cols"],
         origin=g["origin"], plane_height=g["plane_height"], tee_width=g["tee_width"],
@@ -818,7 +852,7 @@ def _parse(raw: dict, path: Path) -> Worksite:
         urdf=urdf, base_link=r.get("base_link", "base_link"), tip_link=r.get("tip_link", "tcp"),
         base_pose=base_pose, platform_size=r.get("platform_size"),
         demonstration_cells=cells.get("demonstration", []), target_cells=cells.get("targets", []),
-        obstacles=obstacles, tolerance=tolerance,
+        obstacles=obstacles, tolerance=tolerance, feed=feed, tool=tool,
     )
 
 

@@ -42,6 +42,9 @@ KEYS = {
     "tile": {"size", "mass"},
     "robot": {"urdf", "base_link", "tip_link", "base_position", "base_yaw", "platform_size"},
     "cells": {"demonstration", "targets"},
+    "feed": {"position", "yaw", "lift", "approach", "rail"},
+    "tool": {"mass", "com", "inertia", "vacuum_output", "vacuum_switch", "switch_timeout", "grip",
+             "settle", "retract", "stop"},
 }
 OBSTACLE_KEYS = {"name", "size", "position", "rpy"}
 TOLERANCE_KEYS = {"tee_offset", "tee_twist", "grid_offset", "grid_rotation", "plane_height",
@@ -279,7 +282,8 @@ def oracle(ws, path: Path, text: str | bytes) -> None:
             raise Wrong(f"obstacles[{i}] = {ob!r} accepted"[:300])
         if ob.get("name") != name or not isinstance(name, str) or not name.isprintable():
             raise Wrong(f"obstacles[{i}].name: loaded {name!r}, the file says {ob.get('name')!r}")
-        if name in names or name == "slab" or name.startswith(("main_tee_", "cross_tee_")):
+        if name in names or name == "slab" or name.startswith(("main_tee_", "cross_tee_",
+                                                               "feed_")):
             raise Wrong(f"obstacles[{i}].name {name!r} used twice accepted")
         names.add(name)
         _same(size, _vec(ob["size"], 3, f"obstacles[{i}].size", _size), f"obstacles[{i}].size")
@@ -300,6 +304,40 @@ def oracle(ws, path: Path, text: str | bytes) -> None:
     seed = tol.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0 or seed != ws.tolerance.seed:
         raise Wrong(f"tolerance.seed = {seed!r} loaded as {ws.tolerance.seed!r}")
+    # feed and tool (gco.cycle): what the file says, within the domain, or the defaults
+    feed = raw.get("feed")
+    if feed is None:
+        if ws.feed is not None:
+            raise Wrong("a feed without [feed]")
+    else:
+        if ws.feed is None:
+            raise Wrong("[feed] dropped")
+        _same(ws.feed.position, _vec(feed.get("position"), 3, "feed.position"), "feed.position")
+        _same(ws.feed.yaw, math.radians(_num(feed.get("yaw", 0.0), "feed.yaw", -MAX_ANGLE,
+                                             MAX_ANGLE)), "feed.yaw", 1e-15)
+        for key, default in (("lift", 0.05), ("approach", 0.05), ("rail", 0.03)):
+            _same(getattr(ws.feed, key), _size(feed.get(key, default), f"feed.{key}"), f"feed.{key}")
+    tool = raw.get("tool", {})
+    defaults = dict(mass=8.0, com=[0.0, 0.0, 0.1], inertia=[0.06, 0.06, 0.03], vacuum_output=1,
+                    vacuum_switch=1, switch_timeout=2.0, grip=0.5, settle=1.0, retract=0.1,
+                    stop=0.1)
+    for key, default in defaults.items():
+        v = tool.get(key, default)
+        if key in ("com", "inertia"):
+            want = _vec(v, 3, f"tool.{key}", _size if key == "inertia" else _num)
+        elif key.startswith("vacuum"):
+            if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= 4096:
+                raise Wrong(f"tool.{key} = {v!r} accepted")
+            want = v
+        elif key == "retract":
+            want = _size(v, "tool.retract")
+        elif key == "mass":
+            want = _num(v, "tool.mass", 0.0, 1000.0)
+            if want <= 0:
+                raise Wrong(f"tool.mass = {v!r} accepted")
+        else:
+            want = _num(v, f"tool.{key}", 0.0, 60.0)
+        _same(getattr(ws.tool, key), want, f"tool.{key}")
     # and the derived geometry is finite
     for name, size, at in ws.boxes():
         if not (np.all(np.isfinite(size)) and np.all(size > 0) and np.all(np.isfinite(at))):

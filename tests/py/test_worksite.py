@@ -268,7 +268,8 @@ def test_dimensions_as_t24(ws):
     assert ws.rows >= 5 and ws.cols >= 5
     names = [b[0] for b in ws.boxes()]
     assert len(names) == len(set(names))
-    assert len(names) == 2 * (ws.rows + 1) + 2 * (ws.cols + 1) + 1 + len(ws.obstacles)
+    # the tees' flanges and webs, the slab, the obstacles, and the feed's post and three rails
+    assert len(names) == 2 * (ws.rows + 1) + 2 * (ws.cols + 1) + 1 + len(ws.obstacles) + 4
 
 
 def test_seated_tile_rests_on_flanges_between_webs(ws, world):

@@ -36,6 +36,7 @@ class Settings:
     shift_ratio: float = DEFAULT_SHIFT_RATIO
     follow_guide: bool = True
     execute: bool = True
+    cycle: bool = False                        # execute the whole cycle (gco.cycle) when the scene has a feed
 
     def bundle(self) -> Path:
         return Path(self.bundle_dir) if self.bundle_dir else default_bundle()

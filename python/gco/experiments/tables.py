@@ -60,7 +60,8 @@ PAPER = {
     },
 }
 
-FAILURE_CLASSES = ("collided", "unable_to_pass", "exceeded_threshold", "ik_failed", "hit_robot")
+FAILURE_CLASSES = ("collided", "unable_to_pass", "exceeded_threshold", "ik_failed", "hit_robot",
+                   "no_transfer")
 
 # Method names of the tables: GC, GCT, GCOT, and GCO-<k> with k = 1 (the paper's single
 # critical orientation), a number of near-plane waypoints, "near" (all of them) or "every"
@@ -144,13 +145,15 @@ def _near_plane_count(plan, options) -> int:
 
 def plan_and_execute(case: Case, ctx, execute: bool = True, skills: dict | None = None,
                      adjust=None, method: str | None = None, target_tool=None,
-                     planner=None) -> Result:
+                     planner=None, cycle: bool = False) -> Result:
     """Plans one case with the context's planner and executes it in its PyBullet world (a plan
     predicted to collide too; one whose IK failed is not executed). `skills` replaces the
     context's, `adjust(options)` changes the method's planner options, and a method name may
     end in ``/<setting>`` (the robustness experiment's variants of one method); `method`
     (default: the case's), `target_tool` (default: the drawn cell's) and `planner` (default:
-    the context's) replace the case's."""
+    the context's) replace the case's. With `cycle` and a scene with a [feed], the whole cycle
+    around a validated plan (gco.cycle: feed, OMPL transfers, release, retract) is planned and
+    executed; a cycle that cannot be planned is the outcome ``no_transfer``."""
     ws = ctx.worksite
     skill = (skills if skills is not None else ctx.skills)[case.skill_cell]
     if target_tool is None:
@@ -173,7 +176,27 @@ def plan_and_execute(case: Case, ctx, execute: bool = True, skills: dict | None 
     if not execute:
         result.status = "planned"
         return result
-    outcome = ctx.world.execute(plan.joints, case.target_cell, robot=ctx.robot)
+    if cycle and ws.feed is not None and plan.status == _core.PlanStatus.Ok:
+        # a plan validation refused is never run as a cycle: it is executed alone, to see how
+        # it fails (Table 1's classes)
+        from ..cycle import CycleFailed, cycle_trajectory, execution_events, plan_cycle
+        from ..timing import limits_of
+
+        try:
+            c = plan_cycle(ws, ctx.robot, np.asarray(plan.joints), case.target_cell,
+                           seed=case.seed)
+        except CycleFailed as exc:
+            result.status, result.message = "no_transfer", str(exc)
+            return result
+        tr, durations = cycle_trajectory(c, limits_of(ws.urdf, ctx.robot))
+        for name in ("transfer_in", "transfer_out"):
+            t = c.transfers[name]
+            times[f"{name}_ms"] = t.planning_ms + t.simplify_ms
+        times["cycle_s"] = tr.duration
+        outcome = ctx.world.execute(tr.positions, case.target_cell, times=tr.time,
+                                    robot=ctx.robot, **execution_events(ws, tr))
+    else:
+        outcome = ctx.world.execute(plan.joints, case.target_cell, robot=ctx.robot)
     result.status = outcome.status
     result.volumetric_difference = float(outcome.volumetric_difference)
     result.message = outcome.message
@@ -182,7 +205,8 @@ def plan_and_execute(case: Case, ctx, execute: bool = True, skills: dict | None 
 
 def run_table_case(case: Case, settings: Settings) -> list[Result]:
     """The case function of the tables: plan, execute (see :func:`plan_and_execute`)."""
-    return [plan_and_execute(case, context(case, settings), settings.execute)]
+    return [plan_and_execute(case, context(case, settings), settings.execute,
+                             cycle=settings.cycle)]
 
 
 def run_case(case: Case, scene_path=None, bundle_dir=None, execute: bool = True) -> Result:
@@ -209,6 +233,12 @@ def summarize(results: Sequence[Result]) -> dict:
                            median_plan_ms=float(np.median(ms)) if len(ms) else float("nan"),
                            mean_plan_ms=float(np.mean(ms)) if len(ms) else float("nan"),
                            median_validation_ms=float(np.median(vs)) if len(vs) else float("nan"))
+        cycles = [r.times["cycle_s"] for r in rs if "cycle_s" in r.times]
+        if cycles:  # phase 2 executes whole cycles
+            transfers = [r.times[k] for r in rs for k in ("transfer_in_ms", "transfer_out_ms")
+                         if k in r.times]
+            out[method]["median_cycle_s"] = float(np.median(cycles))
+            out[method]["median_transfer_ms"] = float(np.median(transfers))
         critical = [r.times.get("critical_fraction") for r in rs if "critical_fraction" in r.times]
         if critical:
             out[method]["median_critical"] = float(np.median([r.times["critical"] for r in rs]))
@@ -241,6 +271,12 @@ def format_table(name: str, summary: dict) -> str:
                      f"{f['exceeded_threshold']:>5} {f['ik_failed']:>7} {f['hit_robot']:>5} "
                      f"{s['success_rate']:>7.1f} {s['median_plan_ms']:>8.2f} "
                      f"{s['median_validation_ms']:>9.2f} {frac:>9} | {ref}")
+    for method, s in summary.items():
+        if "median_cycle_s" in s:
+            lines.append(f"  {method}: whole cycles executed (feed, transfers, skill, release, "
+                         f"retract), median {s['median_cycle_s']:.1f} s a cycle, transfers "
+                         f"planned in {s['median_transfer_ms']:.0f} ms (median); "
+                         f"{s['failures']['no_transfer']} without a transfer")
     for method, p in paper.items():
         if method not in summary:
             rate = f"{p['success_rate']:.1f} %"
@@ -257,8 +293,10 @@ def run_experiment(name: str, starts: int | None = None, seed: int = 0, jobs: in
     `executor`, see :func:`gco.experiments.runner.run_cases`)."""
     from ..worksite import load_worksite
 
+    # Phase 2 (new starts and targets, as a cell runs) executes the whole cycle.
     settings = Settings(scene_path=None if scene_path is None else str(scene_path),
-                        bundle_dir=None if bundle_dir is None else str(bundle_dir))
+                        bundle_dir=None if bundle_dir is None else str(bundle_dir),
+                        cycle=name == "phase2")
     worksite = load_worksite(scene_path)
     skills = learn_bundle(settings.bundle())
     robot = worksite.robot()
