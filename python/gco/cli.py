@@ -67,6 +67,8 @@ def _check_scene(args) -> int:
     from .worksite import load_worksite
 
     ws = load_worksite(args.scene)
+    if args.all_cells:
+        return _reach_map(ws, args.min_manipulability)
     checks = check_scene(ws, args.min_manipulability)
     if not checks:
         raise ValueError(f"{ws.path}: the scene lists no [cells] to check")
@@ -76,6 +78,33 @@ def _check_scene(args) -> int:
     print(f"{len(checks) - len(bad)} of {len(checks)} cells pass"
           + (f"; failing: {', '.join(str(c.cell) for c in bad)}" if bad else ""))
     return 1 if bad else 0
+
+
+def _reach_map(ws, min_manipulability: float) -> int:
+    """Every cell of the grid checked as a target: a map (row 0 at the bottom, col 0 at the
+    left, as seen from below with x to the right) and the reasons of those that fail. Exit 1
+    when a cell the scene lists fails."""
+    from .scenecheck import check_scene
+
+    cells = [(r, c) for r in range(ws.rows) for c in range(ws.cols)]
+    checks = {c.cell: c for c in check_scene(ws, min_manipulability, cells=cells)}
+    listed = set(ws.demonstration_cells) | set(ws.target_cells)
+    print(f"reach map of {ws.path.name}: o reachable, x not; D, T: the scene's demonstration "
+          "and target cells (lower case when they fail)")
+    print("      " + "".join(f"{c % 10}" for c in range(ws.cols)))
+    for r in reversed(range(ws.rows)):
+        row = ""
+        for c in range(ws.cols):
+            ok = checks[(r, c)].ok
+            mark = "D" if (r, c) in ws.demonstration_cells else "T" if (r, c) in ws.target_cells \
+                else "o"
+            row += (mark if ok else mark.lower() if mark != "o" else "x")
+        print(f"  {r:3d} {row}")
+    bad = [c for c in checks.values() if not c.ok]
+    for c in bad:
+        print(f"  {c}")
+    print(f"{len(cells) - len(bad)} of {len(cells)} cells reachable")
+    return 1 if any(c.cell in listed for c in bad) else 0
 
 
 def _record(args) -> int:
@@ -441,6 +470,8 @@ def main(argv: list[str] | None = None) -> int:
                         "manipulability at the seat, no link in the grid at the seat and at the "
                         "demonstration start; exit 0 when all pass, 1 when some fail, 2 on bad input")
     cs.add_argument("scene", help="worksite TOML")
+    cs.add_argument("--all-cells", action="store_true", help="check every cell of the grid as "
+                    "a target and print the reach map (exit 1 when a cell the scene lists fails)")
     cs.add_argument("--min-manipulability", type=bounded_float(0, 1), default=MIN_MANIPULABILITY,
                     help="floor of the seat's manipulability (Yoshikawa's, linear rows over the "
                     f"arm's reach; default {MIN_MANIPULABILITY})")

@@ -9,6 +9,7 @@ import json
 import re
 from pathlib import Path
 
+
 import numpy as np
 import pytest
 
@@ -236,3 +237,24 @@ def test_a_warning_while_checking_is_the_cells_problem(worksite, monkeypatch, ca
     assert check.problems == ["RuntimeWarning while checking the cell: overflow encountered "
                               "in scalar multiply"], check.problems
     assert capfd.readouterr().err == ""
+
+
+@pytest.mark.slow
+def test_the_reach_map_of_the_whole_grid(capsys):
+    """Every cell once: the scene's cells where the scene lists them, the cell over the a1 axis
+    (3, 3) unreachable (the shoulder singularity the scene's comments place there), the far
+    corners beyond the arm's 2.92 m reach."""
+    from gco.cli import main
+    from gco.worksite import DEFAULT_SCENE, load_worksite
+
+    ws = load_worksite()
+    assert main(["check-scene", str(DEFAULT_SCENE), "--all-cells"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    rows = {int(ln.split()[0]): ln.split()[1] for ln in out if re.match(r"^\s+\d+ [oxDTdt]+$", ln)}
+    assert sorted(rows) == list(range(ws.rows)) and all(len(r) == ws.cols for r in rows.values())
+    for r, c in ws.demonstration_cells:
+        assert rows[r][c] == "D"
+    for r, c in ws.target_cells:
+        assert rows[r][c] == "T"
+    assert rows[3][3] == "x" and rows[0][0] == "x" and rows[6][6] == "x"
+    assert out[-1].endswith(f"of {ws.rows * ws.cols} cells reachable")
