@@ -327,7 +327,7 @@ def _record(m) -> PlanRecord:
     return PlanRecord(
         scene=m.scene, cell=(m.cell[0], m.cell[1]), joints=m.joints, poses=m.poses,
         start=m.start.tolist(), method=m.method, status=m.status, start_case=m.start_case,
-        collision=m.collision, insertion=m.insertion, critical_indices=list(m.critical_indices),
+        collision=m.collision, insertion=m.insertion, critical_indices=m.critical_indices.tolist(),
         times=dict(m.times), frame=m.frame, reference_frame=m.reference_frame,
         base_pose=m.base_pose.tolist(), joint_names=list(m.joint_names), trajectory=tr,
         cylinder_positions=m.cylinder_positions,

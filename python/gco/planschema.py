@@ -81,7 +81,21 @@ def _array(ndim: int, last: int | None = None, limit: int = MAX_WAYPOINTS * 7):
     return BeforeValidator(check)
 
 
+def _indices(v: Any) -> np.ndarray:
+    """A validator: waypoint indices, integers (not 3.0, not True) in [0, MAX_WAYPOINTS]."""
+    if isinstance(v, (list, tuple)) and len(v) > MAX_WAYPOINTS:
+        raise ValueError(f"more than {MAX_WAYPOINTS} indices")
+    a = np.asarray(v) if isinstance(v, (list, tuple, np.ndarray)) else np.empty(0, object)
+    if a.ndim != 1 or (a.size and a.dtype.kind not in "iu"):
+        raise ValueError("must be a list of integer waypoint indices")
+    a = a.astype(np.int64, copy=False)
+    if a.size and (a.min() < 0 or a.max() > MAX_WAYPOINTS):
+        raise ValueError(f"must be waypoint indices in [0, {MAX_WAYPOINTS}]")
+    return a
+
+
 Vector = Annotated[np.ndarray, _array(1)]
+Indices = Annotated[np.ndarray, BeforeValidator(_indices)]
 Matrix = Annotated[np.ndarray, _array(2)]
 Pose7 = Annotated[np.ndarray, _array(1, 7)]
 Poses = Annotated[np.ndarray, _array(2, 7)]
@@ -187,15 +201,14 @@ def rate_violation(t, q, vel, acc, limits) -> str:
         k, j = np.argwhere(fast)[0]
         return (f"joint {limits.joint_names[j]} moves at {abs(seg[k, j]):.6g} rad/s between "
                 f"samples {k} and {k + 1}, over its limit {vmax[j]:.6g}")
-    v = np.zeros_like(q)
-    v[1:-1] = (h[1:, None] * seg[:-1] + h[:-1, None] * seg[1:]) / (h[:-1] + h[1:])[:, None]
-    ext = np.vstack([np.zeros(q.shape[1]), seg, np.zeros(q.shape[1])])
-    span = 0.5 * (np.concatenate([[0.0], h]) + np.concatenate([h, [0.0]]))
-    a = (ext[1:] - ext[:-1]) / span[:, None]
+    ext = np.zeros((len(q) + 1, q.shape[1]))   # at rest before and after
+    ext[1:-1] = seg
+    hh = np.zeros(len(q) + 1)
+    hh[1:-1] = h
+    v = (hh[1:, None] * ext[:-1] + hh[:-1, None] * ext[1:]) / (hh[:-1] + hh[1:])[:, None]
+    v[[0, -1]] = 0.0
+    a = (ext[1:] - ext[:-1]) / (0.5 * (hh[:-1] + hh[1:]))[:, None]
     for name, got, want, lim in (("velocities", vel, v, vmax), ("accelerations", acc, a, amax)):
-        if np.abs(got - want).max(initial=0.0, axis=None) <= RATE_TOLERANCE * lim.min() and \
-                np.abs(got).max(initial=0.0) <= lim.min():
-            continue  # the common case, in two reductions
         off = np.abs(got - want) > RATE_TOLERANCE * lim
         if off.any():
             k, j = np.argwhere(off)[0]
@@ -261,7 +274,7 @@ class PlanFile(_Strict):
     start_case: Literal[START_CASES]  # type: ignore[valid-type]
     collision: Line = ""
     insertion: Annotated[int, Field(ge=-1, le=MAX_WAYPOINTS)] = -1
-    critical_indices: Annotated[list[Index], Field(max_length=MAX_WAYPOINTS)] = []
+    critical_indices: Indices = np.empty(0, np.int64)
     times: dict[Identifier, Annotated[float, Field(ge=0, allow_inf_nan=False)]] = {}
     frame: Identifier = "tcp"
     reference_frame: Identifier = "world"
@@ -290,7 +303,8 @@ class PlanFile(_Strict):
         _unit_quaternions(self.poses[:, 3:], "poses")
         _unit_quaternions(self.start[3:], "start")
         _unit_quaternions(self.base_pose[3:], "base_pose")
-        if not self.insertion < n or max(self.critical_indices, default=-1) >= n:
+        if not self.insertion < n or (self.critical_indices.size and
+                                      self.critical_indices.max() >= n):
             raise ValueError(f"insertion and critical_indices must be waypoint indices < {n}")
         tr = self.trajectory
         if tr is not None:
