@@ -47,6 +47,7 @@ class Feed:
     yaw: float = 0.0            # rad about the base's z
     lift: float = 0.05          # m straight up with the tile, off the rails
     approach: float = 0.05      # m straight up into contact, from under the tile
+    slide: float = 0.40         # m out of the presenter's open side (toward the robot) and in
     rail: float = 0.03          # m, the rails' square section (the post's is twice it)
 
 
@@ -195,9 +196,15 @@ def plan_cycle(worksite, robot, skill_q: np.ndarray, cell, seed: int = 0, instal
     # the transfers need no configuration change (a wrist flip through a5 = 0)
     q_grip = grip_configuration(robot, grip, skill_q[0])
     # approach: from `approach` below the grip straight up into contact (no tile on the tool)
+    # in and out through the presenter's open side: up (down) by lift (approach), then
+    # horizontally toward the robot by slide, so that no transfer starts or ends by its rails
+    inward = compose(grip, pose([-1.0, 0, 0]))[:3] - grip[:3]
     down = _straight(grip, -up, feed.approach)
+    down = np.vstack([down, _straight(down[-1], inward, feed.slide)[1:]])
     approach = _line(robot, empty_in, q_grip, down, "approach")[::-1]
-    lift = _line(robot, holding, q_grip, _straight(grip, up, feed.lift), "lift")
+    rise = _straight(grip, up, feed.lift)
+    rise = np.vstack([rise, _straight(rise[-1], inward, feed.slide)[1:]])
+    lift = _line(robot, holding, q_grip, rise, "lift")
 
     parts, transfers = {"approach": approach, "lift": lift}, {}
     t_in = _core.plan_transfer(holding, robot, lift[-1], skill_q[0], opts)

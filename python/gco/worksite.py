@@ -88,7 +88,7 @@ _SCHEMA: dict[str, dict[str, str]] = {
     "cells": {"demonstration": "cells", "targets": "cells"},
     # the cycle around the skill (gco.cycle): where the tile is taken, and the tool
     "feed": {"position": "vec3coord", "yaw": "angle", "lift": "len", "approach": "len",
-             "rail": "len"},
+             "slide": "len", "rail": "len"},
     "tool": {"mass": "mass", "com": "vec3coord", "inertia": "vec3len", "vacuum_output": "io",
              "vacuum_switch": "io", "switch_timeout": "seconds", "grip": "seconds",
              "settle": "seconds", "retract": "len", "stop": "seconds"},
@@ -99,7 +99,7 @@ _OBSTACLE_SCHEMA = {"name": "name", "size": "vec3len", "position": "vec3coord",
                     "rpy": "vec3angle"}
 _OPTIONAL = {("robot", "platform_size"), ("cells", "demonstration"), ("cells", "targets"),
              ("tile", "mass"), ("robot", "base_link"), ("robot", "tip_link"),
-             ("robot", "base_yaw"), *(("feed", k) for k in ("yaw", "lift", "approach", "rail")),
+             ("robot", "base_yaw"), *(("feed", k) for k in ("yaw", "lift", "approach", "slide", "rail")),
              *(("tool", k) for k in _SCHEMA["tool"])}
 _TOLERANCE_ANGLES = ("tee_twist", "grid_rotation")
 _SECTIONS = (*_SCHEMA, "obstacles", "tolerance")
@@ -840,7 +840,7 @@ def _parse(raw: dict, path: Path) -> Worksite:
             fail("feed", "position", "the grip must be at least 0.05 m above the robot's base "
                  f"(its post stands on the platform), got z = {f['position'][2]:g}")
         feed = Feed(position=f["position"], yaw=math.radians(f.get("yaw", 0.0)),
-                    **{k: f[k] for k in ("lift", "approach", "rail") if k in f})
+                    **{k: f[k] for k in ("lift", "approach", "slide", "rail") if k in f})
     tool = Tool(**{k: w for k, w in (v["tool"] or {}).items()})
 
     return Worksite(

@@ -42,7 +42,7 @@ KEYS = {
     "tile": {"size", "mass"},
     "robot": {"urdf", "base_link", "tip_link", "base_position", "base_yaw", "platform_size"},
     "cells": {"demonstration", "targets"},
-    "feed": {"position", "yaw", "lift", "approach", "rail"},
+    "feed": {"position", "yaw", "lift", "approach", "slide", "rail"},
     "tool": {"mass", "com", "inertia", "vacuum_output", "vacuum_switch", "switch_timeout", "grip",
              "settle", "retract", "stop"},
 }
@@ -315,7 +315,7 @@ def oracle(ws, path: Path, text: str | bytes) -> None:
         _same(ws.feed.position, _vec(feed.get("position"), 3, "feed.position"), "feed.position")
         _same(ws.feed.yaw, math.radians(_num(feed.get("yaw", 0.0), "feed.yaw", -MAX_ANGLE,
                                              MAX_ANGLE)), "feed.yaw", 1e-15)
-        for key, default in (("lift", 0.05), ("approach", 0.05), ("rail", 0.03)):
+        for key, default in (("lift", 0.05), ("approach", 0.05), ("slide", 0.40), ("rail", 0.03)):
             _same(getattr(ws.feed, key), _size(feed.get(key, default), f"feed.{key}"), f"feed.{key}")
     tool = raw.get("tool", {})
     defaults = dict(mass=8.0, com=[0.0, 0.0, 0.1], inertia=[0.06, 0.06, 0.03], vacuum_output=1,
