@@ -46,10 +46,10 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from .atomic import write_bytes
-from .npzfile import Member, read_npz
-from .npzfile import one_line as _one_line
-from .npzfile import regular_size as _regular_size
-from .npzfile import where as _where
+from .files import Member, decode_utf8, read_bounded, read_npz
+from .files import one_line as _one_line
+from .files import regular_size as _regular_size
+from .files import where as _where
 
 COLUMNS = ("t", "x", "y", "z", "qx", "qy", "qz", "qw")
 FRAME = "tcp"
@@ -128,19 +128,6 @@ def _arrays(demo) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.asarray(t, float), np.asarray(p, float), np.asarray(q, float)
 
 
-def _read_file(path: Path, limit: int, what: str) -> bytes:
-    """The bytes of a regular file of at most `limit` bytes; ValueError naming it otherwise."""
-    _regular_size(path, limit, what)
-    try:
-        with open(path, "rb") as f:
-            data = f.read(limit + 1)
-    except (OSError, MemoryError) as exc:
-        raise ValueError(f"{_where(path)}: cannot read ({_one_line(exc)})") from None
-    if len(data) > limit:
-        raise ValueError(f"{_where(path)}: more than the {limit} bytes a {what} may have")
-    return data
-
-
 # --- CSV ---------------------------------------------------------------------------------------
 # A number: an optional sign, digits with an optional fraction, an optional exponent, spaces or
 # tabs around it. The fast path: every character of the fields is one of _NUMBER_CHARS and
@@ -172,7 +159,7 @@ def save_csv(path: str | Path, demo) -> None:
 def load_csv(path: str | Path):
     """Reads and validates one CSV demonstration; returns gco.Demonstration."""
     path = Path(path)
-    return _parse_csv(path, _read_file(path, MAX_CSV_BYTES, "demonstration CSV"))
+    return _parse_csv(path, read_bounded(path, MAX_CSV_BYTES, "demonstration CSV"))
 
 
 def _check_line_lengths(where: str, data: bytes) -> None:
@@ -190,12 +177,7 @@ def _parse_csv(path: Path, data: bytes):
     """The demonstration in the bytes of a CSV file (named `path` in errors)."""
     where = _where(path)
     _check_line_lengths(where, data)
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        line = data[:exc.start].count(b"\n") + 1
-        raise ValueError(f"{where}: line {line}: not UTF-8 (byte 0x{data[exc.start]:02x} at "
-                         f"offset {exc.start})") from None
+    text = decode_utf8(data, path, bom=True)
     f = io.StringIO(text, newline="")
     skipped = _frame_line(path, f)
     reader = csv.reader(f, strict=True)
@@ -420,7 +402,7 @@ def save_bundle(path: str | Path, demos: Sequence, cells: Sequence[tuple[int, in
     write_bytes(Path(path), bundle_bytes(demos, cells, names, scene, seed, source_sha256))
 
 
-# What each member may be (gco.npzfile.Member): dtype kinds, dimensions, trailing shape, rows.
+# What each member may be (gco.files.Member): dtype kinds, dimensions, trailing shape, rows.
 _MEMBERS = {
     "names": Member("U", 1, (), MAX_DEMOS, MAX_NAME), "cells": Member("iu", 2, (2,), MAX_DEMOS),
     "lengths": Member("iu", 1, (), MAX_DEMOS), "time": Member("f", 1, (), MAX_SAMPLES),
@@ -434,7 +416,7 @@ _REQUIRED = ("names", "cells", "lengths", "time", "positions", "orientations")
 
 def _read_npz(path: Path) -> dict[str, np.ndarray]:
     """The members of an NPZ bundle gco knows, each checked against _MEMBERS and the bounds
-    before it is read (gco.npzfile); ValueError naming the file for anything else."""
+    before it is read (gco.files); ValueError naming the file for anything else."""
     return read_npz(path, _MEMBERS, _REQUIRED, MAX_NPZ_BYTES, "NPZ bundle")
 
 
@@ -580,7 +562,7 @@ def _csv_bundle(directory: Path, entries) -> Bundle:
     hash of exactly the bytes that were parsed."""
     demos, files, total = [], [], 0
     for path, _ in entries:
-        data = _read_file(path, MAX_CSV_BYTES, "demonstration CSV")
+        data = read_bounded(path, MAX_CSV_BYTES, "demonstration CSV")
         demos.append(_parse_csv(path, data))
         files.append((path.name, data))
         total += len(demos[-1].time)
@@ -626,7 +608,7 @@ def load_directory(directory: str | Path) -> Bundle:
     expected = sorted((p.stem, c) for p, c in entries)
     same_names = old is not None and sorted(zip(old.names, old.cells)) == expected
     if same_names and old.source_sha256 and old.data_sha256:  # only a checksummed cache
-        files = [(p.name, _read_file(p, MAX_CSV_BYTES, "demonstration CSV")) for p, _ in entries]
+        files = [(p.name, read_bounded(p, MAX_CSV_BYTES, "demonstration CSV")) for p, _ in entries]
         if old.source_sha256 == _source_sha256(files):
             return old
     b = _csv_bundle(directory, entries)

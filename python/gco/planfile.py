@@ -51,8 +51,8 @@ MAX_FILE_BYTES = 512 * 2**20
 
 
 def _npz_members() -> dict:
-    """What a plan NPZ's members may be (gco.npzfile.Member); the schema checks the rest."""
-    from .npzfile import Member
+    """What a plan NPZ's members may be (gco.files.Member); the schema checks the rest."""
+    from .files import Member
     from .planschema import MAX_CYLINDER_POINTS, MAX_WAYPOINTS
 
     rows = {"joints": (2, None), "poses": (2, (7,)), "trajectory_time": (1, ()),
@@ -274,7 +274,7 @@ def load_plan(path: str | Path) -> PlanRecord:
     """Reads a plan file (JSON or NPZ) and checks it against the schema (gco.planschema).
     ValueError with one line for a missing, foreign, older, oversized or malformed file (an
     older one: re-plan)."""
-    from .npzfile import read_npz
+    from .files import read_npz
 
     path = Path(path)
     where = str(path)

@@ -612,12 +612,9 @@ def load_worksite(path: str | Path | None = None) -> Worksite:
         raise ValueError(f"{where}: cannot read ({exc.strerror or exc})") from None
     if len(data) > MAX_SCENE_BYTES:
         raise ValueError(f"{where}: larger than {MAX_SCENE_BYTES} bytes: not a scene file")
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        at = data[:exc.start].count(b"\n") + 1
-        raise ValueError(f"{where}:{at}: not UTF-8 text (byte 0x{data[exc.start]:02x} at "
-                         f"offset {exc.start})") from None
+    from .files import decode_utf8
+
+    text = decode_utf8(data, path)
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -176,7 +176,7 @@ def test_bounded_resources_before_parsing(tmp_path):
         path.write_text(deep + "\n" + text)
         assert "nested too deeply" in _one_line_error(path)
     path.write_bytes(text.encode() + b"# caf\xe9\n")
-    assert f"{path}:{text.count(chr(10)) + 1}: not UTF-8 text (byte 0xe9" in _one_line_error(path)
+    assert f"{path}: line {text.count(chr(10)) + 1}: not UTF-8 (byte 0xe9" in _one_line_error(path)
     path.write_text("rows = " + "1" * 5000 + "\n" + text)
     assert "an integer of more than" in _one_line_error(path)
     path.write_text(text.replace("rows = 7", "rows = 7\x00", 1))

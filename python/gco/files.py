@@ -1,8 +1,9 @@
-"""Reading NPZ files within stated bounds (demonstration bundles, plan files): the zip's
-directory, every member's declared size and its .npy header are checked against what the
-caller says each member may be before numpy allocates anything, so a decompression bomb or a
-header that claims 10^12 rows is one clean ValueError naming the file, not an allocation
-failure, and a member of another dtype or shape is refused by name."""
+"""Reading input files within stated bounds, for every loader (scenes, demonstrations, plan
+files): a regular file of at most a stated size, read no further than that; UTF-8 text whose
+bad byte is named with its line; and NPZ files whose zip directory, members' declared sizes and
+.npy headers are checked against what the caller says each member may be before numpy
+allocates anything, so a decompression bomb or a header that claims 10^12 rows is one clean
+ValueError naming the file, and a member of another dtype or shape is refused by name."""
 
 from __future__ import annotations
 
@@ -61,6 +62,31 @@ def regular_size(path: Path, limit: int, what: str) -> int:
         raise ValueError(f"{where(path)}: {st.st_size} bytes, more than the {limit} a {what} "
                          "may have")
     return st.st_size
+
+
+def read_bounded(path: str | Path, limit: int, what: str) -> bytes:
+    """The bytes of a regular file of at most `limit` bytes (no more is read); ValueError
+    naming it otherwise."""
+    regular_size(path, limit, what)
+    try:
+        with open(path, "rb") as f:
+            data = f.read(limit + 1)
+    except (OSError, MemoryError) as exc:
+        raise ValueError(f"{where(path)}: cannot read ({one_line(exc)})") from None
+    if len(data) > limit:
+        raise ValueError(f"{where(path)}: more than the {limit} bytes a {what} may have")
+    return data
+
+
+def decode_utf8(data: bytes, path, bom: bool = False) -> str:
+    """`data` as UTF-8 text (`bom`: a leading byte-order mark allowed); ValueError naming the
+    file and the line of the first bad byte."""
+    try:
+        return data.decode("utf-8-sig" if bom else "utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[:exc.start].count(b"\n") + 1
+        raise ValueError(f"{where(path)}: line {line}: not UTF-8 (byte 0x{data[exc.start]:02x} "
+                         f"at offset {exc.start})") from None
 
 
 def _zip_entries(f, size: int) -> int | None:
