@@ -20,7 +20,6 @@ x side along the cell's x side. Cell (row, col) has its centre at
 
 from __future__ import annotations
 
-import contextlib
 import difflib
 import math
 import os
@@ -28,7 +27,6 @@ import re
 import reprlib
 import stat
 import sys
-import tempfile
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -511,17 +509,14 @@ class Worksite:
     # --- C++ objects built from the description ---------------------------------------------
     def robot(self):
         """gco.Robot from the URDF with the base pose of this worksite. ValueError for a URDF
-        the core cannot read, in one line with what its URDF parser (urdfdom, which prints on
-        stderr) said about it, never extra lines on stderr."""
+        the core cannot read, in one line with what its URDF parser (urdfdom) said about it:
+        the core takes urdfdom's messages into the exception, so nothing reaches stderr."""
         from . import _core
 
-        with _stderr_captured() as said:
-            try:
-                robot = _core.Robot.from_urdf_file(str(self.urdf), self.base_link, self.tip_link)
-            except ValueError as exc:
-                detail = " ".join(said().split())
-                raise ValueError(" ".join(str(exc).split())
-                                 + (f" ({detail[:300]})" if detail else "")) from None
+        try:
+            robot = _core.Robot.from_urdf_file(str(self.urdf), self.base_link, self.tip_link)
+        except ValueError as exc:
+            raise ValueError(" ".join(str(exc).split())) from None
         robot.base_pose = self.base_pose
         return robot
 
@@ -557,33 +552,6 @@ class Worksite:
         from . import _core
 
         return float(_core.volumetric_threshold(np.asarray(self.tile_size, float)))
-
-
-@contextlib.contextmanager
-def _stderr_captured():
-    """File descriptor 2 redirected to a temporary file (what C++ libraries print there);
-    yields a function that reads what was written. Without a real stderr (a test's capture),
-    nothing is redirected and the function reads ""."""
-    try:
-        fd = sys.stderr.fileno()
-    except (AttributeError, OSError, ValueError):
-        yield lambda: ""
-        return
-    sys.stderr.flush()
-    saved = os.dup(fd)
-    try:
-        with tempfile.TemporaryFile() as tmp:
-            os.dup2(tmp.fileno(), fd)
-
-            def read() -> str:
-                tmp.seek(0)
-                return tmp.read(4096).decode("utf-8", "replace")
-            try:
-                yield read
-            finally:
-                os.dup2(saved, fd)
-    finally:
-        os.close(saved)
 
 
 def load_worksite(path: str | Path | None = None) -> Worksite:
