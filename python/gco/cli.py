@@ -1,4 +1,18 @@
-"""The ``gco`` command."""
+"""gco: teach an industrial robot to install ceiling tiles from a few demonstrations
+(generalized cylinders with orientation).
+
+The workflow, in order:
+  gco check-scene --scene S.toml     check the worksite's cells (reach, manipulability, obstacles)
+  gco generate-demos / gco record    demonstrations (the scripted expert, or a person)
+  gco plan --cell R,C --out P.json   learn, plan the cell's cycle, validate, preview and approve
+  gco preview P.json                 the plan rendered again
+  gco execute P.json                 the approved plan in PyBullet
+  gco export P.json --format F       the approved plan for a controller (KRL, ROS 2, CSV)
+  gco demo                           all of it once on the bundled defaults
+  gco experiment NAME                the paper's tables and ours
+
+Exit codes, for every command: 0 success; 1 a failed outcome or check (the job ran); 2 bad
+input or a refusal (nothing was done; the message names the next step that works)."""
 
 from __future__ import annotations
 
@@ -66,7 +80,9 @@ def _check_scene(args) -> int:
     from .scenecheck import check_scene
     from .worksite import load_worksite
 
-    ws = load_worksite(args.scene)
+    if args.scene and args.scene_option:
+        raise ValueError("give the scene once (--scene)")
+    ws = load_worksite(args.scene or args.scene_option)
     if args.all_cells:
         return _reach_map(ws, args.min_manipulability)
     checks = check_scene(ws, args.min_manipulability)
@@ -402,9 +418,28 @@ def _refinement_arguments(p: argparse.ArgumentParser, scope: str = "") -> None:
                    f"(not the grid; default {DEFAULT_CLEARANCE})")
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("gco")
+    except PackageNotFoundError:
+        from . import _core
+
+        return str(_core.__version__)
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = Parser(prog="gco", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser = Parser(prog="gco", description=__doc__,
+                    formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"gco {_version()}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser,
+                                metavar="COMMAND")
+    add = sub.add_parser
+
+    def add_parser(name, help, **kw):  # the help line is also the subcommand's description
+        return add(name, help=help, description=help[0].upper() + help[1:] + ".", **kw)
+    sub.add_parser = add_parser
     d = sub.add_parser("demo", help="the main job: learn from the bundled demos, plan for a new "
                        "start and cell (GCOT), validate, execute in PyBullet, write figures")
     d.add_argument("--out", default="out", help="directory for the figures (default out/)")
@@ -451,7 +486,8 @@ def main(argv: list[str] | None = None) -> int:
 
     g = sub.add_parser("generate-demos", help="scripted expert demonstrations, verified in FCL "
                        "and PyBullet (the bundled set: 3 cells x 4)")
-    g.add_argument("--seed", type=seed, required=True, help="seed of the expert's random stream")
+    g.add_argument("--seed", type=seed, default=0, help="seed of the expert's random stream "
+                   "(default 0; the bundled set: 2026)")
     g.add_argument("--out", required=True, help="output directory (CSV per demo + demos.npz)")
     g.add_argument("--scene", default=None, help="worksite TOML (default ceiling_t24.toml)")
     g.add_argument("--cells", type=_cell, nargs="*", help="ROW,COL cells (default: the "
@@ -467,9 +503,12 @@ def main(argv: list[str] | None = None) -> int:
     from .scenecheck import MIN_MANIPULABILITY
 
     cs = sub.add_parser("check-scene", help="check every [cells] entry of a scene: IK and "
-                        "manipulability at the seat, no link in the grid at the seat and at the "
-                        "demonstration start; exit 0 when all pass, 1 when some fail, 2 on bad input")
-    cs.add_argument("scene", help="worksite TOML")
+                        "manipulability at the seat, no link in the grid along the expert's "
+                        "typical demonstration, no obstacle at the seat or below it; exit 0 "
+                        "when all pass, 1 when some fail, 2 on bad input")
+    cs.add_argument("--scene", dest="scene_option", metavar="SCENE", default=None, help="worksite TOML "
+                    "(default ceiling_t24.toml)")
+    cs.add_argument("scene", nargs="?", default=None, help=argparse.SUPPRESS)  # the old spelling
     cs.add_argument("--all-cells", action="store_true", help="check every cell of the grid as "
                     "a target and print the reach map (exit 1 when a cell the scene lists fails)")
     cs.add_argument("--min-manipulability", type=bounded_float(0, 1), default=MIN_MANIPULABILITY,
@@ -485,7 +524,8 @@ def main(argv: list[str] | None = None) -> int:
     r.set_defaults(func=_record)
 
     pl = sub.add_parser("plan", help="plan for a start and a target cell (demos + scene), "
-                        "validate, optionally refine and approve; write a plan file")
+                        "with the whole cycle around it when the scene has a [feed], validate, "
+                        "optionally refine, approve; write a plan file")
     pl.add_argument("--cell", type=_cell, required=True, help="target cell ROW,COL")
     pl.add_argument("--out", type=_plan_path, required=True, help="plan file (.json or .npz)")
     pl.add_argument("--scene", default=None, help="worksite TOML (default ceiling_t24.toml)")
@@ -498,8 +538,9 @@ def main(argv: list[str] | None = None) -> int:
                     "GCO-every", "GCT", "GCOT"), help="method (default GCOT)")
     pl.add_argument("--seed", type=seed, default=0, help="seed of the start sampler, the planner "
                     "and the expert demonstrator (default 0)")
-    pl.add_argument("--approve", choices=("ask", "yes", "no"), default="ask", help="ask: preview "
-                    "and prompt y/n (default no); yes: approve (scripts); no: reject")
+    pl.add_argument("--approve", choices=("ask", "yes", "no"), default="ask", help="ask "
+                    "(default): write the preview, then prompt y/n, where anything but y is a "
+                    "no; yes: approve (scripts); no: reject")
     pl.add_argument("--preview-dir", default="preview", help="where --approve ask writes the "
                     "preview images (default preview/)")
     pl.add_argument("--cycle", action=argparse.BooleanOptionalAction, default=True,
@@ -541,7 +582,7 @@ def main(argv: list[str] | None = None) -> int:
     xp = sub.add_parser("export", help="write an approved plan's trajectory for a controller: "
                         f"{', '.join(FORMATS)}")
     xp.add_argument("plan", type=_plan_path, help="plan file (.json or .npz)")
-    xp.add_argument("--format", required=True, help=f"one of {', '.join(FORMATS)}")
+    xp.add_argument("--format", required=True, choices=FORMATS, help="what to write")
     xp.add_argument("--out", required=True, help="output file (krl: the .src; its .dat beside it)")
     xp.add_argument("--scene", default=None, help="worksite TOML (default: the plan's scene); "
                     "a scene other than the one it was planned on is refused")
@@ -559,8 +600,25 @@ def main(argv: list[str] | None = None) -> int:
                     "spline (KSS 8.3+, default) or PTP ... C_PTP (older controllers)")
     xp.set_defaults(func=_export)
 
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(_negative_cells(argv))
+    if extra:  # named by the subcommand they were given to
+        print(f"gco {args.command}: unrecognized arguments: {' '.join(extra)} (see gco "
+              f"{args.command} --help)", file=sys.stderr)
+        return 2
     return run(args.command, lambda: args.func(args))
+
+
+def _negative_cells(argv):
+    """`--cell -1,3` as `--cell=-1,3`: argparse takes an argument that starts with a dash for
+    an option, and the cell's own check then names what is wrong with it."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    out = []
+    for i, a in enumerate(argv):
+        if out and out[-1] in ("--cell", "--skill-cell") and a.startswith("-") and a[1:2].isdigit():
+            out[-1] = f"{out[-1]}={a}"
+            continue
+        out.append(a)
+    return out
 
 
 if __name__ == "__main__":

@@ -25,6 +25,8 @@ def run_demo(out: str | Path = "out", scene_path=None, bundle_dir=None, seed: in
     out = Path(out)
     say = lambda *a: print(*a, file=stream, flush=True)  # noqa: E731
     ws = load_worksite(scene_path)
+    if cell is not None:
+        ws.cell_center(*cell)  # a cell outside the grid is refused before anything is learnt
     bundle_dir = Path(bundle_dir or default_bundle())
     raw = load_demonstrations(bundle_dir)
     skills = {c: learn(d, c) for c, d in sorted(raw.items())}

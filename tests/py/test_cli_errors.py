@@ -116,3 +116,34 @@ def test_an_unexpected_exception_is_one_line_and_exit_1(capsys, monkeypatch):
     assert main(["demo", "--out", "x"]) == 1
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "internal error (KeyError" in err
+
+
+def test_the_grammar_a_newcomer_meets(capsys, monkeypatch):
+    """--version, the workflow in --help, a description per subcommand, a negative cell named
+    by the cell's own check, an unknown option named by its subcommand, a bad cell refused
+    before any learning."""
+    import gco.demo
+
+    with pytest.raises(SystemExit) as e:
+        main(["--version"])
+    assert e.value.code == 0 and capsys.readouterr().out.startswith("gco ")
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = capsys.readouterr().out
+    assert out.index("check-scene") < out.index("gco plan") < out.index("gco execute") \
+        < out.index("gco export") and "Exit codes" in out
+    for cmd in ("plan", "export", "check-scene", "execute"):
+        with pytest.raises(SystemExit):
+            main([cmd, "--help"])
+        text = capsys.readouterr().out
+        assert text.split("\n\n")[1].strip()[0].isupper()  # a description, not just usage
+    assert main(["plan", "--cell", "-1,3", "--out", "x.json"]) == 2
+    assert "cell (-1, 3) outside" in capsys.readouterr().err
+    assert main(["export", "x.json", "--format", "csv", "--out", "y.csv", "--bogus"]) == 2
+    assert capsys.readouterr().err.startswith("gco export: unrecognized arguments: --bogus")
+    def no_learning(*a, **k):
+        raise AssertionError("learnt before the cell was checked")
+
+    monkeypatch.setattr(gco.demo, "learn", no_learning)
+    assert main(["demo", "--cell", "9,9"]) == 2
+    assert "outside" in capsys.readouterr().err
