@@ -520,9 +520,9 @@ def load_csvs(paths: Iterable[str | Path]) -> list:
 
 def default_bundle() -> Path:
     """The bundled demonstrations: the installed package's data/demos, else the source tree's."""
-    here = Path(__file__).resolve().parent
-    installed = here / "data" / "demos"
-    return installed if installed.is_dir() else here.parents[1] / "data" / "demos"
+    from .paths import data_path
+
+    return data_path("demos")
 
 
 CSV_NAME = re.compile(r"^cell_([0-9]+)_([0-9]+)_.*\.csv$")
