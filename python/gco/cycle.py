@@ -240,8 +240,8 @@ def grip_configuration(robot, grip_pose: np.ndarray, like: np.ndarray) -> np.nda
     """IK at `grip_pose` in the configuration of `like` (the skill's start): seeded from `like`
     with a1 turned to the grip's bearing, then with the wrist's last joint swept; CycleFailed
     when no solution in that configuration exists."""
-    base = np.asarray(robot.base_pose, float)
-    bearing = math.atan2(grip_pose[1] - base[1], grip_pose[0] - base[0])
+    local = compose(inverse(np.asarray(robot.base_pose, float)), np.asarray(grip_pose, float))
+    bearing = math.atan2(local[1], local[0])  # in the base frame: a1 turns from the base's x
     lo, hi = np.asarray(robot.lower_limits, float), np.asarray(robot.upper_limits, float)
     a1 = min((a for a in (-bearing, -bearing + 2 * math.pi, -bearing - 2 * math.pi)
               if lo[0] <= a <= hi[0]), key=lambda a: abs(a - like[0]), default=like[0])

@@ -187,3 +187,32 @@ def test_move_to_start_from_a_joint_state(cycle_plan, tmp_path):
                  "--from-joints", "9,0,0,0,0,0"]) == 2
     assert main(["export", str(path), "--format", "krl", "--out", str(tmp_path / "a.src"),
                  "--speed-scale", "0.5"]) == 2
+
+
+def test_the_feed_turns_with_a_moved_and_turned_base(tmp_path):
+    """The feed is declared in the base frame: with the base moved and turned by 30 degrees the
+    grip is found in the skill's configuration and the cycle plans (a1 measured from the
+    base's x, not the world's)."""
+    from gco.cycle import plan_cycle
+    from gco.demos import default_bundle, load_demonstrations
+    from gco.skill import learn, planner_options
+    from gco.starts import phase2_starts
+    from gco.worksite import DEFAULT_SCENE
+
+    text = DEFAULT_SCENE.read_text().replace('"../urdf/', f'"{DEFAULT_SCENE.parents[1]}/urdf/')
+    text = text.replace("base_position = [0.0, 0.0, 0.60]", "base_position = [0.4, 0.3, 0.60]")
+    text = text.replace("base_yaw = 0.0", "base_yaw = 30.0")
+    (tmp_path / "turned.toml").write_text(text)
+    ws = load_worksite(tmp_path / "turned.toml")
+    robot = ws.robot()
+    raw = load_demonstrations(default_bundle())
+    skill_cell = ws.skill_choice(*CELL).cell
+    planner = gco.Planner(robot, ws.fcl_scene(robot))
+    start = phase2_starts(ws, CELL, 1, 0, planner=planner)[0]
+    plan = planner.plan(learn(raw[skill_cell], skill_cell).aligned, start,
+                        ws.cell_target(*CELL)[1], planner_options("GCOT", ws, 0))
+    assert plan.status == gco.PlanStatus.Ok
+    c = plan_cycle(ws, robot, np.asarray(plan.joints), CELL)
+    grip = robot.forward_kinematics(c.parts["approach"][-1])
+    np.testing.assert_allclose(grip[:3], ws.feed.grip_pose(ws.base_pose)[:3], atol=1e-6)
+    assert all(t.ok() for t in c.transfers.values())
