@@ -218,7 +218,7 @@ def test_kuka_sign_convention_on_the_urdf():
 
 
 @pytest.mark.parametrize("args, word", [
-    (("--format", "step"), "ros2-bag, ros2-yaml, krl, csv"),
+    (("--format", "step"), "invalid choice: 'step'"),
     (("--format", "csv"), "not approved"),
 ])
 def test_bad_input_exits_2_with_one_line(plan_file, tmp_path, args, word):
