@@ -335,6 +335,22 @@ of the primitive in the link frame).
     };
   };
   m.def(
+      "fixed_transform",
+      [](const std::string& urdf_path, const std::string& from_link, const std::string& to_link) {
+        return pose_to_array(fixed_transform_from_urdf_file(urdf_path, from_link, to_link));
+      },
+      py::arg("urdf_path"), py::arg("from_link"), py::arg("to_link"), R"doc(
+The pose (x, y, z, qx, qy, qz, qw) of link ``to_link`` in the frame of ``from_link`` when every
+joint between them in the URDF's tree is fixed (``tool0`` to ``tcp``): what converts a pose
+recorded in one frame of the tool into another.
+
+Raises
+------
+ValueError
+    A missing or malformed URDF, an unknown link, or a chain that passes a movable joint (the
+    message names it and its links).
+)doc");
+  m.def(
       "time_parameterize", timing(&time_parameterize),
       py::arg("q"), py::arg("velocity_limits"), py::arg("acceleration_limits"),
       py::arg("velocity_scale") = 1.0, R"doc(

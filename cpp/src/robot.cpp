@@ -756,55 +756,119 @@ void check_options(const IkOptions& o) { o.check(); }
 
 Robot::Robot(std::shared_ptr<const Model> model) : model_(std::move(model)) {}
 
-Robot Robot::from_urdf_string(const std::string& xml, const std::string& base_link,
-                              const std::string& tip_link) {
+namespace {
+
+/// A URDF parsed by urdfdom with its messages taken (UrdfLog): the model, and what urdfdom said.
+struct Parsed {
+  urdf::ModelInterfaceSharedPtr model;
+  std::vector<LogLine> log;
+};
+
+Parsed parse_urdf(const std::string& xml) {
   if (xml.find_first_not_of(" \t\r\n") == std::string::npos) {
     throw std::invalid_argument("malformed URDF: the document is empty");
   }
-  std::vector<LogLine> log;  // what urdfdom said while parsing, instead of printing it
-  urdf::ModelInterfaceSharedPtr parsed;
+  Parsed out;
   std::string thrown;
   {
-    const UrdfLog capture(log);
+    const UrdfLog capture(out.log);
     try {
-      parsed = urdf::parseURDF(xml);
+      out.model = urdf::parseURDF(xml);
     } catch (const std::exception& e) {
       thrown = e.what();
     }
   }
-  const std::string said = one_line(log);
+  const std::string said = one_line(out.log);
   if (!thrown.empty()) {
     throw std::invalid_argument("malformed URDF: " + thrown + (said.empty() ? "" : "; " + said));
   }
-  if (!parsed) {
+  if (!out.model) {
     throw std::invalid_argument(
         "malformed URDF: " +
         (said.empty() ? std::string("urdfdom could not parse it (not XML, no <robot>, or an "
                                     "invalid link/joint)")
                       : "urdfdom: " + said));
   }
+  return out;
+}
+
+std::string read_urdf_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::invalid_argument("URDF file not found or unreadable: '" + path + "'");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// The links from `link` up to the root, `link` first.
+std::vector<urdf::LinkConstSharedPtr> ancestry(const urdf::ModelInterface& m, const std::string& name) {
+  urdf::LinkConstSharedPtr link = m.getLink(name);
+  if (!link) throw std::invalid_argument("the URDF has no link '" + name + "'");
+  std::vector<urdf::LinkConstSharedPtr> out;
+  for (; link; link = link->getParent()) out.push_back(link);
+  return out;
+}
+
+}  // namespace
+
+Robot Robot::from_urdf_string(const std::string& xml, const std::string& base_link,
+                              const std::string& tip_link) {
+  Parsed parsed = parse_urdf(xml);
+  const std::string said = one_line(parsed.log);
   std::shared_ptr<const Model> model;
   try {
-    model = build_model(parsed, base_link, tip_link);
+    model = build_model(parsed.model, base_link, tip_link);
   } catch (const std::invalid_argument& e) {
     if (said.empty()) throw;
     throw std::invalid_argument(std::string(e.what()) + " (urdfdom: " + said + ")");
   }
   // A URDF that builds: urdfdom's warnings, if any, are logged as urdfdom would have.
-  for (const LogLine& l : log) {
+  for (const LogLine& l : parsed.log) {
     console_bridge::log(l.file.c_str(), l.line, l.level, "%s", l.text.c_str());
   }
   return Robot(std::move(model));
 }
 
+Pose fixed_transform_from_urdf_string(const std::string& xml, const std::string& from,
+                                      const std::string& to) {
+  const Parsed parsed = parse_urdf(xml);
+  const auto up_from = ancestry(*parsed.model, from), up_to = ancestry(*parsed.model, to);
+  // the nearest common ancestor, then the fixed joints down each side to it
+  std::size_t i = up_from.size(), j = up_to.size();
+  while (i > 0 && j > 0 && up_from[i - 1] == up_to[j - 1]) --i, --j;
+  auto branch = [&](const std::vector<urdf::LinkConstSharedPtr>& up, std::size_t n) {
+    Rigid t;  // the common ancestor's frame to up[0]'s, through up[n-1] ... up[0]
+    for (std::size_t k = n; k-- > 0;) {
+      const urdf::JointConstSharedPtr& joint = up[k]->parent_joint;
+      if (joint->type != urdf::Joint::FIXED) {
+        throw std::invalid_argument("the chain from '" + from + "' to '" + to + "' is not rigid: "
+                                    "it passes joint '" + joint->name + "' (" +
+                                    (joint->type == urdf::Joint::PRISMATIC ? "prismatic" : "revolute")
+                                    + ") between '" + joint->parent_link_name + "' and '" +
+                                    joint->child_link_name + "'");
+      }
+      t = t * to_rigid(to_kdl(joint->parent_to_joint_origin_transform));
+    }
+    return t;
+  };
+  return to_pose(branch(up_from, i).inverse() * branch(up_to, j));
+}
+
+Pose fixed_transform_from_urdf_file(const std::string& path, const std::string& from,
+                                    const std::string& to) {
+  const std::string xml = read_urdf_file(path);
+  try {
+    return fixed_transform_from_urdf_string(xml, from, to);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string(e.what()) + " [" + path + "]");
+  }
+}
+
 Robot Robot::from_urdf_file(const std::string& path, const std::string& base_link,
                             const std::string& tip_link) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument("URDF file not found or unreadable: '" + path + "'");
-  std::ostringstream ss;
-  ss << in.rdbuf();
+  const std::string xml = read_urdf_file(path);
   try {
-    return from_urdf_string(ss.str(), base_link, tip_link);
+    return from_urdf_string(xml, base_link, tip_link);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string(e.what()) + " [" + path + "]");
   }

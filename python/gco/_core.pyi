@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AlignedSet', 'AlignmentReference', 'Collision', 'CriticalOrientations', 'CriticalPolicy', 'Demonstration', 'GeneralizedCylinder', 'IkOptions', 'IkResult', 'IkStatus', 'Method', 'OrientedBox', 'Passage', 'PathIkResult', 'Plan', 'PlanStatus', 'Planner', 'PlannerOptions', 'PreprocessOptions', 'PreprocessReport', 'Preprocessed', 'Reproduction', 'Robot', 'Scene', 'Smoothed', 'Spread', 'StageTimes', 'StartCase', 'StartCheck', 'SweepReport', 'Trajectory', 'TransferOptions', 'TransferResult', 'TransferStatus', 'TubeCollision', 'TubeReport', 'align', 'average_quaternion', 'component_half_diagonal', 'connect_start', 'critical_orientations', 'dtw', 'insertion_point', 'intersection_volume', 'minimum_roll', 'opening_passage', 'orientation_profile', 'passage_height', 'place_keys', 'plan_transfer', 'preprocess', 'rdp_keypoints', 'remove_idle', 'reproduce', 'resample', 'slice_fits', 'slice_width', 'smooth', 'time_parameterize', 'timed_trajectory', 'translate_to_target', 'volumetric_difference', 'volumetric_threshold']
+__all__: list[str] = ['AlignedSet', 'AlignmentReference', 'Collision', 'CriticalOrientations', 'CriticalPolicy', 'Demonstration', 'GeneralizedCylinder', 'IkOptions', 'IkResult', 'IkStatus', 'Method', 'OrientedBox', 'Passage', 'PathIkResult', 'Plan', 'PlanStatus', 'Planner', 'PlannerOptions', 'PreprocessOptions', 'PreprocessReport', 'Preprocessed', 'Reproduction', 'Robot', 'Scene', 'Smoothed', 'Spread', 'StageTimes', 'StartCase', 'StartCheck', 'SweepReport', 'Trajectory', 'TransferOptions', 'TransferResult', 'TransferStatus', 'TubeCollision', 'TubeReport', 'align', 'average_quaternion', 'component_half_diagonal', 'connect_start', 'critical_orientations', 'dtw', 'fixed_transform', 'insertion_point', 'intersection_volume', 'minimum_roll', 'opening_passage', 'orientation_profile', 'passage_height', 'place_keys', 'plan_transfer', 'preprocess', 'rdp_keypoints', 'remove_idle', 'reproduce', 'resample', 'slice_fits', 'slice_width', 'smooth', 'time_parameterize', 'timed_trajectory', 'translate_to_target', 'volumetric_difference', 'volumetric_threshold']
 class Demonstration:
     """
     A demonstration: timed tool poses in the world frame.
@@ -2190,6 +2190,18 @@ def dtw(a: typing.Any, b: typing.Any, band: typing.SupportsInt | typing.Supports
         Sum of local costs along the path.
     path : (K, 2) int64 array
         Index pairs (i in a, j in b) from (0, 0) to (N - 1, M - 1).
+    """
+def fixed_transform(urdf_path: str, from_link: str, to_link: str) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    The pose (x, y, z, qx, qy, qz, qw) of link ``to_link`` in the frame of ``from_link`` when every
+    joint between them in the URDF's tree is fixed (``tool0`` to ``tcp``): what converts a pose
+    recorded in one frame of the tool into another.
+    
+    Raises
+    ------
+    ValueError
+        A missing or malformed URDF, an unknown link, or a chain that passes a movable joint (the
+        message names it and its links).
     """
 def insertion_point(gc: GeneralizedCylinder, begin: typing.SupportsFloat | typing.SupportsIndex = 0.05, end: typing.SupportsFloat | typing.SupportsIndex = 0.95) -> int:
     """

@@ -263,7 +263,7 @@ def _plan(args) -> int:
     ws.cell_center(*cell)
     _warn_failing(ws, [cell], "target")
     bundle = args.demos or default_bundle()
-    raw = load_demonstrations(bundle)
+    raw = load_demonstrations(bundle, urdf=ws.urdf)  # another frame: converted with the scene's robot
     choice = None
     if args.skill_cell:
         skill_cell = tuple(args.skill_cell)

@@ -28,7 +28,7 @@ def run_demo(out: str | Path = "out", scene_path=None, bundle_dir=None, seed: in
     if cell is not None:
         ws.cell_center(*cell)  # a cell outside the grid is refused before anything is learnt
     bundle_dir = Path(bundle_dir or default_bundle())
-    raw = load_demonstrations(bundle_dir)
+    raw = load_demonstrations(bundle_dir, urdf=ws.urdf)
     skills = {c: learn(d, c) for c, d in sorted(raw.items())}
     say(f"learnt {len(skills)} skills from {sum(map(len, raw.values()))} demonstrations "
         f"in {bundle_dir}")

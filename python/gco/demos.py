@@ -1,7 +1,10 @@
 """Demonstration files: one CSV per demonstration and an NPZ bundle of several.
 
 CSV: a ``# frame: <link>`` line (the link whose poses these are; a file without one is read as
-``tcp``, the tool's tip, the only frame gco learns from), then the header ``t,x,y,z,qx,qy,qz,qw``
+``tcp``, the tool's tip, which gco learns from: poses of another link fixed to it through fixed
+joints of the robot's URDF, ``tool0`` or ``flange``, are converted to the tcp on load with the
+C++ core's gco.fixed_transform; a link that moves against the tcp is refused, naming the joint),
+then the header ``t,x,y,z,qx,qy,qz,qw``
 (extra columns are ignored, missing or repeated ones are an error), one row per sample, every
 row with as many fields as the header: time (s) and the tcp pose in the world frame (m, unit
 quaternion x, y, z, w). UTF-8 (a leading byte-order mark is allowed), LF or CRLF line ends,
@@ -156,10 +159,11 @@ def save_csv(path: str | Path, demo) -> None:
     write_bytes(Path(path), csv_text(t, p, q).encode())
 
 
-def load_csv(path: str | Path):
-    """Reads and validates one CSV demonstration; returns gco.Demonstration."""
+def load_csv(path: str | Path, urdf: str | Path | None = None):
+    """Reads and validates one CSV demonstration; returns gco.Demonstration of the tcp (poses
+    of another frame converted with `urdf`'s fixed joints, default :func:`default_urdf`)."""
     path = Path(path)
-    return _parse_csv(path, read_bounded(path, MAX_CSV_BYTES, "demonstration CSV"))
+    return _parse_csv(path, read_bounded(path, MAX_CSV_BYTES, "demonstration CSV"), urdf)
 
 
 def _check_line_lengths(where: str, data: bytes) -> None:
@@ -173,13 +177,14 @@ def _check_line_lengths(where: str, data: bytes) -> None:
                          f"than {MAX_LINE_BYTES} bytes")
 
 
-def _parse_csv(path: Path, data: bytes):
-    """The demonstration in the bytes of a CSV file (named `path` in errors)."""
+def _parse_csv(path: Path, data: bytes, urdf=None):
+    """The demonstration in the bytes of a CSV file (named `path` in errors), its poses
+    converted to the tcp from the frame its ``# frame:`` line names (`urdf`'s fixed joints)."""
     where = _where(path)
     _check_line_lengths(where, data)
     text = decode_utf8(data, path, bom=True)
     f = io.StringIO(text, newline="")
-    skipped = _frame_line(path, f)
+    skipped, frame = _frame_line(path, f)
     reader = csv.reader(f, strict=True)
     lineno = skipped + 1
     try:
@@ -224,6 +229,11 @@ def _parse_csv(path: Path, data: bytes):
     data = np.frombuffer(values, dtype=float).reshape(-1, 8).copy()
     t, p, q = data[:, 0], data[:, 1:4], data[:, 4:8]
     _check_rows(where, t, p, q, lines=lines)
+    if frame != FRAME:
+        try:
+            p, q = to_tcp(p, q / np.linalg.norm(q, axis=1, keepdims=True), frame_to_tcp(frame, urdf))
+        except ValueError as exc:
+            raise ValueError(f"{where}: line 1: {exc}") from None
     try:
         return _demonstration(t, p, q)
     except ValueError as exc:
@@ -259,19 +269,73 @@ def _numbers(where: str, fields: list[str], lines: array, values: array) -> None
     raise ValueError(f"{where}: a field is not a number")  # not reached: float() agrees
 
 
-def _frame_line(path: Path, f) -> int:
-    """Consumes a leading ``# frame: <link>`` line, if any (returns 1, else 0, and leaves `f`
-    at the header); ValueError for a frame other than the tcp."""
+def _frame_line(path: Path, f) -> tuple[int, str]:
+    """Consumes a leading ``# frame: <link>`` line, if any (returns (1, link), else (0, "tcp"),
+    and leaves `f` at the header); ValueError for a line that is not a frame line or names no
+    link."""
     start = f.tell()
     line = f.readline()
     if not line.startswith("#"):
         f.seek(start)
-        return 0
+        return 0, FRAME
     key, _, link = line[1:].partition(":")
-    if key.strip() != "frame" or link.strip() != FRAME:
-        raise ValueError(f"{_where(path)}: line 1: poses in {_short(line[1:].strip(), 60)}; gco "
-                         f"reads demonstrations of the {FRAME} ('# frame: {FRAME}')")
-    return 1
+    link = link.strip()
+    if key.strip() != "frame" or not _LINK.fullmatch(link):
+        raise ValueError(f"{_where(path)}: line 1: {_short(line[1:].strip(), 60)} is not a frame "
+                         f"line ('# frame: <link>', a link of the robot's URDF fixed to the "
+                         f"{FRAME})")
+    return 1, link
+
+
+_LINK = re.compile(r"[A-Za-z_][A-Za-z0-9_.\-]{0,127}")
+
+
+def _frame_of(data: bytes) -> str:
+    """The frame a CSV's bytes declare (its first line), without parsing the rest."""
+    first = data.split(b"\n", 1)[0].lstrip(b"\xef\xbb\xbf").decode("utf-8", "replace")
+    key, _, link = first[1:].partition(":")
+    return link.strip() if first.startswith("#") and key.strip() == "frame" else FRAME
+
+
+def default_urdf() -> Path:
+    """The robot description demonstrations are converted with when no scene names one: the
+    default worksite's."""
+    from .worksite import load_worksite
+
+    return load_worksite().urdf
+
+
+def frame_to_tcp(frame: str, urdf: str | Path | None = None) -> np.ndarray:
+    """The tcp's pose in `frame` (a link fixed to it through fixed joints of `urdf`, default
+    :func:`default_urdf`): the C++ core's gco.fixed_transform. ValueError naming the chain when
+    `frame` moves against the tcp."""
+    from ._core import fixed_transform
+
+    if frame == FRAME:
+        return np.array([0, 0, 0, 0, 0, 0, 1.0])
+    urdf = Path(urdf) if urdf is not None else default_urdf()
+    try:
+        return np.asarray(fixed_transform(str(urdf), frame, FRAME), float)
+    except ValueError as exc:
+        raise ValueError(f"poses in '{frame}': {exc}") from None
+
+
+def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise Hamilton products of unit quaternions (x, y, z, w)."""
+    ax, ay, az, aw = np.moveaxis(np.atleast_2d(a), -1, 0)
+    bx, by, bz, bw = np.moveaxis(np.atleast_2d(b), -1, 0)
+    return np.stack([aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz], -1)
+
+
+def to_tcp(positions: np.ndarray, orientations: np.ndarray, frame_to_tcp_pose: np.ndarray):
+    """Poses of a frame (N x 3, N x 4) as poses of the tcp: world_T_tcp = world_T_frame * T."""
+    t, qt = frame_to_tcp_pose[:3], frame_to_tcp_pose[3:]
+    q = np.asarray(orientations, float)
+    v = np.concatenate([np.broadcast_to(t, (len(q), 3)), np.zeros((len(q), 1))], 1)
+    conj = q * np.array([-1, -1, -1, 1.0])
+    rotated = _quat_mul(_quat_mul(q, v), conj)[:, :3]
+    return np.asarray(positions, float) + rotated, _quat_mul(q, np.broadcast_to(qt, q.shape))
 
 
 # --- NPZ bundle --------------------------------------------------------------------------------
@@ -482,13 +546,22 @@ def load_bundle(path: str | Path) -> Bundle:
     return Bundle(demos, [(int(r), int(c)) for r, c in cells], names, scene, seed, source, digest)
 
 
-def _source_sha256(files: Iterable[tuple[str, bytes]]) -> str:
-    """The content hash of a bundle directory's CSVs: their names and bytes, sorted by name."""
+def _source_sha256(files: Iterable[tuple[str, bytes]], urdf=None) -> str:
+    """The content hash of a bundle directory's CSVs: their names and bytes, sorted by name,
+    and for CSVs of another frame than the tcp the conversion they were read with (the fixed
+    transform, so a cache is rebuilt when the robot description changes it)."""
     h = hashlib.sha256(b"gco demonstration CSVs v1\n")
+    frames = set()
     for name, data in sorted(files):
         raw = os.fsencode(name)
         h.update(len(raw).to_bytes(8, "little") + raw + len(data).to_bytes(8, "little"))
         h.update(data)
+        frames.add(_frame_of(data))
+    for frame in sorted(frames - {FRAME}):
+        try:
+            h.update(frame.encode() + np.ascontiguousarray(frame_to_tcp(frame, urdf), "<f8").tobytes())
+        except ValueError:
+            h.update(frame.encode() + b"?")  # the load names the problem
     return h.hexdigest()
 
 
@@ -557,27 +630,27 @@ def _bundle_csvs(directory: Path) -> list[tuple[Path, tuple[int, int]]]:
     return [(p, _csv_cell(p)) for p in paths]
 
 
-def _csv_bundle(directory: Path, entries) -> Bundle:
+def _csv_bundle(directory: Path, entries, urdf=None) -> Bundle:
     """The bundle of `entries` (_bundle_csvs), each file read once, with source_sha256 the
-    hash of exactly the bytes that were parsed."""
+    hash of exactly the bytes that were parsed (and the conversions, _source_sha256)."""
     demos, files, total = [], [], 0
     for path, _ in entries:
         data = read_bounded(path, MAX_CSV_BYTES, "demonstration CSV")
-        demos.append(_parse_csv(path, data))
+        demos.append(_parse_csv(path, data, urdf))
         files.append((path.name, data))
         total += len(demos[-1].time)
         if total > MAX_SAMPLES:
             raise ValueError(f"{_where(directory)}: more than {MAX_SAMPLES} samples in its CSVs")
     return Bundle(demos, [c for _, c in entries], [p.stem for p, _ in entries],
-                  source_sha256=_source_sha256(files))
+                  source_sha256=_source_sha256(files, urdf))
 
 
-def csv_bundle(directory: str | Path) -> Bundle | None:
+def csv_bundle(directory: str | Path, urdf=None) -> Bundle | None:
     """The ``cell_R_C_*.csv`` files of a directory as a bundle (sorted by name; the cell from
     the name), or None when there are none. ValueError names a CSV without a cell in its name."""
     directory = Path(directory)
     entries = _bundle_csvs(directory)
-    return _csv_bundle(directory, entries) if entries else None
+    return _csv_bundle(directory, entries, urdf) if entries else None
 
 
 def _cached(cache: Path) -> Bundle | None:
@@ -590,12 +663,13 @@ def _cached(cache: Path) -> Bundle | None:
         return None
 
 
-def load_directory(directory: str | Path) -> Bundle:
+def load_directory(directory: str | Path, urdf=None) -> Bundle:
     """A bundle directory: its CSVs are the demonstrations, demos.npz their cache, used when
     its source_sha256 is the content hash of the CSVs (names and bytes), rebuilt (atomically,
     keeping its scene, its seed and, for the same names, its order) when it is missing,
     corrupt or of other content; a read-only directory is read from its CSVs (sorted by name).
-    A directory without CSVs is its demos.npz."""
+    A directory without CSVs is its demos.npz. CSVs of another frame than the tcp are
+    converted with `urdf` (default :func:`default_urdf`), and the cache's key says so."""
     directory = Path(directory)
     cache = directory / CACHE
     entries = _bundle_csvs(directory)
@@ -609,9 +683,9 @@ def load_directory(directory: str | Path) -> Bundle:
     same_names = old is not None and sorted(zip(old.names, old.cells)) == expected
     if same_names and old.source_sha256 and old.data_sha256:  # only a checksummed cache
         files = [(p.name, read_bounded(p, MAX_CSV_BYTES, "demonstration CSV")) for p, _ in entries]
-        if old.source_sha256 == _source_sha256(files):
+        if old.source_sha256 == _source_sha256(files, urdf):
             return old
-    b = _csv_bundle(directory, entries)
+    b = _csv_bundle(directory, entries, urdf)
     if old is not None:
         b.scene, b.seed = old.scene, old.seed
     if same_names:  # the cache's order (the generator's: its cells in their order) is kept
@@ -628,13 +702,14 @@ def load_directory(directory: str | Path) -> Bundle:
     return b
 
 
-def load_demonstrations(bundle: str | Path) -> dict[tuple[int, int], list]:
-    """The demonstrations of an NPZ bundle or a bundle directory (load_directory), by cell."""
+def load_demonstrations(bundle: str | Path, urdf=None) -> dict[tuple[int, int], list]:
+    """The demonstrations of an NPZ bundle or a bundle directory (load_directory, CSVs of
+    another frame converted with `urdf`), by cell."""
     if isinstance(bundle, (str, bytes)) and not bundle.strip():
         raise ValueError("load_demonstrations: an empty path (expected a bundle directory or "
                          "an .npz bundle)")
     path = Path(os.fsdecode(bundle)) if isinstance(bundle, bytes) else Path(bundle)
-    b = load_directory(path) if path.is_dir() else load_bundle(path)
+    b = load_directory(path, urdf) if path.is_dir() else load_bundle(path)
     return {cell: b.for_cell(cell) for cell in b.target_cells}
 
 

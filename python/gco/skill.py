@@ -40,11 +40,11 @@ def learn(demonstrations: Sequence["_core.Demonstration"], cell: tuple[int, int]
     return Skill(tuple(cell), pre.aligned, gc, pre.report)
 
 
-def learn_bundle(bundle: str | Path) -> dict[tuple[int, int], Skill]:
+def learn_bundle(bundle: str | Path, urdf=None) -> dict[tuple[int, int], Skill]:
     """One skill per target cell of a demonstration bundle (gco.demos format)."""
     from .demos import load_demonstrations
 
-    return {cell: learn(demos, cell) for cell, demos in sorted(load_demonstrations(bundle).items())}
+    return {cell: learn(demos, cell) for cell, demos in sorted(load_demonstrations(bundle, urdf).items())}
 
 
 def nearest_skill(skills: dict[tuple[int, int], Skill], worksite, cell) -> Skill:

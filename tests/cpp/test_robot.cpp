@@ -780,3 +780,42 @@ TEST(TimedTrajectory, VelocitiesAndAccelerationsOfTheTrapezoid) {
 }
 
 }  // namespace
+
+// The fixed transform between two links of the tool equals what forward kinematics of two
+// chains (to each link) says at any configuration: an independent path through the code.
+TEST(FixedTransform, AgreesWithForwardKinematicsOfBothLinks) {
+  const std::string urdf = std::string(GCO_ASSETS_DIR) + "/urdf/kuka_kr120r2500pro.urdf";
+  const Robot to_tool0 = Robot::from_urdf_file(urdf, "base_link", "tool0");
+  const Robot to_tcp = Robot::from_urdf_file(urdf, "base_link", "tcp");
+  const Pose t = gco::fixed_transform_from_urdf_file(urdf, "tool0", "tcp");
+  EXPECT_NEAR(t.position.z(), 0.2, 1e-12);  // the URDF's tool0-tcp joint: 0.2 m along z
+  std::mt19937 rng(3);
+  for (int k = 0; k < 20; ++k) {
+    Eigen::VectorXd q(6);
+    for (int j = 0; j < 6; ++j) {
+      std::uniform_real_distribution<double> u(to_tcp.lower_limits()[j], to_tcp.upper_limits()[j]);
+      q[j] = u(rng);
+    }
+    const Pose a = to_tool0.forward_kinematics(q), b = to_tcp.forward_kinematics(q);
+    const Eigen::Vector3d p = a.position + a.orientation * t.position;
+    EXPECT_LT((p - b.position).norm(), 1e-12);
+    EXPECT_LT((a.orientation * t.orientation).angularDistance(b.orientation), 1e-12);
+  }
+  // the inverse direction, and a link to itself
+  const Pose back = gco::fixed_transform_from_urdf_file(urdf, "tcp", "tool0");
+  EXPECT_NEAR(back.position.z(), -0.2, 1e-12);
+  EXPECT_LT(gco::fixed_transform_from_urdf_file(urdf, "tcp", "tcp").position.norm(), 1e-15);
+}
+
+TEST(FixedTransform, AMovableJointOrAnUnknownLinkIsNamed) {
+  const std::string urdf = std::string(GCO_ASSETS_DIR) + "/urdf/kuka_kr120r2500pro.urdf";
+  try {
+    gco::fixed_transform_from_urdf_file(urdf, "link_5", "tcp");
+    FAIL() << "a revolute joint passed";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("joint_a6"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(gco::fixed_transform_from_urdf_file(urdf, "nope", "tcp"), std::invalid_argument);
+  EXPECT_THROW(gco::fixed_transform_from_urdf_file("/nonexistent.urdf", "tool0", "tcp"),
+               std::invalid_argument);
+}

@@ -85,6 +85,9 @@ def reference_csv(data: bytes):
         lines.pop()
     i = 0
     if lines and lines[0].startswith("#"):
+        # the tcp is read as it is; the frames the mutations write besides are links that move
+        # against it (link_5), names of no link, or no frame line at all: refused. (Links fixed
+        # to the tcp are converted: tests/py/test_demos.py checks that against its own math.)
         key, _, link = lines[0][1:].partition(":")
         if key.strip() != "frame" or link.strip() != "tcp":
             raise Refused("frame")
@@ -335,7 +338,7 @@ def _mutation(src: Source, raw: bytes) -> tuple[bytes, str]:
             lines[k] = ",".join(fields)
         return "\n".join(lines).encode("utf-8", "surrogateescape"), "quaternion"
     if kind == 13:  # frame lines
-        bad = src.choice([b"# frame: tool0", b"# frame tcp", b"# Frame: tcp", b"#", b"# frame:",
+        bad = src.choice([b"# frame: link_5", b"# frame: nowhere", b"# frame tcp", b"# Frame: tcp", b"#", b"# frame:",
                           b"# frame: tcp\n# frame: tcp", b"# comment", b"## frame: tcp",
                           b"# frame: tcp tcp", b" # frame: tcp"])
         lines = _lines(raw)

@@ -38,7 +38,8 @@ def test_csv_round_trip_is_exact(tmp_path, seed):
 
 
 def test_csv_frame_line(tmp_path):
-    """No frame line: read as the tcp; another frame: refused; rows keep their file lines."""
+    """No frame line: read as the tcp; tool0 (fixed to the tcp): converted, 0.2 m along the
+    tool's z; rows keep their file lines."""
     t, p, q = _random_demo(np.random.default_rng(3))
     text = demos.csv_text(t, p, q)
     bare = tmp_path / "bare.csv"
@@ -46,8 +47,10 @@ def test_csv_frame_line(tmp_path):
     assert np.array_equal(demos.load_csv(bare).positions, p)
     flange = tmp_path / "flange.csv"
     flange.write_text(text.replace("# frame: tcp", "# frame: tool0"))
-    with pytest.raises(ValueError, match="tool0"):
-        demos.load_csv(flange)
+    d = demos.load_csv(flange)
+    z = np.stack([2 * (q[:, 0] * q[:, 2] + q[:, 1] * q[:, 3]), 2 * (q[:, 1] * q[:, 2] - q[:, 0] * q[:, 3]),
+                  1 - 2 * (q[:, 0] ** 2 + q[:, 1] ** 2)], 1) / np.linalg.norm(q, axis=1, keepdims=True) ** 2
+    np.testing.assert_allclose(d.positions, p + 0.2 * z, atol=1e-9)
     bad = tmp_path / "bad.csv"
     lines = text.splitlines()
     lines[4] = lines[4].replace(",", ",x", 1)
@@ -482,3 +485,49 @@ def test_empty_directory_and_empty_path(tmp_path):
         demos.load_demonstrations(tmp_path)
     with pytest.raises(ValueError, match="empty path"):
         demos.load_demonstrations("")
+
+
+def test_a_tool0_bundle_is_its_tcp_original(tmp_path):
+    """The bundled set rewritten as poses of tool0 (0.2 m behind the tcp, gco._pose.compose
+    with the URDF's tool0-tcp joint read by another parser) loads as the tcp poses it came from;
+    the cache key changes with the frame."""
+    import xml.etree.ElementTree as ET
+
+    import gco._pose as P
+    from gco.worksite import load_worksite
+
+    urdf = load_worksite().urdf
+    joint = next(j for j in ET.parse(urdf).getroot().iter("joint") if j.get("name") == "tool0-tcp")
+    xyz = [float(v) for v in joint.find("origin").get("xyz").split()]
+    assert joint.find("origin").get("rpy") in (None, "0 0 0")
+    tcp_in_tool0 = np.array([*xyz, 0, 0, 0, 1.0])
+    src = demos.default_bundle()
+    for f in sorted(src.glob("*.csv")):
+        lines = f.read_text().splitlines()
+        rows = [np.array([float(v) for v in ln.split(",")]) for ln in lines[2:]]
+        out = ["# frame: tool0", lines[1]] + [
+            ",".join(repr(float(x)) for x in [r[0], *P.compose(r[1:], P.inverse(tcp_in_tool0))])
+            for r in rows]
+        (tmp_path / f.name).write_text("\n".join(out) + "\n")
+    a, b = demos.load_demonstrations(src), demos.load_demonstrations(tmp_path, urdf=urdf)
+    assert sorted(a) == sorted(b)
+    for cell in a:
+        for x, y in zip(a[cell], b[cell]):
+            np.testing.assert_allclose(y.positions, x.positions, atol=1e-12)
+            dq = np.minimum(np.abs(np.asarray(y.orientations) - x.orientations).max(1),
+                            np.abs(np.asarray(y.orientations) + x.orientations).max(1))
+            assert dq.max() < 1e-12
+    # the cache was written, and is used again as it is (its key holds the conversion)
+    assert (tmp_path / "demos.npz").is_file()
+    again = demos.load_directory(tmp_path, urdf=urdf)
+    np.testing.assert_array_equal(again.demonstrations[0].positions, b[sorted(b)[0]][0].positions)
+
+
+def test_a_frame_that_moves_against_the_tcp_is_refused_naming_the_joint(tmp_path):
+    path = tmp_path / "cell_3_5_a.csv"
+    path.write_text("# frame: link_5\nt,x,y,z,qx,qy,qz,qw\n0,0,0,2,0,0,0,1\n1,0,0,2.1,0,0,0,1\n")
+    with pytest.raises(ValueError, match=r"cell_3_5_a.csv: line 1: poses in 'link_5'.*joint_a6"):
+        demos.load_csv(path)
+    path.write_text("# frame: nowhere\nt,x,y,z,qx,qy,qz,qw\n0,0,0,2,0,0,0,1\n1,0,0,2.1,0,0,0,1\n")
+    with pytest.raises(ValueError, match="no link 'nowhere'"):
+        demos.load_csv(path)

@@ -156,6 +156,15 @@ class Robot {
   Pose base_;
 };
 
+/// The pose of link `to` in the frame of link `from` when every joint between them in the URDF's
+/// tree is fixed (tool0 → tcp, flange → tcp): what converts a pose recorded in one frame of the
+/// tool into another. Throws std::invalid_argument for a missing or malformed URDF, an unknown
+/// link, or a chain that passes a movable joint (the message names it and its links).
+Pose fixed_transform_from_urdf_file(const std::string& path, const std::string& from,
+                                    const std::string& to);
+Pose fixed_transform_from_urdf_string(const std::string& xml, const std::string& from,
+                                      const std::string& to);
+
 /// Time-parameterization for execution: a time per waypoint (t₀ = 0, non-decreasing) such that
 /// no joint exceeds its velocity limit on any segment (constant velocity between waypoints) and
 /// the velocity change at every waypoint, starting and ending at rest, stays within the

@@ -54,7 +54,7 @@ class Context:
         self.robot = self.worksite.robot()
         self.planner = _core.Planner(self.robot,
                                      self.worksite.fcl_scene(self.robot, clearance=clearance))
-        self.demonstrations = load_demonstrations(bundle_dir)
+        self.demonstrations = load_demonstrations(bundle_dir, urdf=self.worksite.urdf)
         self.skills = {c: learn(d, c) for c, d in sorted(self.demonstrations.items())}
         self.world = World(self.worksite)
         self.expert_clearance = float(expert_clearance)

@@ -298,7 +298,7 @@ def run_experiment(name: str, starts: int | None = None, seed: int = 0, jobs: in
                         bundle_dir=None if bundle_dir is None else str(bundle_dir),
                         cycle=name == "phase2")
     worksite = load_worksite(scene_path)
-    skills = learn_bundle(settings.bundle())
+    skills = learn_bundle(settings.bundle(), urdf=worksite.urdf)
     robot = worksite.robot()
     planner = _core.Planner(robot, worksite.fcl_scene(robot))
     rejected: list[str] = []
