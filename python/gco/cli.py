@@ -123,6 +123,27 @@ def _reach_map(ws, min_manipulability: float) -> int:
     return 1 if any(c.cell in listed for c in bad) else 0
 
 
+def _import_demos(args) -> int:
+    from .recorders import import_demos
+    from .worksite import load_worksite
+
+    output_dir(args.out, "--out")
+    ws = load_worksite(args.scene)
+    ws.cell_center(*args.cell)
+    done = import_demos(args.sources, args.cell, args.out, topic=args.topic, frame=args.frame,
+                        marker=args.marker, body=args.body, calibration=args.calibration,
+                        tool_frame=args.tool_frame, split_gap=args.split_gap,
+                        dropout=args.dropout)
+    from .demos import load_csv
+
+    for path, r in zip(done.paths, done.report):
+        load_csv(path, urdf=ws.urdf)  # what was written reads back (the frame converts)
+        print(f"{r['name']}: {r['samples']} samples, {r['duration_s']:.2f} s"
+              + (f" ({'; '.join(r['notes'])})" if r["notes"] else ""))
+    print(f"wrote {len(done.paths)} demonstrations of cell {tuple(args.cell)} to {args.out}")
+    return 0
+
+
 def _record(args) -> int:
     from .teleop import run
     from .worksite import load_worksite
@@ -515,6 +536,31 @@ def main(argv: list[str] | None = None) -> int:
                     help="floor of the seat's manipulability (Yoshikawa's, linear rows over the "
                     f"arm's reach; default {MIN_MANIPULABILITY})")
     cs.set_defaults(func=_check_scene)
+
+    im = sub.add_parser("import-demos", help="demonstrations from recorders: ROS 2 bags (a "
+                        "PoseStamped topic or a /tf frame; sqlite3 or mcap) and OptiTrack Motive "
+                        "CSV exports, written as a bundle directory")
+    im.add_argument("sources", nargs="+", type=path_arg, help="bag directories or files, Motive CSVs")
+    im.add_argument("--cell", type=_cell, required=True, help="the target cell ROW,COL they demonstrate")
+    im.add_argument("--out", required=True, help="bundle directory to write")
+    im.add_argument("--scene", default=None, help="worksite TOML (default ceiling_t24.toml): "
+                    "its grid checks the cell, its URDF the tool frame")
+    im.add_argument("--topic", default=None, help="bags: a geometry_msgs/PoseStamped topic")
+    im.add_argument("--frame", default=None, help="bags: a frame of /tf (chained through "
+                    "/tf_static to its tree's root)")
+    im.add_argument("--marker", default=None, help="bags: a topic whose every message starts a "
+                    "new demonstration")
+    im.add_argument("--body", default=None, help="Motive CSV: the rigid body's name")
+    im.add_argument("--calibration", default=None, help="YAML of the tracker's frame in the "
+                    "world: translation: [x, y, z] (m), rotation: [qx, qy, qz, qw]")
+    im.add_argument("--tool-frame", default="tcp", help="the URDF link the tracked body is "
+                    "fixed to (default tcp; tool0, flange: converted on load)")
+    im.add_argument("--split-gap", type=bounded_float(0.001, 3600), default=1.0,
+                    help="a gap in time (s) that ends a demonstration (default 1)")
+    im.add_argument("--dropout", type=bounded_float(0.001, 3600), default=0.1,
+                    help="shorter gaps (s) than the split gap that are reported as tracker "
+                    "dropouts (default 0.1)")
+    im.set_defaults(func=_import_demos)
 
     r = sub.add_parser("record", help="record a demonstration with the keyboard (PyBullet GUI)")
     r.add_argument("--scene", default=None, help="worksite TOML (default ceiling_t24.toml)")

@@ -153,6 +153,15 @@ def csv_text(time, positions, orientations) -> str:
     return out.getvalue()
 
 
+def save_csv_frame(path: str | Path, demo, frame: str = FRAME) -> None:
+    """Writes one demonstration whose poses are of link `frame` (its ``# frame:`` line)."""
+    if not _LINK.fullmatch(frame):
+        raise ValueError(f"frame {frame!r} is not a link name")
+    t, p, q = _arrays(demo)
+    text = csv_text(t, p, q).replace(f"# frame: {FRAME}\n", f"# frame: {frame}\n", 1)
+    write_bytes(Path(path), text.encode())
+
+
 def save_csv(path: str | Path, demo) -> None:
     """Writes one demonstration (gco.Demonstration or (time, positions, orientations))."""
     t, p, q = _arrays(demo)
