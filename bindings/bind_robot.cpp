@@ -335,6 +335,40 @@ of the primitive in the link frame).
     };
   };
   m.def(
+      "check_rates",
+      [](const py::handle& time, const py::handle& positions, const py::handle& velocities,
+         const py::handle& accelerations, const py::handle& velocity_limits,
+         const py::handle& acceleration_limits, double tolerance) -> py::object {
+        const Eigen::VectorXd t = vector_arg(time, "time");
+        const Eigen::MatrixXd q = matrix_arg(positions, "positions", -1);
+        const Eigen::MatrixXd v = matrix_arg(velocities, "velocities", q.cols());
+        const Eigen::MatrixXd a = matrix_arg(accelerations, "accelerations", q.cols());
+        const Eigen::VectorXd vl = vector_arg(velocity_limits, "velocity_limits", q.cols());
+        const Eigen::VectorXd al = vector_arg(acceleration_limits, "acceleration_limits", q.cols());
+        RateCheck r;
+        {
+          py::gil_scoped_release release;
+          r = check_rates(t, q, v, a, vl, al, tolerance);
+        }
+        if (r.kind == RateCheck::Kind::Ok) return py::none();
+        static const char* names[] = {"ok", "segment velocity", "velocity", "acceleration",
+                                      "velocity limit", "acceleration limit"};
+        return py::make_tuple(names[static_cast<int>(r.kind)], r.sample, r.joint, r.got, r.want);
+      },
+      py::arg("time"), py::arg("positions"), py::arg("velocities"), py::arg("accelerations"),
+      py::arg("velocity_limits"), py::arg("acceleration_limits"), py::arg("tolerance"), R"doc(
+The first place where recorded rates depart from timed_trajectory's rule (at rest at both ends,
+inside the time-weighted mean of the two segments' velocities and their change over the half
+segments) by more than ``tolerance`` x the limit, or pass the limits x (1 + tolerance): None,
+or (kind, sample, joint, got, want) with kind one of "segment velocity", "velocity",
+"acceleration", "velocity limit", "acceleration limit".
+
+Raises
+------
+ValueError
+    Sizes that do not agree, fewer than 2 samples, time that does not strictly increase.
+)doc");
+  m.def(
       "fixed_transform",
       [](const std::string& urdf_path, const std::string& from_link, const std::string& to_link) {
         return pose_to_array(fixed_transform_from_urdf_file(urdf_path, from_link, to_link));

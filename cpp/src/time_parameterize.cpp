@@ -240,4 +240,60 @@ Trajectory timed_trajectory(const Eigen::MatrixXd& q, const Eigen::VectorXd& vel
   return tr;
 }
 
+RateCheck check_rates(const Eigen::VectorXd& time, const Eigen::MatrixXd& positions,
+                      const Eigen::MatrixXd& velocities, const Eigen::MatrixXd& accelerations,
+                      const Eigen::VectorXd& velocity_limits,
+                      const Eigen::VectorXd& acceleration_limits, double tolerance) {
+  const Eigen::Index n = positions.rows(), dof = positions.cols();
+  if (n < 2 || time.size() != n || velocities.rows() != n || velocities.cols() != dof ||
+      accelerations.rows() != n || accelerations.cols() != dof || velocity_limits.size() != dof ||
+      acceleration_limits.size() != dof) {
+    throw std::invalid_argument("check_rates: time (N), positions, velocities, accelerations "
+                                "(N x dof, N >= 2) and limits (dof) must agree in size");
+  }
+  if (!(std::isfinite(tolerance) && tolerance >= 0)) {
+    throw std::invalid_argument("check_rates: tolerance must be finite and >= 0");
+  }
+  for (Eigen::Index k = 0; k + 1 < n; ++k) {
+    if (!(time[k + 1] > time[k])) throw std::invalid_argument("check_rates: time must strictly increase");
+  }
+  RateCheck r;
+  auto found = [&](RateCheck::Kind kind, Eigen::Index k, Eigen::Index j, double got, double want) {
+    r = RateCheck{kind, k, j, got, want};
+    return r;
+  };
+  const Eigen::ArrayXd vmax = velocity_limits.array(), amax = acceleration_limits.array();
+  auto seg = [&](Eigen::Index k, Eigen::Index j) {  // segment k's velocity
+    return (positions(k + 1, j) - positions(k, j)) / (time[k + 1] - time[k]);
+  };
+  for (Eigen::Index k = 0; k + 1 < n; ++k) {
+    for (Eigen::Index j = 0; j < dof; ++j) {
+      if (std::abs(seg(k, j)) > vmax[j] * (1 + tolerance))
+        return found(RateCheck::Kind::SegmentVelocity, k, j, seg(k, j), vmax[j]);
+    }
+  }
+  // velocities then accelerations, each against the rule and then the limit
+  for (int pass = 0; pass < 2; ++pass) {
+    const bool vel = pass == 0;
+    const Eigen::MatrixXd& got = vel ? velocities : accelerations;
+    const Eigen::ArrayXd& lim = vel ? vmax : amax;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const double h0 = k > 0 ? time[k] - time[k - 1] : 0.0;
+      const double h1 = k + 1 < n ? time[k + 1] - time[k] : 0.0;
+      for (Eigen::Index j = 0; j < dof; ++j) {
+        const double before = k > 0 ? seg(k - 1, j) : 0.0, after = k + 1 < n ? seg(k, j) : 0.0;
+        const double want = vel ? (k == 0 || k + 1 == n ? 0.0 : (h1 * before + h0 * after) / (h0 + h1))
+                                : (after - before) / (0.5 * (h0 + h1));
+        if (std::abs(got(k, j) - want) > tolerance * lim[j])
+          return found(vel ? RateCheck::Kind::Velocity : RateCheck::Kind::Acceleration, k, j,
+                       got(k, j), want);
+        if (std::abs(got(k, j)) > lim[j] * (1 + tolerance))
+          return found(vel ? RateCheck::Kind::VelocityLimit : RateCheck::Kind::AccelerationLimit,
+                       k, j, got(k, j), lim[j]);
+      }
+    }
+  }
+  return r;
+}
+
 }  // namespace gco

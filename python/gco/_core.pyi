@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AlignedSet', 'AlignmentReference', 'Collision', 'CriticalOrientations', 'CriticalPolicy', 'Demonstration', 'GeneralizedCylinder', 'IkOptions', 'IkResult', 'IkStatus', 'Method', 'OrientedBox', 'Passage', 'PathIkResult', 'Plan', 'PlanStatus', 'Planner', 'PlannerOptions', 'PreprocessOptions', 'PreprocessReport', 'Preprocessed', 'Reproduction', 'Robot', 'Scene', 'Smoothed', 'Spread', 'StageTimes', 'StartCase', 'StartCheck', 'SweepReport', 'Trajectory', 'TransferOptions', 'TransferResult', 'TransferStatus', 'TubeCollision', 'TubeReport', 'align', 'average_quaternion', 'component_half_diagonal', 'connect_start', 'critical_orientations', 'dtw', 'fixed_transform', 'insertion_point', 'intersection_volume', 'minimum_roll', 'opening_passage', 'orientation_profile', 'passage_height', 'place_keys', 'plan_transfer', 'preprocess', 'rdp_keypoints', 'remove_idle', 'reproduce', 'resample', 'slice_fits', 'slice_width', 'smooth', 'time_parameterize', 'timed_trajectory', 'translate_to_target', 'volumetric_difference', 'volumetric_threshold']
+__all__: list[str] = ['AlignedSet', 'AlignmentReference', 'Collision', 'CriticalOrientations', 'CriticalPolicy', 'Demonstration', 'GeneralizedCylinder', 'IkOptions', 'IkResult', 'IkStatus', 'Method', 'OrientedBox', 'Passage', 'PathIkResult', 'Plan', 'PlanStatus', 'Planner', 'PlannerOptions', 'PreprocessOptions', 'PreprocessReport', 'Preprocessed', 'Reproduction', 'Robot', 'Scene', 'Smoothed', 'Spread', 'StageTimes', 'StartCase', 'StartCheck', 'SweepReport', 'Trajectory', 'TransferOptions', 'TransferResult', 'TransferStatus', 'TubeCollision', 'TubeReport', 'align', 'average_quaternion', 'check_rates', 'component_half_diagonal', 'connect_start', 'critical_orientations', 'dtw', 'fixed_transform', 'insertion_point', 'intersection_volume', 'minimum_roll', 'opening_passage', 'orientation_profile', 'passage_height', 'place_keys', 'plan_transfer', 'preprocess', 'rdp_keypoints', 'remove_idle', 'reproduce', 'resample', 'slice_fits', 'slice_width', 'smooth', 'time_parameterize', 'timed_trajectory', 'translate_to_target', 'volumetric_difference', 'volumetric_threshold']
 class Demonstration:
     """
     A demonstration: timed tool poses in the world frame.
@@ -2123,6 +2123,19 @@ def average_quaternion(q: typing.Any, weights: typing.Any = None) -> numpy.typin
     ------
     ValueError
         Empty set, zero, negative or non-finite weights, zero or non-finite quaternions.
+    """
+def check_rates(time: typing.Any, positions: typing.Any, velocities: typing.Any, accelerations: typing.Any, velocity_limits: typing.Any, acceleration_limits: typing.Any, tolerance: typing.SupportsFloat | typing.SupportsIndex) -> typing.Any:
+    """
+    The first place where recorded rates depart from timed_trajectory's rule (at rest at both ends,
+    inside the time-weighted mean of the two segments' velocities and their change over the half
+    segments) by more than ``tolerance`` x the limit, or pass the limits x (1 + tolerance): None,
+    or (kind, sample, joint, got, want) with kind one of "segment velocity", "velocity",
+    "acceleration", "velocity limit", "acceleration limit".
+    
+    Raises
+    ------
+    ValueError
+        Sizes that do not agree, fewer than 2 samples, time that does not strictly increase.
     """
 def component_half_diagonal(size: typing.Any) -> float:
     """

@@ -108,8 +108,9 @@ class _Strict(BaseModel):
 
 
 def _unit_quaternions(q: np.ndarray, what: str) -> None:
-    n = np.linalg.norm(q.reshape(-1, 4), axis=1)
-    if np.any(np.abs(n - 1.0) > QUATERNION_TOLERANCE):
+    q = q.reshape(-1, 4)
+    n2 = np.einsum("ij,ij->i", q, q)  # |q|^2 within (1 +- tol)^2
+    if np.any(n2 > (1 + QUATERNION_TOLERANCE) ** 2) or np.any(n2 < (1 - QUATERNION_TOLERANCE) ** 2):
         raise ValueError(f"{what}: quaternions (x, y, z, w) must be unit length")
 
 
@@ -191,35 +192,23 @@ class Trajectory(_Strict):
 def rate_violation(t, q, vel, acc, limits) -> str:
     """Why recorded rates are not those of the timing (gco.timed_trajectory's rule: at rest at
     both ends; inside, the time-weighted mean of the two segments' velocities and their change
-    over the half segments) or not within the limits, or ""."""
+    over the half segments) or not within the limits, or "" (the C++ core's gco.check_rates)."""
+    from . import _core
+
     s = limits.velocity_scale
-    vmax, amax = limits.velocity * s, limits.acceleration * s * s
-    h = np.diff(t)
-    seg = np.diff(q, axis=0) / h[:, None]
-    fast = np.abs(seg) > vmax * (1 + RATE_TOLERANCE)
-    if fast.any():
-        k, j = np.argwhere(fast)[0]
-        return (f"joint {limits.joint_names[j]} moves at {abs(seg[k, j]):.6g} rad/s between "
-                f"samples {k} and {k + 1}, over its limit {vmax[j]:.6g}")
-    ext = np.zeros((len(q) + 1, q.shape[1]))   # at rest before and after
-    ext[1:-1] = seg
-    hh = np.zeros(len(q) + 1)
-    hh[1:-1] = h
-    v = (hh[1:, None] * ext[:-1] + hh[:-1, None] * ext[1:]) / (hh[:-1] + hh[1:])[:, None]
-    v[[0, -1]] = 0.0
-    a = (ext[1:] - ext[:-1]) / (0.5 * (hh[:-1] + hh[1:]))[:, None]
-    for name, got, want, lim in (("velocities", vel, v, vmax), ("accelerations", acc, a, amax)):
-        off = np.abs(got - want) > RATE_TOLERANCE * lim
-        if off.any():
-            k, j = np.argwhere(off)[0]
-            return (f"{name}[{k}] of joint {limits.joint_names[j]} is {got[k, j]:.6g}; the "
-                    f"positions and times give {want[k, j]:.6g}")
-        over = np.abs(got) > lim * (1 + RATE_TOLERANCE)
-        if over.any():
-            k, j = np.argwhere(over)[0]
-            return (f"{name}[{k}] of joint {limits.joint_names[j]} is {got[k, j]:.6g}, over its "
-                    f"limit {lim[j]:.6g}")
-    return ""
+    found = _core.check_rates(t, q, vel, acc, limits.velocity * s, limits.acceleration * s * s,
+                              RATE_TOLERANCE)
+    if found is None:
+        return ""
+    kind, k, j, got, want = found
+    joint = limits.joint_names[j]
+    if kind == "segment velocity":
+        return (f"joint {joint} moves at {abs(got):.6g} rad/s between samples {k} and {k + 1}, "
+                f"over its limit {want:.6g}")
+    what = "velocities" if kind.startswith("velocity") else "accelerations"
+    if kind.endswith("limit"):
+        return f"{what}[{k}] of joint {joint} is {got:.6g}, over its limit {want:.6g}"
+    return f"{what}[{k}] of joint {joint} is {got:.6g}; the positions and times give {want:.6g}"
 
 
 class Cycle(_Strict):

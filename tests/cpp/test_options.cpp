@@ -183,3 +183,29 @@ TEST(TimeParameterize, SizesOutsideTheirBoundsAreInvalidArguments) {
 }
 
 }  // namespace
+
+// check_rates: the rule's own output passes; each departure is found where it was made.
+TEST(CheckRates, TheTimingsOwnRatesPassAndEachSpoilingIsFound) {
+  Eigen::MatrixXd q(6, 2);
+  q << 0, 0, 0.1, 0.05, 0.3, 0.1, 0.6, 0.1, 0.8, 0.05, 0.9, 0.0;
+  Eigen::Vector2d v(1.0, 0.5), a(2.0, 1.0);
+  const gco::Trajectory tr = gco::timed_trajectory(q, v, a);
+  EXPECT_EQ(gco::check_rates(tr.time, tr.positions, tr.velocities, tr.accelerations, v, a, 1e-6).kind,
+            gco::RateCheck::Kind::Ok);
+  Eigen::MatrixXd vel = tr.velocities;
+  vel(3, 1) += 0.01;
+  auto r = gco::check_rates(tr.time, tr.positions, vel, tr.accelerations, v, a, 1e-6);
+  EXPECT_EQ(r.kind, gco::RateCheck::Kind::Velocity);
+  EXPECT_EQ(r.sample, 3);
+  EXPECT_EQ(r.joint, 1);
+  Eigen::MatrixXd acc = tr.accelerations * 3.0;
+  EXPECT_EQ(gco::check_rates(tr.time, tr.positions, tr.velocities, acc, v, a, 1e-6).kind,
+            gco::RateCheck::Kind::Acceleration);
+  Eigen::VectorXd fast = tr.time * 0.5;  // the same path in half the time: too fast
+  EXPECT_EQ(gco::check_rates(fast, tr.positions, tr.velocities, tr.accelerations, v, a, 1e-6).kind,
+            gco::RateCheck::Kind::SegmentVelocity);
+  Eigen::VectorXd flat = tr.time;
+  flat[2] = flat[1];
+  EXPECT_THROW(gco::check_rates(flat, tr.positions, tr.velocities, tr.accelerations, v, a, 1e-6),
+               std::invalid_argument);
+}

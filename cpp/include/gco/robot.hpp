@@ -195,4 +195,31 @@ Trajectory timed_trajectory(const Eigen::MatrixXd& q, const Eigen::VectorXd& vel
                             const Eigen::VectorXd& acceleration_limits,
                             double velocity_scale = 1.0);
 
+/// Where a recorded trajectory (a plan file's, part by part) departs from timed_trajectory's
+/// rule or from its limits: what a reader checks before anything is sent.
+struct RateCheck {
+  enum class Kind {
+    Ok,                 ///< the rates are those of the rule, within the limits
+    SegmentVelocity,    ///< a segment moves faster than its limit (got, want = the limit)
+    Velocity,           ///< a recorded velocity is not the rule's (got, want)
+    Acceleration,       ///< a recorded acceleration is not the rule's (got, want)
+    VelocityLimit,      ///< a recorded velocity over its limit (got, want = the limit)
+    AccelerationLimit,  ///< a recorded acceleration over its limit (got, want = the limit)
+  };
+  Kind kind = Kind::Ok;
+  Eigen::Index sample = -1;  ///< the waypoint (the segment's first for SegmentVelocity)
+  Eigen::Index joint = -1;
+  double got = 0.0, want = 0.0;
+};
+/// The first departure, in that order of kinds, of velocities and accelerations (N × dof) from
+/// what `time` (strictly increasing) and `positions` give by timed_trajectory's rule (at rest at
+/// both ends, the time-weighted mean of the neighbouring segments' velocities, their change over
+/// the half segments) by more than `tolerance` × the limit, or past the limits × (1 + tolerance).
+/// Throws std::invalid_argument for mismatched sizes, fewer than 2 samples or time that does not
+/// strictly increase.
+RateCheck check_rates(const Eigen::VectorXd& time, const Eigen::MatrixXd& positions,
+                      const Eigen::MatrixXd& velocities, const Eigen::MatrixXd& accelerations,
+                      const Eigen::VectorXd& velocity_limits,
+                      const Eigen::VectorXd& acceleration_limits, double tolerance);
+
 }  // namespace gco
