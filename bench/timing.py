@@ -119,6 +119,7 @@ def main() -> int:
 
     # Export speed: a 2,000-waypoint plan (the first plan resampled along its own path).
     from gco.export import FORMATS, export
+    from gco.planfile import approve
 
     cell = cells[0]
     skill = nearest_skill(skills, ws, cell)
@@ -132,13 +133,14 @@ def main() -> int:
     rec.joints, rec.poses = q2, np.asarray(robot.forward_kinematics(q2))
     rec.critical_indices, rec.insertion = [], -1
     rec.trajectory = trajectory(q2, limits)
+    approve(rec, "approved")  # the resampled plan is another content: approved as it is
     export_ms = {}
     with tempfile.TemporaryDirectory() as d:
         path = save_plan(Path(d) / "plan2000.npz", rec)
         for fmt in FORMATS:
             out = Path(d) / {"ros2-bag": "bag", "ros2-yaml": "t.yaml", "krl": "t.src",
                              "csv": "t.csv"}[fmt]
-            export_ms[fmt] = median_ms(lambda: export(path, fmt, out), 5)
+            export_ms[fmt] = median_ms(lambda: export(path, fmt, out, replace=True), 5)
     print("export of a 2,000-waypoint plan (median of 5, reading the plan file included): "
           + ", ".join(f"{k} {v:.0f} ms" for k, v in export_ms.items()) + " (aim <= 1000 ms)")
     import os
