@@ -39,7 +39,6 @@ import numpy as np
 from .planschema import FORMAT, FORMAT_VERSION, validate
 from .timing import JointLimits, TimedTrajectory, distinct
 
-_PREFIX = "gco-plan-"
 #: the link whose poses a plan file holds, and the frame they are expressed in
 TIP_FRAME = "tcp"
 REFERENCE_FRAME = "world"
