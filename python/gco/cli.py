@@ -151,7 +151,11 @@ def _record(args) -> int:
     output_file(args.out, "--out")
     ws = load_worksite(args.scene)
     ws.cell_center(*args.cell)  # validates the cell
-    return run(ws, args.cell, args.out, rate=args.rate)
+    if args.start is not None:
+        start = args.start
+    else:
+        start = None
+    return run(ws, args.cell, args.out, rate=args.rate, start_pose=start)
 
 
 def _experiment(args) -> int:
@@ -562,11 +566,16 @@ def main(argv: list[str] | None = None) -> int:
                     "dropouts (default 0.1)")
     im.set_defaults(func=_import_demos)
 
-    r = sub.add_parser("record", help="record a demonstration with the keyboard (PyBullet GUI)")
+    from .teleop import KEYS
+
+    r = sub.add_parser("record", help="record a demonstration with the keyboard (PyBullet GUI)",
+                       epilog="keys:\n" + KEYS, formatter_class=argparse.RawDescriptionHelpFormatter)
     r.add_argument("--scene", default=None, help="worksite TOML (default ceiling_t24.toml)")
     r.add_argument("--cell", type=_cell, required=True, help="target cell ROW,COL")
     r.add_argument("--out", required=True, help="CSV file to write")
     r.add_argument("--rate", type=bounded_float(1, 1000), default=50.0, help="recording rate, Hz (default 50)")
+    r.add_argument("--start", type=_pose7, default=None, help="start tool pose x,y,z[,qx,qy,qz,qw] "
+                   "(default: level, 0.3 m under the cell, on the robot's side)")
     r.set_defaults(func=_record)
 
     pl = sub.add_parser("plan", help="plan for a start and a target cell (demos + scene), "

@@ -1,9 +1,10 @@
 """Human demonstrations: drive the tool with the keyboard in the PyBullet GUI and record it.
 
-Keys (PyBullet's own GUI shortcuts are switched off while recording):
+Keys (PyBullet's own GUI shortcuts and debug panels are switched off while recording):
 
 =================  ==========================================================
-arrows             move the tool in x / y (world)
+arrows             move the tool as the screen shows it: up / down away from /
+                   toward the viewer, left / right across the view
 e / d              move the tool up / down (also page up / down, where the GUI maps them:
                    PyBullet's X11 window does not)
 i / k              tilt about world x       j / l   tilt about world y
@@ -16,10 +17,12 @@ enter              save and quit            escape / q   quit (saves if recorded
 =================  ==========================================================
 
 Poses are recorded at a fixed rate (default 50 Hz) while recording is on: the tcp pose the
-robot actually reached through IK (gco.Robot), in the world frame. Ctrl-C saves what was
-recorded so far (atomically) before exiting. Without a display the recorder says so and the
-command exits with status 2.
+robot actually reached through IK (gco.Robot), in the world frame. The window shows the state
+(recording or paused, the time recorded, the speed, the last contact). Ctrl-C (SIGINT) and
+SIGTERM end it within a tick and save what was recorded so far (atomically). Without a display
+the recorder says so and the command exits with status 2.
 """
+
 
 from __future__ import annotations
 
@@ -34,6 +37,9 @@ from ._pose import pose, quat_axis_angle, quat_mul
 from .demos import save_csv
 from .sim import has_display  # (also this module's API: tests and callers patch it here)
 from .worksite import Worksite
+
+#: the key table above, for ``gco record --help``
+KEYS = __doc__.split("Keys (", 1)[1].split("\n", 1)[1].split("\nPoses are recorded")[0].strip()
 
 LINEAR_SPEED = 0.10            # m/s at speed x 1
 ANGULAR_SPEED = math.radians(20.0)  # rad/s at speed x 1
@@ -67,6 +73,8 @@ class Recorder:
         self.messages: list[str] = []
         self._unreachable = False
         self.in_contact = False
+        #: the heading (rad from world x) the up arrow moves along: the camera's, in the GUI
+        self.view_yaw = math.pi / 2
 
     @property
     def speed(self) -> float:
@@ -89,8 +97,11 @@ class Recorder:
         v = LINEAR_SPEED * self.speed * dt
         w = ANGULAR_SPEED * self.speed * dt
         move = np.zeros(3)
-        for key, d in ((p.B3G_LEFT_ARROW, (-1, 0, 0)), (p.B3G_RIGHT_ARROW, (1, 0, 0)),
-                       (p.B3G_DOWN_ARROW, (0, -1, 0)), (p.B3G_UP_ARROW, (0, 1, 0)),
+        # the arrows along the view: forward is the camera's heading on the floor
+        c, s_ = math.cos(self.view_yaw), math.sin(self.view_yaw)
+        fwd, right = np.array([c, s_, 0.0]), np.array([s_, -c, 0.0])
+        for key, d in ((p.B3G_LEFT_ARROW, -right), (p.B3G_RIGHT_ARROW, right),
+                       (p.B3G_DOWN_ARROW, -fwd), (p.B3G_UP_ARROW, fwd),
                        (p.B3G_PAGE_UP, (0, 0, 1)), (p.B3G_PAGE_DOWN, (0, 0, -1)),
                        (ord("e"), (0, 0, 1)), (ord("d"), (0, 0, -1))):
             if key in down:
@@ -167,6 +178,20 @@ class Recorder:
         return True
 
 
+def _view_heading(world) -> float:
+    """The GUI camera's heading on the floor (rad from world x), from its forward vector."""
+    f = world._call(world.p.getDebugVisualizerCamera)[5]
+    return math.atan2(f[1], f[0])
+
+
+def status_line(rec: Recorder) -> str:
+    """What the window shows: recording or paused, the time recorded, the speed, the contact."""
+    state = "REC" if rec.recording else "paused"
+    held = rec.times[-1] - rec.times[0] if len(rec.times) > 1 else 0.0
+    contact = "contact!" if rec.in_contact else "clear"
+    return f"{state} {held:5.1f} s  speed x{rec.speed:g}  {contact}  (r record, enter save)"
+
+
 def default_start(worksite: Worksite, cell: tuple[int, int]) -> np.ndarray:
     """A level tool pose under the cell, on the robot's side, tile top 0.3 m under the grid."""
     c = worksite.cell_center(*cell)
@@ -196,26 +221,57 @@ def run(worksite: Worksite, cell: tuple[int, int], out: str | Path, rate: float 
         return 2
     p = world.p
     world._call(p.configureDebugVisualizer, p.COV_ENABLE_KEYBOARD_SHORTCUTS, 0)
+    world._call(p.configureDebugVisualizer, p.COV_ENABLE_GUI, 0)  # no debug panels
     c = worksite.cell_center(*cell)
-    world._call(p.resetDebugVisualizerCamera, 3.0, 30, -20, [c[0], c[1], c[2] - 0.4])
+    # from the robot's side of the cell, looking at it: up moves away from the viewer
+    b = np.asarray(c[:2]) - np.asarray(worksite.base_pose[:2])
+    heading = math.atan2(b[1], b[0]) if np.linalg.norm(b) > 1e-6 else math.pi / 2
+    # PyBullet's camera yaw 0 looks along +y; its heading is yaw + 90 degrees
+    world._call(p.resetDebugVisualizerCamera, 3.0, math.degrees(heading) - 90.0, -20,
+                [c[0], c[1], c[2] - 0.4])
     robot = worksite.robot()
     start = default_start(worksite, cell) if start_pose is None else np.asarray(start_pose, float)
     rec = Recorder(world, robot, start, rate)
+    rec.view_yaw = heading  # the camera set above; each tick reads the GUI's own (it may turn)
+    print(f"view heading {math.degrees(heading) % 360:.1f} deg from world x (the up arrow "
+          "moves the tool that way)")
     print(__doc__.split("Poses are recorded")[0], flush=True)
     status = 0
+    stop = {"signal": None}
+
+    def on_signal(signum, _frame):  # the loop ends at its next tick and saves
+        stop["signal"] = signum
+
+    import signal
+
+    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    text_id, shown, last_show = -1, "", -1.0
     try:
         period = 1.0 / rate
         next_t = _time.monotonic()
-        while not rec.done:
+        while not rec.done and stop["signal"] is None:
             if not world._call(p.isConnected):
                 break
+            rec.view_yaw = _view_heading(world)
             rec.handle(world._call(p.getKeyboardEvents))
+            now = _time.monotonic()
+            line = status_line(rec)
+            if line != shown and now - last_show > 0.25:
+                text_id = world._call(p.addUserDebugText, line, [c[0], c[1], c[2] + 0.25],
+                                      textColorRGB=[0.8, 0.1, 0.1] if rec.recording else [0, 0, 0],
+                                      textSize=1.4, replaceItemUniqueId=text_id)
+                shown, last_show = line, now
             next_t += period
             _time.sleep(max(0.0, next_t - _time.monotonic()))
     except KeyboardInterrupt:
-        print("\ninterrupted: saving what was recorded", file=sys.stderr)
-        status = 130
+        stop["signal"] = signal.SIGINT
     finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        if stop["signal"] is not None:
+            name = signal.Signals(stop["signal"]).name
+            print(f"\n{name}: saving what was recorded", file=sys.stderr)
+            status = 128 + int(stop["signal"])
         if rec.samples:
             if rec.save(out):
                 print(f"saved {len(rec.samples)} samples to {out}")

@@ -102,12 +102,23 @@ def test_gco_record_moves_the_tool_with_the_keys_and_saves(display, tmp_path):
     demo = load_csv(out)
     T, P, Q = (np.asarray(a, float) for a in (demo.time, demo.positions, demo.orientations))
     assert len(T) >= 5 and np.all(np.diff(T) > 0)  # ticks: a loaded machine runs fewer
-    dy, dz = P[-1, 1] - P[0, 1], P[-1, 2] - P[0, 2]
-    assert dy > 0.003 and dz > 0.003, (dy, dz)
-    assert abs(P[-1, 0] - P[0, 0]) < 1e-3            # no key moved x
-    # y moved first, then z: the up arrow was held before e
+    # the camera looks at the cell from the robot's side: its heading is the base-to-cell
+    # bearing (the scene's geometry), and the up arrow moves the tool along it, away from the
+    # viewer, as the screen shows
+    ws = load_worksite()
+    c, b = ws.cell_center(2, 5), ws.base_pose
+    bearing = np.degrees(np.arctan2(c[1] - b[1], c[0] - b[0])) % 360
+    heading = float(next(ln for ln in log.splitlines() if ln.startswith("view heading")).split()[2])
+    assert abs((heading - bearing + 180) % 360 - 180) < 1.0, (heading, bearing)
+    move = P[-1, :2] - P[0, :2]
+    h = np.radians(heading)
+    along = move @ [np.cos(h), np.sin(h)]
+    assert along > 0.003 and abs(move @ [-np.sin(h), np.cos(h)]) < 1e-3, move
+    dz = P[-1, 2] - P[0, 2]
+    assert dz > 0.003, dz
+    # along the view first, then z: the up arrow was held before e
     k = int(np.argmax(P[:, 2] > P[0, 2] + 1e-4))
-    assert P[k, 1] - P[0, 1] > 0.8 * dy
+    assert (P[k, :2] - P[0, :2]) @ [np.cos(h), np.sin(h)] > 0.8 * along
     np.testing.assert_allclose(np.linalg.norm(Q, axis=1), 1.0, atol=1e-9)
 
 
@@ -124,7 +135,7 @@ def test_keyboard_demonstrator_records_from_the_plan_start(display, tmp_path):
         "print('returned', len(demo), *np.asarray(demo.positions)[0])\n")
     with Session(display, [sys.executable, "-c", script], tmp_path / "log") as s:
         s.hold("r")
-        s.hold("Left", 1.0)   # -x
+        s.hold("Left", 1.0)   # across the view, to the viewer's left
         log = s.finish()
     assert s.proc.returncode == 0, log
     assert "the plan would collide: tile hits duct" in log
@@ -135,9 +146,35 @@ def test_keyboard_demonstrator_records_from_the_plan_start(display, tmp_path):
     n, *first = line.split()[1:]
     assert int(n) == len(P)
     np.testing.assert_allclose([float(v) for v in first], P[0], atol=1e-9)
-    # the recording starts where the rejected plan starts, and the left arrow moved it -x
+    # the recording starts where the rejected plan starts, and the left arrow moved it to the
+    # left of the view (heading h: left is h + 90 degrees)
     np.testing.assert_allclose(P[0], start[:3], atol=2e-3)
-    assert P[-1, 0] < P[0, 0] - 0.003
+    h = np.radians(float(next(ln for ln in log.splitlines()
+                              if ln.startswith("view heading")).split()[2]))
+    move = P[-1, :2] - P[0, :2]
+    assert move @ [-np.sin(h), np.cos(h)] > 0.003 and abs(move @ [np.cos(h), np.sin(h)]) < 1e-3
+
+
+def test_sigint_and_sigterm_end_the_recorder_and_keep_the_recording(display, tmp_path):
+    """A person's Ctrl-C (or a session manager's SIGTERM) while recording: the recorder ends
+    within a few ticks and the samples so far are saved, atomically (a whole CSV)."""
+    import signal
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        out = tmp_path / f"demo_{sig.name}.csv"
+        with Session(display, [*GCO, "record", "--cell", "2,5", "--out", str(out)],
+                     tmp_path / f"log_{sig.name}") as s:
+            s.hold("r")
+            s.hold("e", 0.8)
+            s.proc.send_signal(sig)
+            code = s.proc.wait(10)  # a generous bound on a loaded machine; a tick is 20 ms
+            log = s.log.read_text()
+        assert code == 128 + int(sig), log
+        assert f"{sig.name}: saving what was recorded" in log and f"to {out}" in log
+        demo = load_csv(out)
+        assert len(demo.time) >= 5 and np.asarray(demo.positions)[-1, 2] > \
+            np.asarray(demo.positions)[0, 2]
+        assert not [p for p in tmp_path.iterdir() if p.name.startswith(f".{out.name}")]
 
 
 def test_preview_plays_the_plan_in_the_gui(display, tmp_path):
