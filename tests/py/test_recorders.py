@@ -149,3 +149,27 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, truth, capsys):
     assert main(["import-demos", str(tmp_path / "x.csv"), "--cell", "3,5", "--out", out,
                  "--body", "tool"]) == 2
     assert "not a Motive CSV" in capsys.readouterr().err
+
+
+def test_a_topic_that_is_no_pose_a_frame_without_chain_and_an_empty_topic(tmp_path, capsys):
+    from rosbags.rosbag2 import Writer
+
+    ts = _typestore()
+    T = ts.types
+    with Writer(tmp_path / "bag", version=8) as w:
+        text = w.add_connection("/note", "std_msgs/msg/String", typestore=ts)
+        w.add_connection("/tool/pose", "geometry_msgs/msg/PoseStamped", typestore=ts)  # empty
+        tf = w.add_connection("/tf", "tf2_msgs/msg/TFMessage", typestore=ts)
+        w.write(text, 1, ts.serialize_cdr(T["std_msgs/msg/String"](data="hello"), text.msgtype))
+        h, p, q = _pose_msg(T, 1.0, "world", [0, 0, 1], [0, 0, 0, 1])
+        msg = T["tf2_msgs/msg/TFMessage"](transforms=[T["geometry_msgs/msg/TransformStamped"](
+            header=h, child_frame_id="camera", transform=T["geometry_msgs/msg/Transform"](
+                translation=T["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=1.0), rotation=q))])
+        w.write(tf, 2, ts.serialize_cdr(msg, tf.msgtype))
+    out = str(tmp_path / "demos")
+    for args, word in ((["--topic", "/note"], "carries std_msgs/msg/String, not"),
+                       (["--frame", "tool"], "frame 'tool' has no chain"),
+                       (["--topic", "/tool/pose"], "no message on /tool/pose")):
+        assert main(["import-demos", str(tmp_path / "bag"), "--cell", "3,5", "--out", out, *args]) == 2
+        err = capsys.readouterr().err
+        assert word in err and len(err.strip().splitlines()) == 1, err
