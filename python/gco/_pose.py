@@ -71,6 +71,17 @@ def compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return pose(a[:3] + quat_rotate(a[3:], b[:3]), quat_mul(a[3:], b[3:]))
 
 
+def compose_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a * b row by row for (N, 7) poses, either side one pose (7,) broadcast to the other's
+    rows: quat_mul and quat_rotate's arithmetic on the columns (they take (4, ...) arrays)."""
+    a, b = np.atleast_2d(np.asarray(a, float)), np.atleast_2d(np.asarray(b, float))
+    a, b = np.broadcast_arrays(a, b)
+    qa, qb = a[:, 3:].T, b[:, 3:].T
+    v = np.vstack([b[:, :3].T, np.zeros(len(b))])
+    rotated = quat_mul(quat_mul(qa, v), np.vstack([-qa[:3], qa[3:]]))[:3]
+    return np.column_stack([a[:, :3] + rotated.T, quat_mul(qa, qb).T])
+
+
 def inverse(a: np.ndarray) -> np.ndarray:
     qi = quat_conj(a[3:])
     return pose(-quat_rotate(qi, a[:3]), qi)

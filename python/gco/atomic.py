@@ -14,14 +14,22 @@ from typing import Any, Iterator
 import numpy as np
 
 
+def check_replaceable(path: str | Path, what: str = "") -> None:
+    """ValueError unless `path` is absent or a regular file: a FIFO, a device, a directory (or a
+    link to one) there is never replaced. `what` names the argument in the message."""
+    path = Path(path)
+    if (path.exists() or path.is_symlink()) and not path.is_file():
+        raise ValueError(f"{what + ' ' if what else ''}{path} exists and is not a regular file: "
+                         "refusing to replace it")
+
+
 @contextlib.contextmanager
 def replacing(path: str | Path, suffix: str = ".tmp") -> Iterator[Path]:
     """Yields a temporary path beside `path`; on success it replaces `path`, readable as a
     normal data file (mkstemp's 0600 widened by the umask); on error it is removed. Only a
     regular file is ever replaced: ValueError for a FIFO, a device or a directory at `path`."""
     path = Path(path)
-    if (path.exists() or path.is_symlink()) and not path.is_file():
-        raise ValueError(f"{path} exists and is not a regular file: refusing to replace it")
+    check_replaceable(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name, suffix=suffix)
     os.close(fd)

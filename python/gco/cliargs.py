@@ -88,10 +88,10 @@ def output_file(path: str | os.PathLike | None, what: str) -> None:
     """ValueError unless `path` can be written as a regular file (None: not requested)."""
     if path is None:
         return
-    p = Path(path)
-    if p.exists() and not p.is_file():
-        raise ValueError(f"{what} {path} exists and is not a regular file")
-    _probe_writable(p.parent, what, str(path))
+    from .atomic import check_replaceable
+
+    check_replaceable(path, what)
+    _probe_writable(Path(path).parent, what, str(path))
 
 
 def output_dir(path: str | os.PathLike | None, what: str) -> None:

@@ -329,22 +329,12 @@ def frame_to_tcp(frame: str, urdf: str | Path | None = None) -> np.ndarray:
         raise ValueError(f"poses in '{frame}': {exc}") from None
 
 
-def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise Hamilton products of unit quaternions (x, y, z, w)."""
-    ax, ay, az, aw = np.moveaxis(np.atleast_2d(a), -1, 0)
-    bx, by, bz, bw = np.moveaxis(np.atleast_2d(b), -1, 0)
-    return np.stack([aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz], -1)
-
-
 def to_tcp(positions: np.ndarray, orientations: np.ndarray, frame_to_tcp_pose: np.ndarray):
     """Poses of a frame (N x 3, N x 4) as poses of the tcp: world_T_tcp = world_T_frame * T."""
-    t, qt = frame_to_tcp_pose[:3], frame_to_tcp_pose[3:]
-    q = np.asarray(orientations, float)
-    v = np.concatenate([np.broadcast_to(t, (len(q), 3)), np.zeros((len(q), 1))], 1)
-    conj = q * np.array([-1, -1, -1, 1.0])
-    rotated = _quat_mul(_quat_mul(q, v), conj)[:, :3]
-    return np.asarray(positions, float) + rotated, _quat_mul(q, np.broadcast_to(qt, q.shape))
+    from ._pose import compose_rows
+
+    out = compose_rows(np.column_stack([positions, orientations]), frame_to_tcp_pose)
+    return out[:, :3], out[:, 3:]
 
 
 # --- NPZ bundle --------------------------------------------------------------------------------

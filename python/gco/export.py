@@ -54,13 +54,14 @@ def export(plan_path, fmt: str, out, force: bool = False, scene=None, replace: b
            speed_scale: float = 1.0, from_joints=None, **options) -> Written:
     """Reads plan file `plan_path` and writes its trajectory to `out` in format `fmt`.
 
-    The plan is checked as gco.binding.checked_plan does (schema and robot always; approval and
+    The plan is checked as gco.planfile.checked_plan does (schema and robot always; approval and
     the binding to its scene and URDF unless `force`), and `out` before anything is written:
     a file output replaces only a regular file; the bag's directory must not exist or be empty,
     or with `replace` hold only a rosbag2 bag. ROS 2 and CSV outputs may be slowed uniformly
     (`speed_scale` in (0, 1]: 1/speed_scale of the time, within the limits) and start with a
     move from the joint state `from_joints` (a transfer planned by OMPL and validated like
     the cycle's, :func:`move_to_start`)."""
+    from .atomic import check_replaceable
     from .planfile import checked_plan
 
     if fmt not in FORMATS:
@@ -72,7 +73,7 @@ def export(plan_path, fmt: str, out, force: bool = False, scene=None, replace: b
         bag_target(out, replace)
     else:
         for p in outputs(fmt, out):
-            file_target(p)
+            check_replaceable(p)
     rec, ws, robot, _ = checked_plan(plan_path, scene, force=force)
     if rec.trajectory is None:
         raise ValueError(f"{plan_path} has no trajectory (plan status {rec.status}): only a "
@@ -134,13 +135,6 @@ def outputs(fmt: str, out: Path) -> list[Path]:
     if fmt == "ros2-yaml":
         return [out, out.with_name(out.stem + ".goal" + out.suffix)]
     return [out]
-
-
-def file_target(path: Path) -> None:
-    """ValueError unless `path` is absent or a regular file (a FIFO, a device or a directory
-    there is never replaced)."""
-    if (path.exists() or path.is_symlink()) and not path.is_file():
-        raise ValueError(f"{path} exists and is not a regular file: refusing to replace it")
 
 
 #: what a rosbag2 directory holds; a directory with anything else is a user's, never replaced

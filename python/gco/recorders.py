@@ -27,7 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .demos import _quat_mul, save_csv_frame
+from ._pose import compose_rows
+from .demos import save_csv_frame
 
 
 @dataclass
@@ -80,10 +81,8 @@ def load_calibration(path) -> np.ndarray:
 
 def _apply(pose7: np.ndarray, p: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """world_T_sample = pose7 * tracker_T_sample, row-wise."""
-    t, r = pose7[:3], pose7[3:]
-    v = np.concatenate([p, np.zeros((len(p), 1))], 1)
-    rotated = _quat_mul(_quat_mul(np.broadcast_to(r, q.shape), v), r * np.array([-1, -1, -1, 1.0]))
-    return rotated[:, :3] + t, _quat_mul(np.broadcast_to(r, q.shape), q)
+    out = compose_rows(pose7, np.column_stack([p, q]))
+    return out[:, :3], out[:, 3:]
 
 
 # ------------------------------------------------------------------------------ ROS 2 bags

@@ -531,3 +531,19 @@ def test_a_frame_that_moves_against_the_tcp_is_refused_naming_the_joint(tmp_path
     path.write_text("# frame: nowhere\nt,x,y,z,qx,qy,qz,qw\n0,0,0,2,0,0,0,1\n1,0,0,2.1,0,0,0,1\n")
     with pytest.raises(ValueError, match="no link 'nowhere'"):
         demos.load_csv(path)
+
+
+def test_compose_rows_is_compose_row_by_row():
+    """The row-wise composition the frame conversions and calibrations use, against the
+    one-pose compose on each row, with either side broadcast."""
+    import gco._pose as P
+
+    rng = np.random.default_rng(5)
+    def poses(n):
+        q = rng.normal(size=(n, 4))
+        return np.column_stack([rng.normal(size=(n, 3)), q / np.linalg.norm(q, axis=1, keepdims=True)])
+
+    a, b = poses(20), poses(20)
+    np.testing.assert_allclose(P.compose_rows(a, b), [P.compose(x, y) for x, y in zip(a, b)], atol=1e-14)
+    np.testing.assert_allclose(P.compose_rows(a[0], b), [P.compose(a[0], y) for y in b], atol=1e-14)
+    np.testing.assert_allclose(P.compose_rows(a, b[0]), [P.compose(x, b[0]) for x in a], atol=1e-14)
