@@ -36,7 +36,6 @@ from __future__ import annotations
 import csv
 import hashlib
 import io
-import math
 import operator
 import os
 import re
@@ -51,7 +50,6 @@ import numpy as np
 from .atomic import write_bytes
 from .files import Member, decode_utf8, read_bounded, read_npz
 from .files import one_line as _one_line
-from .files import regular_size as _regular_size
 from .files import where as _where
 
 COLUMNS = ("t", "x", "y", "z", "qx", "qy", "qz", "qw")

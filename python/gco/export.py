@@ -488,7 +488,7 @@ def write_krl(rec, out: Path, krl_motion: str = "SPTP", tolerance_deg: float = K
                  "; $LOAD in the flange frame: the tool alone, and the tool holding the tile "
                  f"({worksite.tile_mass:g} kg)"]
     rows_dat += [f"DECL LOAD GCO_LOAD_{k}={_load(*v)}" for k, v in loads.items()]
-    rows_dat.append(f"; XPk is the trajectory's waypoint at GCO_T[k] s; parts: "
+    rows_dat.append("; XPk is the trajectory's waypoint at GCO_T[k] s; parts: "
                     + ", ".join(f"{p['name']} XP{int(np.searchsorted(kept, p['first'])) + 1}-"
                                 f"XP{int(np.searchsorted(kept, p['last'])) + 1}" for p in parts))
     rows_dat.append(f"DECL REAL GCO_T[{len(kept)}]")
