@@ -60,6 +60,18 @@ target_link_libraries(gco
   PUBLIC Eigen3::Eigen
   PRIVATE gco::orocos_kdl gco::ompl fcl ccd urdfdom::urdfdom_model console_bridge::console_bridge
           $<BUILD_INTERFACE:gco_warnings> $<BUILD_INTERFACE:gco_sanitize>)
+# toml++ (scene files) is private and used header-only (TOML_HEADER_ONLY in worksite_file.cpp,
+# not Debian's shared build): it is needed to build gco, never to link against it.
+find_package(tomlplusplus 3 REQUIRED)
+get_target_property(GCO_TOMLPP_INCLUDE tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(gco SYSTEM PRIVATE $<BUILD_INTERFACE:${GCO_TOMLPP_INCLUDE}>)
+# Where `gco:` names in scene files resolve by default: the install's share/gco (not in a
+# wheel's build, whose prefix is a temporary directory: gco.worksite passes its own assets).
+set(GCO_DATA_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/gco)
+if(NOT DEFINED SKBUILD)
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/cpp/src/worksite_file.cpp PROPERTIES
+    COMPILE_DEFINITIONS GCO_INSTALL_ASSETS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/gco")
+endif()
 
 # ---------------------------------------------------------------- install / export
 include(CMakePackageConfigHelpers)
@@ -69,13 +81,15 @@ install(TARGETS gco EXPORT gcoTargets COMPONENT cpp
 install(DIRECTORY cpp/include/gco DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT cpp)
 install(EXPORT gcoTargets NAMESPACE gco:: DESTINATION ${GCO_CMAKE_DIR} COMPONENT cpp)
 configure_package_config_file(cmake/gcoConfig.cmake.in ${PROJECT_BINARY_DIR}/gcoConfig.cmake
-                              INSTALL_DESTINATION ${GCO_CMAKE_DIR})
+                              INSTALL_DESTINATION ${GCO_CMAKE_DIR}
+                              PATH_VARS GCO_DATA_INSTALL_DIR)
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/gcoConfigVersion.cmake
                                  COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/gcoConfig.cmake ${PROJECT_BINARY_DIR}/gcoConfigVersion.cmake
               cmake/gcoDependencies.cmake
         DESTINATION ${GCO_CMAKE_DIR} COMPONENT cpp)
-install(DIRECTORY assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gco COMPONENT cpp)
+install(DIRECTORY assets/ DESTINATION ${GCO_DATA_INSTALL_DIR} COMPONENT cpp)
+install(DIRECTORY data/demos/ DESTINATION ${GCO_DATA_INSTALL_DIR}/demos COMPONENT cpp)
 
 # ---------------------------------------------------------------- python module
 if(GCO_BUILD_PYTHON)

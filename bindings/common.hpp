@@ -78,5 +78,6 @@ void bind_volume(py::module_& m);
 void bind_planner(py::module_& m);
 void bind_passage(py::module_& m);
 void bind_transfer(py::module_& m);
+void bind_files(py::module_& m);
 
 }  // namespace gco::bindings

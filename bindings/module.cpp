@@ -15,4 +15,5 @@ PYBIND11_MODULE(_core, m) {
   bind_planner(m);
   bind_passage(m);
   bind_transfer(m);  // after the scene and the robot: its signature names both
+  bind_files(m);
 }

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AlignedSet', 'AlignmentReference', 'Collision', 'CriticalOrientations', 'CriticalPolicy', 'Demonstration', 'GeneralizedCylinder', 'IkOptions', 'IkResult', 'IkStatus', 'Method', 'OrientedBox', 'Passage', 'PathIkResult', 'Plan', 'PlanStatus', 'Planner', 'PlannerOptions', 'PreprocessOptions', 'PreprocessReport', 'Preprocessed', 'Reproduction', 'Robot', 'Scene', 'Smoothed', 'Spread', 'StageTimes', 'StartCase', 'StartCheck', 'SweepReport', 'Trajectory', 'TransferOptions', 'TransferResult', 'TransferStatus', 'TubeCollision', 'TubeReport', 'align', 'average_quaternion', 'check_rates', 'component_half_diagonal', 'connect_start', 'critical_orientations', 'dtw', 'fixed_transform', 'insertion_point', 'intersection_volume', 'minimum_roll', 'opening_passage', 'orientation_profile', 'passage_height', 'place_keys', 'plan_transfer', 'preprocess', 'rdp_keypoints', 'remove_idle', 'reproduce', 'resample', 'slice_fits', 'slice_width', 'smooth', 'time_parameterize', 'timed_trajectory', 'translate_to_target', 'volumetric_difference', 'volumetric_threshold']
+__all__: list[str] = ['AlignedSet', 'AlignmentReference', 'Collision', 'CriticalOrientations', 'CriticalPolicy', 'Demonstration', 'DemonstrationRecord', 'GeneralizedCylinder', 'IkOptions', 'IkResult', 'IkStatus', 'Method', 'OrientedBox', 'Passage', 'PathIkResult', 'Plan', 'PlanStatus', 'Planner', 'PlannerOptions', 'PreprocessOptions', 'PreprocessReport', 'Preprocessed', 'Reproduction', 'Robot', 'Scene', 'Smoothed', 'Spread', 'StageTimes', 'StartCase', 'StartCheck', 'SweepReport', 'Trajectory', 'TransferOptions', 'TransferResult', 'TransferStatus', 'TubeCollision', 'TubeReport', 'WorksiteDescription', 'WorksiteFeed', 'WorksiteLimits', 'WorksiteObstacle', 'WorksiteTolerance', 'WorksiteTool', 'align', 'average_quaternion', 'bundle_csv_cell', 'bundle_csv_files', 'check_demonstration_rows', 'check_rates', 'component_half_diagonal', 'connect_start', 'critical_orientations', 'default_assets_dir', 'dtw', 'fixed_transform', 'insertion_point', 'intersection_volume', 'load_demonstration_csv', 'load_demonstration_files', 'load_worksite', 'minimum_roll', 'opening_passage', 'orientation_profile', 'parse_demonstration_csv', 'parse_worksite', 'passage_height', 'place_keys', 'plan_transfer', 'preprocess', 'rdp_keypoints', 'remove_idle', 'reproduce', 'resample', 'slice_fits', 'slice_width', 'smooth', 'time_parameterize', 'timed_trajectory', 'translate_to_target', 'volumetric_difference', 'volumetric_threshold']
 class Demonstration:
     """
     A demonstration: timed tool poses in the world frame.
@@ -2091,6 +2091,221 @@ class TransferResult:
     @property
     def validation_ms(self) -> float:
         ...
+class WorksiteObstacle:
+    """
+    One [[obstacles]] box of a scene file: name, size (m), position (m), rpy (degrees).
+    """
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def rpy(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def size(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+class WorksiteFeed:
+    """
+    [feed] of a scene file: position (m); yaw (degrees), lift, approach, slide, rail (m), each None
+    when the file leaves it out.
+    """
+    @property
+    def approach(self) -> float | None:
+        ...
+    @property
+    def lift(self) -> float | None:
+        ...
+    @property
+    def position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def rail(self) -> float | None:
+        ...
+    @property
+    def slide(self) -> float | None:
+        ...
+    @property
+    def yaw(self) -> float | None:
+        ...
+class WorksiteTool:
+    """
+    [tool] of a scene file, each key None when the file leaves it out.
+    """
+    @property
+    def com(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"] | None:
+        ...
+    @property
+    def grip(self) -> float | None:
+        ...
+    @property
+    def inertia(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"] | None:
+        ...
+    @property
+    def mass(self) -> float | None:
+        ...
+    @property
+    def retract(self) -> float | None:
+        ...
+    @property
+    def settle(self) -> float | None:
+        ...
+    @property
+    def stop(self) -> float | None:
+        ...
+    @property
+    def switch_timeout(self) -> float | None:
+        ...
+    @property
+    def vacuum_output(self) -> int | None:
+        ...
+    @property
+    def vacuum_switch(self) -> int | None:
+        ...
+class WorksiteTolerance:
+    """
+    [tolerance] of a scene file: sigmas in m, tee_twist and grid_rotation in degrees, 0 when left
+    out; seed.
+    """
+    @property
+    def grid_offset(self) -> float:
+        ...
+    @property
+    def grid_rotation(self) -> float:
+        ...
+    @property
+    def plane_height(self) -> float:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+    @property
+    def tee_offset(self) -> float:
+        ...
+    @property
+    def tee_twist(self) -> float:
+        ...
+    @property
+    def tile_size(self) -> float:
+        ...
+class WorksiteDescription:
+    """
+    A validated scene file, its values as the file states them (m, degrees). gco.worksite.Worksite
+    is built from it.
+    """
+    @property
+    def base_link(self) -> str | None:
+        ...
+    @property
+    def base_position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def base_yaw(self) -> float | None:
+        ...
+    @property
+    def cols(self) -> int:
+        ...
+    @property
+    def demonstration_cells(self) -> list[typing.Annotated[list[int], "FixedSize(2)"]]:
+        ...
+    @property
+    def extends(self) -> list[str]:
+        ...
+    @property
+    def feed(self) -> WorksiteFeed | None:
+        ...
+    @property
+    def flange_thickness(self) -> float:
+        ...
+    @property
+    def module(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @property
+    def obstacles(self) -> list[WorksiteObstacle]:
+        ...
+    @property
+    def origin(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @property
+    def path(self) -> str:
+        ...
+    @property
+    def plane_height(self) -> float:
+        ...
+    @property
+    def platform_size(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"] | None:
+        ...
+    @property
+    def rows(self) -> int:
+        ...
+    @property
+    def slab_height(self) -> float:
+        ...
+    @property
+    def slab_thickness(self) -> float:
+        ...
+    @property
+    def target_cells(self) -> list[typing.Annotated[list[int], "FixedSize(2)"]]:
+        ...
+    @property
+    def tee_depth(self) -> float:
+        ...
+    @property
+    def tee_width(self) -> float:
+        ...
+    @property
+    def tile_mass(self) -> float | None:
+        ...
+    @property
+    def tile_size(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def tip_link(self) -> str | None:
+        ...
+    @property
+    def tolerance(self) -> WorksiteTolerance:
+        ...
+    @property
+    def tool(self) -> WorksiteTool | None:
+        ...
+    @property
+    def urdf(self) -> str:
+        ...
+    @property
+    def web_thickness(self) -> float:
+        ...
+class WorksiteLimits:
+    """
+    Bounds of what a scene file may say (gco/worksite.hpp).
+    """
+    max_angle: typing.ClassVar[float] = 360.0
+    max_bytes: typing.ClassVar[int] = 1048576
+    max_extends: typing.ClassVar[int] = 8
+    max_grid_cells: typing.ClassVar[int] = 2500
+    max_grid_side: typing.ClassVar[int] = 200
+    max_length: typing.ClassVar[float] = 1000.0
+    max_mass: typing.ClassVar[float] = 1000.0
+    max_urdf_bytes: typing.ClassVar[int] = 16777216
+    min_length: typing.ClassVar[float] = 1e-06
+class DemonstrationRecord:
+    """
+    One demonstration as its file states it: name, cell ((-1, -1) when its file name has none),
+    frame (the link whose poses these are) and the demonstration.
+    """
+    @property
+    def cell(self) -> typing.Annotated[list[int], "FixedSize(2)"]:
+        ...
+    @property
+    def demonstration(self) -> Demonstration:
+        ...
+    @property
+    def frame(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
 def align(demos: typing.Any, reference: AlignmentReference = AlignmentReference.Medoid, band: typing.SupportsInt | typing.SupportsIndex = -1) -> tuple[AlignedSet, numpy.typing.NDArray[numpy.float64], int]:
     """
     Aligns demonstrations that already have the same length n onto a reference by DTW.
@@ -2123,6 +2338,20 @@ def average_quaternion(q: typing.Any, weights: typing.Any = None) -> numpy.typin
     ------
     ValueError
         Empty set, zero, negative or non-finite weights, zero or non-finite quaternions.
+    """
+def bundle_csv_cell(path: str) -> typing.Annotated[list[int], "FixedSize(2)"]:
+    """
+    The (row, col) in a bundle CSV's name cell_<row>_<col>_<name>.csv; ValueError otherwise.
+    """
+def bundle_csv_files(directory: str) -> list[str]:
+    """
+    A bundle directory's CSVs, sorted by name; ValueError for one without a cell in its name.
+    """
+def check_demonstration_rows(where: str, time: typing.Any, positions: typing.Any, orientations: typing.Any, first_row: typing.SupportsInt | typing.SupportsIndex = 2, lines: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> None:
+    """
+    The checks every demonstration's rows pass (at least 2 samples, finite, within bounds, unit
+    quaternions, increasing time); ValueError naming ``where`` and the row (``lines[i]``, else
+    ``first_row + i``).
     """
 def check_rates(time: typing.Any, positions: typing.Any, velocities: typing.Any, accelerations: typing.Any, velocity_limits: typing.Any, acceleration_limits: typing.Any, tolerance: typing.SupportsFloat | typing.SupportsIndex) -> typing.Any:
     """
@@ -2181,6 +2410,10 @@ def critical_orientations(gc: GeneralizedCylinder, policy: CriticalPolicy = Crit
     CriticalOrientations
         ``indices`` (k,), ``orientations`` (k, 4), ``insertion``.
     """
+def default_assets_dir() -> str:
+    """
+    Where ``gco:`` names resolve for the C++ library: $GCO_ASSETS_DIR, else the install's share/gco.
+    """
 def dtw(a: typing.Any, b: typing.Any, band: typing.SupportsInt | typing.SupportsIndex = -1, angle_scale: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> tuple[float, numpy.typing.NDArray[numpy.int64]]:
     """
     Exact dynamic time warping on positions or poses.
@@ -2229,6 +2462,24 @@ def intersection_volume(a: OrientedBox, b: OrientedBox) -> float:
     Box ``a`` is clipped as a convex polyhedron by the six half-spaces of ``b``; the volume of the
     result follows from the divergence theorem. Touching boxes give 0.
     """
+def load_demonstration_csv(path: str) -> DemonstrationRecord:
+    """
+    Reads one demonstration CSV file; ValueError naming the file and the row.
+    """
+def load_demonstration_files(path: str) -> list[DemonstrationRecord]:
+    """
+    The demonstrations of a bundle directory's cell_R_C_*.csv files (sorted by name), or of one CSV file, as the files state them (frame not converted).
+    """
+def load_worksite(path: str, assets_dir: str = '') -> WorksiteDescription:
+    """
+    Reads and validates a scene TOML file (gco/worksite.hpp): ``extends`` and ``gco:`` names
+    resolved (``assets_dir``: the package's assets; empty: default_assets_dir()).
+    
+    Raises
+    ------
+    ValueError
+        One line, "<file>:<line>: <key>: <what>", for every problem with the file.
+    """
 def minimum_roll(chord: typing.SupportsFloat | typing.SupportsIndex, thickness: typing.SupportsFloat | typing.SupportsIndex, opening: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
     The smallest roll (rad) about a tile's length at which its cross-section spans at most
@@ -2246,6 +2497,16 @@ def orientation_profile(n: typing.SupportsInt | typing.SupportsIndex, start: typ
     (n, 4) orientation per waypoint: slerp between ``start`` at 0, the critical orientations at their
     indices, and ``final`` at n - 1 (quaternions x, y, z, w; consecutive rows share a hemisphere).
     ValueError for n outside [1, 10^6] or critical indices outside [0, n - 1] or not increasing.
+    """
+def parse_demonstration_csv(data: bytes, where: str) -> DemonstrationRecord:
+    """
+    The demonstration in the bytes of a CSV file (gco/demonstration_files.hpp); ValueError naming
+    ``where`` and the row.
+    """
+def parse_worksite(text: str, path: str, assets_dir: str = '', lines: bool = True) -> WorksiteDescription:
+    """
+    load_worksite of TOML text standing for the file at ``path`` (its directory resolves relative
+    paths; messages name ``path``, and its lines when ``lines``).
     """
 def passage_height(length: typing.SupportsFloat | typing.SupportsIndex, thickness: typing.SupportsFloat | typing.SupportsIndex, tee_depth: typing.SupportsFloat | typing.SupportsIndex, tilt: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """

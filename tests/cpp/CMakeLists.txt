@@ -7,7 +7,8 @@ foreach(source ${GCO_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE gco GTest::gtest_main gco_warnings gco_sanitize)
-  target_compile_definitions(${name} PRIVATE GCO_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+  target_compile_definitions(${name} PRIVATE GCO_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
+                                             GCO_DEMOS_DIR="${PROJECT_SOURCE_DIR}/data/demos")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
 # KDL is the reference the Eigen chain is checked against.

@@ -12,3 +12,5 @@
 #include "gco/orientation.hpp"
 #include "gco/planner.hpp"
 #include "gco/transfer.hpp"
+#include "gco/worksite.hpp"
+#include "gco/demonstration_files.hpp"
