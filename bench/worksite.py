@@ -15,7 +15,12 @@ A 1,500-waypoint expert installation path (the scripted expert's keyframe motion
 - one full PyBullet execution: time-parameterized position-controlled playback at 240 Hz,
   contacts recorded every step, release, retreat, 1.5 s settle, volumetric difference.
 
-    PYTHONPATH=python python bench/worksite.py [--runs 7] [--json out.json]
+Loading the files (--load: this part alone): median milliseconds of load_worksite for each
+bundled scene (the core's toml++ reader and checks, then the Worksite), of one demonstration
+CSV, of the bundled directory's 12 CSVs parsed (demos.csv_bundle) and of the directory as
+gco plan loads it (demos.load_demonstrations: the checked NPZ cache).
+
+    PYTHONPATH=python python bench/worksite.py [--runs 7] [--json out.json] [--load]
 """
 
 from __future__ import annotations
@@ -50,11 +55,40 @@ def median_ms(fn, runs: int) -> tuple[float, object]:
     return statistics.median(times), out
 
 
+def load_timings(runs: int) -> dict[str, float]:
+    """Median ms of loading each kind of file the package reads (see the module docstring)."""
+    from gco import demos
+    from gco.paths import data_path
+    from gco.worksite import SCENES_DIR
+
+    bundle = data_path("demos")
+    out = {f"load_worksite {p.name}": median_ms(lambda p=p: load_worksite(p), runs)[0]
+           for p in sorted(SCENES_DIR.glob("*.toml"))}
+    first = sorted(bundle.glob("*.csv"))[0]
+    out[f"load_csv {first.name}"] = median_ms(lambda: demos.load_csv(first), runs)[0]
+    out["csv_bundle data/demos (12 CSVs)"] = median_ms(lambda: demos.csv_bundle(bundle), runs)[0]
+    out["load_demonstrations data/demos"] = median_ms(
+        lambda: demos.load_demonstrations(bundle), runs)[0]
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=7)
     ap.add_argument("--json", default=None)
+    ap.add_argument("--load", action="store_true", help="time loading the files only")
     args = ap.parse_args()
+
+    loads = load_timings(args.runs)
+    print(f"loading files: median of {args.runs} runs, ms ({platform.processor() or platform.machine()}, "
+          f"{os.cpu_count()} CPUs)")
+    for key, ms in loads.items():
+        print(f"  {key:44s} {ms:10.3f}")
+    if args.load:
+        if args.json:
+            Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+            Path(args.json).write_text(json.dumps(loads, indent=2) + "\n")
+        return 0
 
     ws = load_worksite()
     cell = ws.demonstration_cells[0]
@@ -71,7 +105,7 @@ def main() -> int:
     p = world.p
     tiles = [ws.tile_pose_for_tool(x) for x in P]
 
-    res: dict[str, object] = {}
+    res: dict[str, object] = dict(loads)
     res["fcl_sweep_discrete_ms"], rep = median_ms(
         lambda: tile_scene.sweep_poses(P, False, False), args.runs)
     res["fcl_sweep_continuous_ms"], rep_c = median_ms(

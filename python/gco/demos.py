@@ -33,14 +33,12 @@ quaternion, time that does not increase, a corrupt or oversized file. Loaded dem
 
 from __future__ import annotations
 
-import csv
 import hashlib
 import io
 import operator
 import os
 import re
 import zipfile
-from array import array
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -48,7 +46,7 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from .atomic import write_bytes
-from .files import Member, decode_utf8, read_bounded, read_npz
+from .files import Member, read_bounded, read_npz
 from .files import one_line as _one_line
 from .files import where as _where
 
@@ -88,37 +86,10 @@ def _demonstration(time, positions, orientations):
 def _check_rows(where: str, t: np.ndarray, p: np.ndarray, q: np.ndarray, first_row: int = 2,
                 lines: Sequence[int] | None = None) -> None:
     """Row-level validation naming the file row: lines[i] when given (a CSV with blank lines
-    skipped), else first_row + i (CSV: 2)."""
-    n = len(t)
+    skipped), else first_row + i (CSV: 2). The core's gco::check_demonstration_rows."""
+    from ._core import check_demonstration_rows
 
-    def row(i: int) -> int:
-        return int(lines[i]) if lines is not None else first_row + int(i)
-
-    if n < 2:
-        raise ValueError(f"{where}: at least 2 samples needed, got {n}")
-    data = np.column_stack([t, p, q])
-    bad = ~np.isfinite(data)
-    if bad.any():
-        i, j = np.argwhere(bad)[0]
-        raise ValueError(f"{where}: row {row(i)}: column '{COLUMNS[j]}' is not finite "
-                         f"({data[i, j]})")
-    limit = np.array([MAX_TIME] + [MAX_COORDINATE] * 3 + [np.inf] * 4)
-    big = np.abs(data) > limit
-    if big.any():
-        i, j = np.argwhere(big)[0]
-        raise ValueError(f"{where}: row {row(i)}: column '{COLUMNS[j]}' is out of range "
-                         f"({data[i, j]:g}; |value| <= {limit[j]:g})")
-    with np.errstate(over="ignore"):  # a component near 1e308: an infinite norm, refused
-        norms = np.linalg.norm(q, axis=1)
-    off = np.abs(norms - 1.0) > QUATERNION_TOLERANCE
-    if off.any():
-        i = int(np.argmax(off))
-        raise ValueError(f"{where}: row {row(i)}: quaternion norm {norms[i]:.6f} is not 1")
-    dt = np.diff(t)
-    if (dt <= 0).any():
-        i = int(np.argmax(dt <= 0)) + 1
-        raise ValueError(f"{where}: row {row(i)}: time {t[i]} does not increase "
-                         f"(previous {t[i - 1]})")
+    check_demonstration_rows(where, t, p, q, first_row, [] if lines is None else list(lines))
 
 
 def _arrays(demo) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -130,14 +101,8 @@ def _arrays(demo) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 # --- CSV ---------------------------------------------------------------------------------------
-# A number: an optional sign, digits with an optional fraction, an optional exponent, spaces or
-# tabs around it. The fast path: every character of the fields is one of _NUMBER_CHARS and
-# float() accepts the field, which over those characters is exactly this grammar (float's
-# other words, inf, nan, infinity, and its underscores and Unicode digits and spaces are
-# letters outside them); _NUMBER_RE names the first field that is not a number.
-_NUMBER_RE = re.compile(r"[ \t]*[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?[ \t]*")
-_NUMBER_CHARS = b"0123456789eE+-. \t\n"
-_CHUNK = 4096  # rows checked at once
+# Parsed in the core (gco/demonstration_files.hpp: Python's csv module's reading, the decimal
+# grammar, the frame line, the row checks); converted to the tcp here.
 
 
 def csv_text(time, positions, orientations) -> str:
@@ -173,125 +138,26 @@ def load_csv(path: str | Path, urdf: str | Path | None = None):
     return _parse_csv(path, read_bounded(path, MAX_CSV_BYTES, "demonstration CSV"), urdf)
 
 
-def _check_line_lengths(where: str, data: bytes) -> None:
-    """ValueError naming the first line of more than MAX_LINE_BYTES bytes."""
-    if len(data) <= MAX_LINE_BYTES:
-        return
-    ends = np.flatnonzero(np.frombuffer(data, dtype=np.uint8) == 10)
-    lengths = np.diff(ends, prepend=-1, append=len(data)) - 1
-    if lengths.max() > MAX_LINE_BYTES:
-        raise ValueError(f"{where}: line {int(np.argmax(lengths > MAX_LINE_BYTES)) + 1}: longer "
-                         f"than {MAX_LINE_BYTES} bytes")
-
-
 def _parse_csv(path: Path, data: bytes, urdf=None):
     """The demonstration in the bytes of a CSV file (named `path` in errors), its poses
     converted to the tcp from the frame its ``# frame:`` line names (`urdf`'s fixed joints)."""
+    from ._core import parse_demonstration_csv
+
     where = _where(path)
-    _check_line_lengths(where, data)
-    text = decode_utf8(data, path, bom=True)
-    f = io.StringIO(text, newline="")
-    skipped, frame = _frame_line(path, f)
-    reader = csv.reader(f, strict=True)
-    lineno = skipped + 1
+    record = parse_demonstration_csv(data, where)
+    if record.frame == FRAME:
+        return record.demonstration
+    d = record.demonstration
+    t, p, q = np.asarray(d.time), np.asarray(d.positions), np.asarray(d.orientations)
     try:
-        try:
-            header = [h.strip() for h in next(reader)]
-        except StopIteration:
-            raise ValueError(f"{where}: empty file (expected header {','.join(COLUMNS)})") from None
-        lineno = skipped + reader.line_num
-        missing = [c for c in COLUMNS if c not in header]
-        if missing:
-            raise ValueError(f"{where}: line {lineno}: missing column(s) {', '.join(missing)} "
-                             f"(header: {_short(','.join(header), 80)})")
-        twice = [c for c in COLUMNS if header.count(c) > 1]
-        if twice:
-            raise ValueError(f"{where}: line {lineno}: column(s) {', '.join(twice)} appear more "
-                             "than once in the header")
-        width = len(header)
-        idx = [header.index(c) for c in COLUMNS]
-        pick = operator.itemgetter(*idx)
-        values = array("d")
-        lines = array("q")
-        fields: list[str] = []
-        for row in reader:
-            lineno = skipped + reader.line_num
-            if len(row) != width:
-                if not row or (len(row) == 1 and not row[0].strip()):
-                    continue  # a blank line
-                raise ValueError(f"{where}: row {lineno}: {len(row)} fields, expected {width}")
-            fields.extend(pick(row))
-            lines.append(lineno)
-            if len(lines) > MAX_SAMPLES:
-                raise ValueError(f"{where}: more than {MAX_SAMPLES} samples")
-            if len(fields) >= 8 * _CHUNK:
-                _numbers(where, fields, lines, values)
-                fields = []
-        _numbers(where, fields, lines, values)
-    except csv.Error as exc:
-        raise ValueError(f"{where}: row {skipped + reader.line_num}: not CSV "
-                         f"({_one_line(exc)})") from None
-    if not lines:
-        raise ValueError(f"{where}: no samples")
-    data = np.frombuffer(values, dtype=float).reshape(-1, 8).copy()
-    t, p, q = data[:, 0], data[:, 1:4], data[:, 4:8]
-    _check_rows(where, t, p, q, lines=lines)
-    if frame != FRAME:
-        try:
-            p, q = to_tcp(p, q / np.linalg.norm(q, axis=1, keepdims=True), frame_to_tcp(frame, urdf))
-        except ValueError as exc:
-            raise ValueError(f"{where}: line 1: {exc}") from None
+        p, q = to_tcp(p, q / np.linalg.norm(q, axis=1, keepdims=True),
+                      frame_to_tcp(record.frame, urdf))
+    except ValueError as exc:
+        raise ValueError(f"{where}: line 1: {exc}") from None
     try:
         return _demonstration(t, p, q)
     except ValueError as exc:
         raise ValueError(f"{where}: {exc}") from None
-
-
-def _numbers(where: str, fields: list[str], lines: array, values: array) -> None:
-    """Appends the numbers of `fields` (8 per row, the last len(fields) / 8 rows of `lines`) to
-    `values`; ValueError naming the row and column of the first field that is not a decimal
-    literal."""
-    if not fields:
-        return
-    joined = "\n".join(fields)
-    try:
-        ok = (joined.count("\n") == len(fields) - 1
-              and not joined.encode("ascii").translate(None, _NUMBER_CHARS))
-        if ok:
-            values.extend(map(float, fields))
-            return
-    except (UnicodeEncodeError, ValueError):
-        pass
-    first = len(lines) - len(fields) // 8
-    for k, s in enumerate(fields):
-        if _NUMBER_RE.fullmatch(s) is None:
-            if not s.strip():
-                what = "is empty"
-            elif s.strip().lstrip("+-").lower() in ("nan", "inf", "infinity"):
-                what = f"is not finite ({_short(s)})"
-            else:
-                what = f"is not a number ({_short(s)}; a decimal literal such as -1.5e-3)"
-            raise ValueError(f"{where}: row {lines[first + k // 8]}: column "
-                             f"'{COLUMNS[k % 8]}' {what}")
-    raise ValueError(f"{where}: a field is not a number")  # not reached: float() agrees
-
-
-def _frame_line(path: Path, f) -> tuple[int, str]:
-    """Consumes a leading ``# frame: <link>`` line, if any (returns (1, link), else (0, "tcp"),
-    and leaves `f` at the header); ValueError for a line that is not a frame line or names no
-    link."""
-    start = f.tell()
-    line = f.readline()
-    if not line.startswith("#"):
-        f.seek(start)
-        return 0, FRAME
-    key, _, link = line[1:].partition(":")
-    link = link.strip()
-    if key.strip() != "frame" or not _LINK.fullmatch(link):
-        raise ValueError(f"{_where(path)}: line 1: {_short(line[1:].strip(), 60)} is not a frame "
-                         f"line ('# frame: <link>', a link of the robot's URDF fixed to the "
-                         f"{FRAME})")
-    return 1, link
 
 
 _LINK = re.compile(r"[A-Za-z_][A-Za-z0-9_.\-]{0,127}")
@@ -599,32 +465,20 @@ CSV_NAME = re.compile(r"^cell_([0-9]+)_([0-9]+)_.*\.csv$")
 
 
 def _csv_cell(path: Path) -> tuple[int, int]:
-    """The cell in a bundle CSV's name (``cell_<row>_<col>_<name>.csv``); ValueError naming the
-    file when there is none, it is out of range, or the name cannot name a demonstration."""
-    m = CSV_NAME.match(path.name)
-    if m is None:
-        raise ValueError(f"{_where(path)}: a bundle's CSV is named cell_<row>_<col>_<name>.csv "
-                         "(the cell it demonstrates)")
-    problem = _name_problem(path.stem)
-    if problem:
-        raise ValueError(f"{_where(path)}: {problem}")
-    digits = [g.lstrip("0") or "0" for g in m.groups()]
-    if any(len(g) > len(str(MAX_CELL)) or int(g) >= MAX_CELL for g in digits):
-        r, c = (g if len(g) <= 24 else g[:24] + "..." for g in m.groups())
-        raise ValueError(f"{_where(path)}: cell ({r}, {c}) is outside 0 <= row, col < "
-                         f"{MAX_CELL}")
-    return int(digits[0]), int(digits[1])
+    """The cell in a bundle CSV's name (``cell_<row>_<col>_<name>.csv``, the core's
+    gco::bundle_csv_cell); ValueError naming the file when there is none, it is out of range,
+    or the name cannot name a demonstration."""
+    from ._core import bundle_csv_cell
+
+    r, c = bundle_csv_cell(os.fspath(path))
+    return int(r), int(c)
 
 
 def _bundle_csvs(directory: Path) -> list[tuple[Path, tuple[int, int]]]:
-    """A directory's CSVs (sorted by name) with their cells."""
-    try:
-        paths = sorted(directory.glob("*.csv"), key=lambda p: p.name)
-    except OSError as exc:
-        raise ValueError(f"{_where(directory)}: cannot list ({_one_line(exc)})") from None
-    if len(paths) > MAX_DEMOS:
-        raise ValueError(f"{_where(directory)}: {len(paths)} CSVs, more than {MAX_DEMOS}")
-    return [(p, _csv_cell(p)) for p in paths]
+    """A directory's CSVs (sorted by name) with their cells (the core's gco::bundle_csv_files)."""
+    from ._core import bundle_csv_files
+
+    return [(Path(p), _csv_cell(Path(p))) for p in bundle_csv_files(os.fspath(directory))]
 
 
 def _csv_bundle(directory: Path, entries, urdf=None) -> Bundle:

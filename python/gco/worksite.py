@@ -1,9 +1,11 @@
 """The ceiling-tile worksite: one TOML description that both engines consume.
 
 A worksite file (``assets/scenes/*.toml``) describes the suspended-ceiling grid, the slab, the
-tile, the robot on its platform and the obstacles. :func:`load_worksite` validates it strictly
-(unknown keys, non-positive sizes, a tile that cannot rest on the flanges, too few cells: a
-``ValueError`` naming the key) and returns a :class:`Worksite`. :meth:`Worksite.boxes` is the
+tile, the robot on its platform and the obstacles. :func:`load_worksite` has the C++ core read and
+validate it (gco::load_worksite, toml++: unknown keys with the nearest valid one, non-positive
+sizes, a tile that cannot rest on the flanges, too few cells: a ``ValueError`` naming the file,
+the line and the key; ``extends`` and ``gco:`` names, see cpp/include/gco/worksite.hpp) and
+returns a :class:`Worksite`. :meth:`Worksite.boxes` is the
 single list of static bodies that the PyBullet world (:mod:`gco.sim`) and the FCL scene
 (:meth:`Worksite.fcl_scene`) are both built from. Its optional ``[tolerance]`` table says how
 far a real site departs from the drawing (:mod:`gco.asbuilt`); ``boxes(as_built=...)`` builds
@@ -20,13 +22,10 @@ x side along the cell's x side. Cell (row, col) has its centre at
 
 from __future__ import annotations
 
-import difflib
+import json
 import math
+import numbers
 import os
-import re
-import reprlib
-import stat
-import sys
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,13 +33,9 @@ from typing import Any
 
 import numpy as np
 
+from . import _core
 from ._pose import compose, inverse, pose, quat_rpy
-from .asbuilt import TOLERANCE_KEYS, AsBuilt, Tolerance
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
+from .asbuilt import AsBuilt, Tolerance
 
 # Installed wheels carry assets/ inside the package; a source checkout has it at the top.
 _PACKAGE_DIR = Path(__file__).resolve().parent
@@ -51,208 +46,21 @@ DEFAULT_SCENE = SCENES_DIR / "ceiling_t24.toml"
 
 Box = tuple[str, np.ndarray, np.ndarray]  # (name, size (3,), pose (7,))
 
-#: Bounds of the grid in cells (each tee is a collision box: the scene grows with rows + cols,
-#: the per-cell work with rows x cols). 2,500 cells of 0.6 m cover 900 m^2.
-MAX_GRID_SIDE = 200
-MAX_GRID_CELLS = 2500
-#: Bounds of what a scene file may say, checked before anything is built from it. A scene is a
-#: few kB of TOML (the bundled ones 2-5 kB): MAX_SCENE_BYTES is read at most, a larger file is
-#: refused unparsed. Every length and coordinate lies within MAX_LENGTH of the origin (m: a
-#: worksite is a room, a floor at most), every size is at least MIN_LENGTH (m: a micrometre;
-#: zero and negative sizes are refused as such), every angle within MAX_ANGLE degrees, the
-#: tile's mass at most MAX_MASS (kg). The URDF is a regular file of at most MAX_URDF_BYTES.
-MAX_SCENE_BYTES = 1 << 20
-MAX_LENGTH = 1000.0
-MIN_LENGTH = 1e-6
-MAX_ANGLE = 360.0
-MAX_MASS = 1000.0
-MAX_URDF_BYTES = 16 << 20
-#: [tolerance] sigmas: lengths (m) and angles (degrees) at most these; the seed an unsigned
-#: 64-bit integer.
-MAX_TOLERANCE_LENGTH = 0.1
-MAX_TOLERANCE_ANGLE = 10.0
-#: Names (obstacles, URDF links): printable ASCII without spaces or quotes, so that a name is
-#: safe in a message line, a plan file and the review page.
-_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.:/+\-]{0,127}")
-
-_SCHEMA: dict[str, dict[str, str]] = {
-    "grid": {"module": "len_or_vec2len", "rows": "int", "cols": "int", "origin": "vec2coord",
-             "plane_height": "height", "tee_width": "len", "tee_depth": "len",
-             "flange_thickness": "len", "web_thickness": "len"},
-    "slab": {"height": "height", "thickness": "len"},
-    "tile": {"size": "vec3len", "mass": "mass"},
-    "robot": {"urdf": "path", "base_link": "name", "tip_link": "name",
-              "base_position": "vec3coord", "base_yaw": "angle", "platform_size": "vec3len"},
-    "cells": {"demonstration": "cells", "targets": "cells"},
-    # the cycle around the skill (gco.cycle): where the tile is taken, and the tool
-    "feed": {"position": "vec3coord", "yaw": "angle", "lift": "len", "approach": "len",
-             "slide": "len", "rail": "len"},
-    "tool": {"mass": "mass", "com": "vec3coord", "inertia": "vec3len", "vacuum_output": "io",
-             "vacuum_switch": "io", "switch_timeout": "seconds", "grip": "seconds",
-             "settle": "seconds", "retract": "len", "stop": "seconds"},
-}
-#: sections a scene may leave out ([feed]: no cycle; [tool]: gco.cycle.Tool's defaults)
-_OPTIONAL_SECTIONS = ("cells", "feed", "tool")
-_OBSTACLE_SCHEMA = {"name": "name", "size": "vec3len", "position": "vec3coord",
-                    "rpy": "vec3angle"}
-_OPTIONAL = {("robot", "platform_size"), ("cells", "demonstration"), ("cells", "targets"),
-             ("tile", "mass"), ("robot", "base_link"), ("robot", "tip_link"),
-             ("robot", "base_yaw"), *(("feed", k) for k in ("yaw", "lift", "approach", "slide", "rail")),
-             *(("tool", k) for k in _SCHEMA["tool"])}
-_TOLERANCE_ANGLES = ("tee_twist", "grid_rotation")
-_SECTIONS = (*_SCHEMA, "obstacles", "tolerance")
-
-_REPR = reprlib.Repr()
-_REPR.maxlevel, _REPR.maxlist, _REPR.maxdict = 3, 4, 4
-_REPR.maxstring = _REPR.maxlong = _REPR.maxother = 40
+#: The core's bounds of a scene file (gco::WorksiteLimits): MAX_SCENE_BYTES read at most, the
+#: grid at most MAX_GRID_SIDE cells a side and MAX_GRID_CELLS in all, every length within
+#: MAX_LENGTH m of the origin.
+_LIMITS = _core.WorksiteLimits
+MAX_SCENE_BYTES = _LIMITS.max_bytes
+MAX_GRID_SIDE = _LIMITS.max_grid_side
+MAX_GRID_CELLS = _LIMITS.max_grid_cells
+MAX_LENGTH = _LIMITS.max_length
 
 
-def _show(value: Any) -> str:
-    """A value for a message: short, one line, never a failure of its own."""
-    try:
-        return _REPR.repr(value)
-    except Exception:  # noqa: BLE001 - a message must not fail
-        return f"<{type(value).__name__}>"
-
-
-class _Problem(ValueError):
-    """A bad scene, and where: (table, key, index of an [[obstacles]] table)."""
-
-    def __init__(self, message: str, table: str | None = None, key: str | None = None,
-                 index: int | None = None):
-        super().__init__(message)
-        self.table, self.key, self.index = table, key, index
-
-
-def _dotted(table: str | None, key: str, index: int | None) -> str:
-    head = table if index is None else f"{table}[{index}]"
-    return key if head is None else f"{head}.{key}"
-
-
-def _num(key: str, v: Any, lo: float, hi: float, unit: str, where) -> float:
-    if v.__class__ is not float and (isinstance(v, bool) or not isinstance(v, (int, float))):
-        raise _Problem(f"{key}: expected a number, got {_show(v)} ({type(v).__name__})", *where)
-    if not lo <= v <= hi:  # before float(): a huge TOML integer does not fit a float
-        if isinstance(v, float) and not math.isfinite(v):
-            raise _Problem(f"{key}: expected a finite number, got {v}", *where)
-        raise _Problem(f"{key}: {_show(v)} is outside [{lo:g}, {hi:g}]{unit}", *where)
-    return float(v)
-
-
-def _length(key: str, v: Any, where) -> float:
-    x = _num(key, v, -math.inf, MAX_LENGTH, " m", where)
-    if x < MIN_LENGTH:
-        raise _Problem(f"{key}: must be > 0, got {_show(v)}" if x <= 0 else
-                       f"{key}: {_show(v)} m is smaller than {MIN_LENGTH:g} m", *where)
-    return x
-
-
-def _vector(key: str, v: Any, n: int, item, where) -> np.ndarray:
-    if not isinstance(v, list) or len(v) != n:
-        raise _Problem(f"{key}: expected a list of {n} numbers, got {_show(v)}", *where)
-    return np.array([item(key, x, where) for x in v])
-
-
-def _coord(key: str, v: Any, where) -> float:
-    return _num(key, v, -MAX_LENGTH, MAX_LENGTH, " m", where)
-
-
-def _angle(key: str, v: Any, where) -> float:
-    return _num(key, v, -MAX_ANGLE, MAX_ANGLE, " degrees", where)
-
-
-def _check_value(key: str, kind: str, value: Any, where=(None, None, None)) -> Any:
-    """`value` of scene key `key` (its dotted name) checked against `kind`; a _Problem naming
-    the key, located by `where` = (table, key, index)."""
-    def fail(what: str):
-        raise _Problem(f"{key}: {what}", *where)
-
-    if kind == "coord":
-        return _coord(key, value, where)
-    if kind == "height":  # above the floor (z = 0)
-        v = _coord(key, value, where)
-        if v <= 0:
-            fail(f"must be above the floor (> 0), got {_show(value)}")
-        return v
-    if kind == "len":
-        return _length(key, value, where)
-    if kind == "angle":
-        return _angle(key, value, where)
-    if kind == "mass":
-        v = _num(key, value, -math.inf, MAX_MASS, " kg", where)
-        if v <= 0:
-            fail(f"must be > 0, got {_show(value)}")
-        return v
-    if kind == "seconds":
-        return _num(key, value, 0.0, 60.0, " s", where)
-    if kind == "io":  # a controller's digital input or output number
-        if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 4096:
-            fail(f"expected an I/O number in [1, 4096], got {_show(value)}")
-        return value
-    if kind == "int":
-        if isinstance(value, bool) or not isinstance(value, int):
-            fail(f"expected an integer, got {_show(value)} ({type(value).__name__})")
-        return value
-    if kind == "name":
-        if not isinstance(value, str) or not _NAME.fullmatch(value):
-            fail(f"expected a name of 1-128 letters, digits and _.:/+- (starting with a letter, "
-                 f"a digit or _), got {_show(value)}")
-        return value
-    if kind == "path":
-        if (not isinstance(value, str) or not value or len(value) > 4096
-                or not value.isprintable()):
-            fail(f"expected a file path (a non-empty printable string), got {_show(value)}")
-        return value
-    if kind == "len_or_vec2len":  # one number (square cells) or [x, y]
-        if isinstance(value, list):
-            return _vector(key, value, 2, _length, where)
-        v = _length(key, value, where)
-        return np.array([v, v])
-    if kind == "vec2coord":
-        return _vector(key, value, 2, _coord, where)
-    if kind == "vec3coord":
-        return _vector(key, value, 3, _coord, where)
-    if kind == "vec3len":
-        return _vector(key, value, 3, _length, where)
-    if kind == "vec3angle":
-        return _vector(key, value, 3, _angle, where)
-    if kind == "cells":
-        if not isinstance(value, list):
-            fail(f"expected a list of [row, col], got {_show(value)}")
-        out: list[tuple[int, int]] = []
-        for item in value:
-            if (not isinstance(item, list) or len(item) != 2
-                    or any(v.__class__ is not int for v in item)):  # bool is no int here
-                fail(f"expected [row, col] integers, got {_show(item)}")
-            out.append((item[0], item[1]))
-        if len(set(out)) < len(out):
-            twice = next(c for k, c in enumerate(out) if c in out[:k])
-            fail(f"cell {_show(twice)} is listed twice")
-        return out
-    raise AssertionError(kind)
-
-
-def _unknown(key: Any, table: str | None, valid, index: int | None = None) -> _Problem:
-    """An unknown key, with the nearest valid one."""
-    name = _dotted(table, str(key), index)
-    where = "at the top level" if table is None else f"in [{table}]"
-    msg = f"unknown key {_show(name)} {where}"
-    near = (difflib.get_close_matches(str(key), list(valid), n=1, cutoff=0.6)
-            if len(str(key)) <= 128 else [])
-    if near:
-        msg += f"; did you mean {near[0]!r}?"
-    elif table is None:
-        owner = [s for s, f in _SCHEMA.items() if key in f]
-        if owner:
-            msg += f"; it is a key of [{owner[0]}]"
-    if not near:
-        msg += f" (expected one of {', '.join(sorted(valid))})"
-    return _Problem(msg, table if table is not None else str(key),
-                    None if table is None else str(key), index)
-
-
-#: Name prefixes of the grid's boxes (boxes() names every tee flange and web so).
-GRID_PREFIXES = ("main_tee_", "cross_tee_")
+#: Name prefixes of the grid's boxes (boxes() names every tee flange and web so; a room's
+#: perimeter wall angle, gco.room, is part of the grid).
+GRID_PREFIXES = ("main_tee_", "cross_tee_", "wall_angle_")
+#: A room's walls, columns and installed tiles (gco.room): structure, as exact as the grid.
+ROOM_STRUCTURE_PREFIXES = ("wall_", "column_", "installed_")
 SLAB = "slab"
 #: Margin (m) around building-services obstacles when a plan is validated for approval, and
 #: for the obstacle-aware expert alike: FCL's exact boxes against PyBullet's contacts (which
@@ -269,8 +77,9 @@ def is_grid(name: str) -> bool:
 
 
 def is_structure(name: str) -> bool:
-    """True for the grid and the slab, False for building-services obstacles."""
-    return is_grid(name) or name == SLAB
+    """True for the grid, the slab and a room's walls, columns and installed tiles; False for
+    building-services obstacles (ducts, pipes, fixtures), which plans keep a clearance from."""
+    return is_grid(name) or name == SLAB or name.startswith(ROOM_STRUCTURE_PREFIXES)
 
 
 def nearest_in_bearing_and_reach(base_xy, target_xy, candidates_xy) -> tuple[int, float, float, float]:
@@ -356,6 +165,9 @@ class Worksite:
     #: [feed] and [tool]: the cycle around the skill (gco.cycle); no feed, no cycle
     feed: Any = None
     tool: Any = None
+    #: Cells whose tile is not centred in the cell (a room's cut border tiles, gco.room):
+    #: (row, col) -> (x, y) of the tile's centre; the tile then has `tile_size`.
+    seats: dict = field(default_factory=dict)
 
     # --- derived geometry -------------------------------------------------------------------
     @property
@@ -405,6 +217,7 @@ class Worksite:
     def cell_target(self, row: int, col: int) -> tuple[np.ndarray, np.ndarray]:
         """The seated tile pose in cell (row, col) and the tcp pose that holds it there."""
         c = self.cell_center(row, col)
+        c = self.seats.get((row, col), c)
         tile = pose([c[0], c[1], self.seated_height + float(self.tile_size[2]) / 2.0])
         return tile, self.tool_pose_for_tile(tile)
 
@@ -557,46 +370,62 @@ class Worksite:
 def load_worksite(path: str | Path | None = None) -> Worksite:
     """Reads and validates a worksite TOML file (default: assets/scenes/ceiling_t24.toml).
 
-    Every problem is one ValueError whose one-line message names the file, the line where it
-    can be found and the key: a file that is missing, not a regular file, unreadable, larger
-    than MAX_SCENE_BYTES, not UTF-8 or not TOML (nested too deeply included); unknown keys
-    (with the nearest valid one), missing keys, wrong types (a boolean or a string for a
-    number, a float for an integer), non-finite numbers, non-positive sizes, values beyond
-    the bounds above; a tile that does not rest on the flanges between the webs, fewer than
-    5 x 5 cells or more than MAX_GRID_SIDE / MAX_GRID_CELLS, cells outside the grid or listed
-    twice, a slab too low for a tile to tilt under it, a URDF that is not a readable regular
-    file; and any warning raised while the scene is validated."""
+    The C++ core reads it (gco::load_worksite): every problem is one ValueError whose one-line
+    message names the file, the line where it can be found and the key: a file that is
+    missing, not a regular file, unreadable, larger than MAX_SCENE_BYTES, not UTF-8 or not TOML
+    (nested too deeply, an integer beyond 64 bits included); unknown keys (with the nearest
+    valid one), missing keys, wrong types (a boolean or a string for a number, a float for an
+    integer), non-finite numbers, non-positive sizes, values beyond the core's bounds; a tile
+    that does not rest on the flanges between the webs, fewer than 5 x 5 cells or more than
+    MAX_GRID_SIDE / MAX_GRID_CELLS, cells outside the grid or listed twice, a slab too low for
+    a tile to tilt under it, a URDF that is not a readable regular file, an ``extends`` cycle;
+    and any warning raised while the worksite is built. ``gco:<name>`` (robot.urdf, extends)
+    names a file of the package's assets (ASSETS_DIR)."""
     path = Path(path) if path is not None else DEFAULT_SCENE
-    where = _shown_path(path)
-    try:
-        if not path.is_file():
-            if path.exists():
-                raise ValueError(f"{where}: not a regular file (a directory, a device or a "
-                                 "pipe): not a scene file")
-            raise ValueError(f"worksite file not found: {where}")
-        with open(path, "rb") as f:
-            data = f.read(MAX_SCENE_BYTES + 1)
-    except OSError as exc:  # e.g. EIO from /proc/self/mem, ENAMETOOLONG
-        raise ValueError(f"{where}: cannot read ({exc.strerror or exc})") from None
-    if len(data) > MAX_SCENE_BYTES:
-        raise ValueError(f"{where}: larger than {MAX_SCENE_BYTES} bytes: not a scene file")
-    from .files import decode_utf8
+    return _worksite(_core.load_worksite(os.fspath(path), str(ASSETS_DIR)), path)
 
-    text = decode_utf8(data, path)
+
+def parse_worksite(raw: dict, path: str | Path) -> Worksite:
+    """A scene a program made as a table (gco.room: a room's scene from its base scene)
+    validated by the core as the file at `path` would be (its relative paths resolve from
+    `path`'s directory); the messages name `path`, without a line (the table has none)."""
+    path = Path(path)
     try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        m = re.search(r"\(at line (\d+), column \d+\)", str(exc))
-        line = f":{m.group(1)}" if m else ""
-        raise ValueError(f"{where}{line}: not valid TOML: {_one_line(str(exc))}") from None
-    except RecursionError:
-        raise ValueError(f"{where}: not valid TOML: nested too deeply") from None
-    except (ValueError, MemoryError) as exc:  # e.g. an integer of more than 4,300 digits
-        said = str(exc)
-        if "integer string conversion" in said:
-            said = f"an integer of more than {sys.get_int_max_str_digits()} digits"
-        raise ValueError(f"{where}: not valid TOML: {_one_line(said)}") from None
-    return parse_worksite(raw, path, text)
+        text = "".join(f"{_toml_key(k)} = {_toml_value(v)}\n" for k, v in raw.items())
+    except (TypeError, ValueError, RecursionError) as exc:
+        raise ValueError(f"{_shown_path(path)}: not a scene table ({_one_line(str(exc))})") from None
+    return _worksite(_core.parse_worksite(text, os.fspath(path), str(ASSETS_DIR), False), path)
+
+
+def _toml_key(key: Any) -> str:
+    return _toml_string(str(key))
+
+
+def _toml_string(s: str) -> str:
+    # JSON's escapes are TOML's basic-string escapes; TOML also wants DEL escaped
+    return json.dumps(s, ensure_ascii=False).replace("\x7f", "\\u007f")
+
+
+def _toml_value(v: Any) -> str:
+    """`v` (what tomllib returns, or numpy values) as an inline TOML value."""
+    if isinstance(v, (bool, np.bool_)):
+        return "true" if v else "false"
+    if isinstance(v, numbers.Integral):
+        return str(int(v))
+    if isinstance(v, numbers.Real):
+        v = float(v)
+        return repr(v) if math.isfinite(v) else "nan" if v != v else "inf" if v > 0 else "-inf"
+    if isinstance(v, str):
+        return _toml_string(v)
+    if isinstance(v, np.ndarray):
+        return _toml_value(v.tolist())
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{_toml_key(k)} = {_toml_value(x)}" for k, x in v.items()) + "}"
+    if hasattr(v, "isoformat"):  # tomllib's dates and times
+        return v.isoformat()
+    raise TypeError(f"a {type(v).__name__} is no TOML value")
 
 
 def _shown_path(path: Path) -> str:
@@ -608,272 +437,52 @@ def _one_line(text: str) -> str:
     return " ".join(text.split()) if not text.isprintable() else text
 
 
-def _line_of(text: str | None, table: str | None, key: str | None,
-             index: int | None = None) -> int | None:
-    """The line (1-based) of `key` in [table] (the index-th [[table]]), of the table's header
-    when `key` is None, else of the first line that assigns `key` anywhere; None if not found.
-    A search of the text, not a TOML parser: good enough to point at a line."""
-    if not text or table is None or len(table) > 128:
-        return None
-    if key is not None and len(key) > 128:  # no key is that long: its table's line will do
-        key = None
-    header = re.compile(r"\s*\[(\[)?\s*([A-Za-z0-9_\-.\"' ]+?)\s*\]\]?\s*(#.*)?")
-    assign = None if key is None else re.compile(
-        rf"""\s*(["']?){re.escape(key)}\1\s*=""")
-    anywhere = None if key is None else re.compile(
-        rf"""(^|[\s.{{,])(["']?){re.escape(key)}\2\s*=""")
-    seen: dict[str, int] = {}
-    inside, found_header, fallback = False, None, None
-    lines = text.split("\n")  # as TOML (and tomllib's line numbers) count lines
-    for n, line in enumerate(lines, 1):
-        line = line.removesuffix("\r")
-        m = header.fullmatch(line)
-        if m:
-            name = re.sub(r"""\s*\.\s*""", ".", m.group(2)).replace('"', "").replace("'", "")
-            k = seen[name] = seen.get(name, -1) + 1
-            inside = name == table and k == (index or 0)
-            if inside and found_header is None:
-                found_header = n
-                if key is None:
-                    return n
-            continue
-        if anywhere is not None and fallback is None and anywhere.search(line):
-            fallback = n
-        if inside and assign is not None and assign.match(line):
-            return n
-    if key is None:  # a top-level key, not a table: `table = ...`
-        top = re.compile(rf"""\s*(["']?){re.escape(table)}\1\s*[=.]""")
-        for n, line in enumerate(lines, 1):
-            if top.match(line):
-                return n
-        return None
-    return fallback if fallback is not None else found_header
-
-
-def parse_worksite(raw: dict, path: Path, text: str | None = None) -> Worksite:
-    """Validates an already-parsed TOML table (see load_worksite); `text`, the file's text,
-    lets a message name the line. Every problem is a one-line ValueError naming the file."""
-    path = Path(path)
+def _worksite(d, path: Path) -> Worksite:
+    """The Worksite of the core's description `d` of the scene file `path`: one ValueError
+    naming the file for anything that goes wrong while it is built (a warning included)."""
     where = _shown_path(path)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error")
-            return _parse(raw, path)
-    except _Problem as exc:
-        line = _line_of(text, exc.table, exc.key, exc.index)
-        raise ValueError(f"{where}{'' if line is None else f':{line}'}: "
-                         f"{_one_line(str(exc))}") from None
+            return _build(d, path)
     except Warning as exc:  # numpy or anything else warned: a scene that is not what it seems
         raise ValueError(f"{where}: {type(exc).__name__} while validating the scene: "
                          f"{_one_line(str(exc))}") from None
     except ValueError as exc:
         raise ValueError(f"{where}: {_one_line(str(exc))}") from None
-    except (TypeError, ArithmeticError, RecursionError, MemoryError, KeyError, IndexError,
-            AttributeError) as exc:  # a case the checks above missed: still one clean line
-        raise ValueError(f"{where}: cannot validate the scene ({type(exc).__name__}: "
-                         f"{_one_line(str(exc))})") from None
 
 
-def _check_keys(table: dict, name: str, valid, index: int | None = None) -> None:
-    for key in table:
-        if key not in valid:
-            raise _unknown(key, name, valid, index)
-
-
-def _parse(raw: dict, path: Path) -> Worksite:
-    if not isinstance(raw, dict):
-        raise _Problem("expected a TOML document")
-    for key in raw:
-        if key not in _SECTIONS:
-            raise _unknown(key, None, _SECTIONS)
-    v: dict[str, dict[str, Any]] = {}
-    for section, fields in _SCHEMA.items():
-        table = raw.get(section)
-        if table is None:
-            if section in _OPTIONAL_SECTIONS:
-                v[section] = None
-                continue
-            else:
-                raise _Problem(f"missing section '[{section}]'")
-        if not isinstance(table, dict):
-            raise _Problem(f"'{section}' must be a table, got {_show(table)}", section)
-        _check_keys(table, section, fields)
-        v[section] = {}
-        for key, kind in fields.items():
-            if key not in table:
-                if (section, key) in _OPTIONAL:
-                    continue
-                raise _Problem(f"missing key '{section}.{key}'", section)
-            v[section][key] = _check_value(f"{section}.{key}", kind, table[key],
-                                           (section, key, None))
-
-    def fail(table: str, key: str, what: str):
-        raise _Problem(f"{table}.{key}: {what}", table, key)
-
-    g, t = v["grid"], v["tile"]
-    for key in ("rows", "cols"):
-        if not 5 <= g[key] <= MAX_GRID_SIDE:
-            fail("grid", key, f"must be in [5, {MAX_GRID_SIDE}] cells, got {_show(g[key])}")
-    if g["rows"] * g["cols"] > MAX_GRID_CELLS:
-        fail("grid", "cols", f"rows x cols must be at most {MAX_GRID_CELLS} cells, got "
-             f"{g['rows']} x {g['cols']}")
-    module = g["module"]
-    far = np.abs(g["origin"]) + np.array([g["cols"], g["rows"]]) * module
-    if far.max() > MAX_LENGTH:
-        fail("grid", "module", f"the grid reaches {far.max():g} m from the origin, beyond "
-             f"{MAX_LENGTH:g} m")
-    if g["tee_width"] >= module.min():
-        fail("grid", "tee_width", "must be smaller than grid.module")
-    if g["flange_thickness"] >= g["tee_depth"]:
-        fail("grid", "flange_thickness", "must be smaller than grid.tee_depth")
-    if g["web_thickness"] >= g["tee_width"]:
-        fail("grid", "web_thickness", "must be smaller than grid.tee_width")
-    size = t["size"]
-    for axis, name in ((0, "x"), (1, "y")):  # the tile's x side lies along the cell's x side
-        side, m = float(size[axis]), float(module[axis])
-        if side > m:
-            fail("tile", "size", f"{side} ({name}) is larger than the module {m} ({name})")
-        between_webs = m - g["web_thickness"]
-        if side >= between_webs:
-            fail("tile", "size", f"{side} ({name}) does not fit between the webs "
-                 f"({between_webs:.4f} apart)")
-        opening = m - g["tee_width"]
-        if side <= opening:
-            fail("tile", "size", f"{side} ({name}) is not larger than the opening "
-                 f"{opening:.4f}: it would fall through instead of resting on the flanges")
-    if size[2] >= g["tee_depth"] * 4:
-        fail("tile", "size", f"thickness {size[2]} implausible for the tee depth")
-    slab = v["slab"]
-    if slab["height"] <= g["plane_height"] + g["tee_depth"] + min(size[0], size[1]) / 2:
-        fail("slab", "height", "the plenum is too shallow to tilt a tile above the grid")
-
-    r = v["robot"]
-    urdf = _urdf_file(path, r["urdf"])
-    base_pose = pose(r["base_position"], quat_rpy(0.0, 0.0, math.radians(r.get("base_yaw", 0.0))))
-    if r["base_position"][2] >= g["plane_height"]:
-        fail("robot", "base_position", "the base must be under the grid plane")
-
-    cells = v["cells"] or {}
-    for key in ("demonstration", "targets"):
-        for row, col in cells.get(key, []):
-            if not (0 <= row < g["rows"] and 0 <= col < g["cols"]):
-                fail("cells", key, f"cell ({_show(row)}, {_show(col)}) outside the "
-                     f"{g['rows']} x {g['cols']} grid")
-    overlap = set(cells.get("demonstration", [])) & set(cells.get("targets", []))
-    if overlap:
-        fail("cells", "targets", f"{sorted(overlap)} are also demonstration cells")
-
-    obstacles: list[Box] = []
-    raw_obs = raw.get("obstacles", [])
-    if not isinstance(raw_obs, list):
-        raise _Problem(f"obstacles: expected an array of tables ([[obstacles]]), got "
-                       f"{_show(raw_obs)}", "obstacles")
-    names: set[str] = set()
-    for i, ob in enumerate(raw_obs):
-        if not isinstance(ob, dict):
-            raise _Problem(f"obstacles[{i}]: expected a table, got {_show(ob)}", "obstacles",
-                           None, i)
-        _check_keys(ob, "obstacles", _OBSTACLE_SCHEMA, i)
-        vals: dict[str, Any] = {}
-        for key, kind in _OBSTACLE_SCHEMA.items():
-            if key not in ob:
-                if key == "rpy":
-                    vals[key] = np.zeros(3)
-                    continue
-                raise _Problem(f"missing key 'obstacles[{i}].{key}'", "obstacles", None, i)
-            vals[key] = _check_value(f"obstacles[{i}].{key}", kind, ob[key], ("obstacles", key, i))
-        if vals["name"] in names or is_structure(vals["name"]) or vals["name"] == "tile" \
-                or vals["name"].startswith("feed_"):
-            by = "" if vals["name"] in names else " (by the grid, the slab, the tile or the feed)"
-            raise _Problem(f"obstacles[{i}].name: '{vals['name']}' is already used{by}",
-                           "obstacles", "name", i)
-        names.add(vals["name"])
-        rpy = np.radians(vals["rpy"])
-        obstacles.append((vals["name"], vals["size"], pose(vals["position"], quat_rpy(*rpy))))
-
-    raw_tol = raw.get("tolerance", {})
-    if not isinstance(raw_tol, dict):
-        raise _Problem(f"'tolerance' must be a table, got {_show(raw_tol)}", "tolerance")
-    tolerance = Tolerance.from_table(_check_tolerance(raw_tol))
-
+def _build(d, path: Path) -> Worksite:
     from .cycle import Feed, Tool
 
+    base_pose = pose(d.base_position, quat_rpy(0.0, 0.0, math.radians(
+        d.base_yaw if d.base_yaw is not None else 0.0)))
+    obstacles: list[Box] = []
+    for ob in d.obstacles:
+        rpy = np.radians(ob.rpy)
+        obstacles.append((ob.name, ob.size, pose(ob.position, quat_rpy(*rpy))))
+    t = d.tolerance
+    tolerance = Tolerance.from_table({k: getattr(t, k) for k in (
+        "tee_offset", "tee_twist", "grid_offset", "grid_rotation", "plane_height", "tile_size",
+        "seed")})
     feed = None
-    if v["feed"] is not None:
-        f = v["feed"]
-        if f["position"][2] < 0.05:
-            fail("feed", "position", "the grip must be at least 0.05 m above the robot's base "
-                 f"(its post stands on the platform), got z = {f['position'][2]:g}")
-        feed = Feed(position=f["position"], yaw=math.radians(f.get("yaw", 0.0)),
-                    **{k: f[k] for k in ("lift", "approach", "slide", "rail") if k in f})
-    tool = Tool(**{k: w for k, w in (v["tool"] or {}).items()})
-
+    if d.feed is not None:
+        f = d.feed
+        feed = Feed(position=f.position, yaw=math.radians(f.yaw if f.yaw is not None else 0.0),
+                    **{k: getattr(f, k) for k in ("lift", "approach", "slide", "rail")
+                       if getattr(f, k) is not None})
+    tool = Tool(**{k: getattr(d.tool, k) for k in (
+        "mass", "com", "inertia", "vacuum_output", "vacuum_switch", "switch_timeout", "grip",
+        "settle", "retract", "stop") if d.tool is not None and getattr(d.tool, k) is not None})
     return Worksite(
-        path=path.resolve(), module=module, rows=g["rows"], cols=g["cols"],
-        origin=g["origin"], plane_height=g["plane_height"], tee_width=g["tee_width"],
-        tee_depth=g["tee_depth"], flange_thickness=g["flange_thickness"],
-        web_thickness=g["web_thickness"], slab_height=slab["height"],
-        slab_thickness=slab["thickness"], tile_size=size, tile_mass=t.get("mass", 1.6),
-        urdf=urdf, base_link=r.get("base_link", "base_link"), tip_link=r.get("tip_link", "tcp"),
-        base_pose=base_pose, platform_size=r.get("platform_size"),
-        demonstration_cells=cells.get("demonstration", []), target_cells=cells.get("targets", []),
+        path=path.resolve(), module=d.module, rows=d.rows, cols=d.cols, origin=d.origin,
+        plane_height=d.plane_height, tee_width=d.tee_width, tee_depth=d.tee_depth,
+        flange_thickness=d.flange_thickness, web_thickness=d.web_thickness,
+        slab_height=d.slab_height, slab_thickness=d.slab_thickness, tile_size=d.tile_size,
+        tile_mass=d.tile_mass if d.tile_mass is not None else 1.6, urdf=Path(d.urdf),
+        base_link=d.base_link or "base_link", tip_link=d.tip_link or "tcp",
+        base_pose=base_pose, platform_size=d.platform_size,
+        demonstration_cells=[tuple(c) for c in d.demonstration_cells],
+        target_cells=[tuple(c) for c in d.target_cells],
         obstacles=obstacles, tolerance=tolerance, feed=feed, tool=tool,
     )
-
-
-def _check_tolerance(table: dict) -> dict:
-    """The [tolerance] table checked key by key (gco.asbuilt.Tolerance.from_table converts)."""
-    valid = (*TOLERANCE_KEYS, "seed")
-    _check_keys(table, "tolerance", valid)
-    for key in TOLERANCE_KEYS:
-        if key in table:
-            angle = key in _TOLERANCE_ANGLES  # a sigma: >= 0
-            _num(f"tolerance.{key}", table[key], 0.0,
-                 MAX_TOLERANCE_ANGLE if angle else MAX_TOLERANCE_LENGTH,
-                 " degrees" if angle else " m", ("tolerance", key, None))
-    seed = table.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**64:
-        raise _Problem(f"tolerance.seed: expected an integer in [0, 2^64), got {_show(seed)}",
-                       "tolerance", "seed")
-    return table
-
-
-def _urdf_file(scene: Path, text: str) -> Path:
-    """robot.urdf (relative to the scene file) as a readable regular file that holds a
-    <robot>; a _Problem otherwise."""
-    def fail(what: str):
-        raise _Problem(f"robot.urdf: {what}", "robot", "urdf")
-
-    try:
-        urdf = (scene.parent / text).resolve()
-        shown = _shown_path(urdf)
-        try:
-            st = os.stat(urdf)
-        except FileNotFoundError:
-            fail(f"file not found: {shown}")
-        if stat.S_ISDIR(st.st_mode):
-            fail(f"{shown} is a directory, not a URDF file")
-        if not stat.S_ISREG(st.st_mode):
-            fail(f"{shown} is not a regular file (a device, a pipe or a socket)")
-        if st.st_size > MAX_URDF_BYTES:
-            fail(f"{shown} is larger than {MAX_URDF_BYTES} bytes: not a URDF")
-        seen = (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
-        if _URDF_SEEN.get(urdf) == seen:  # read and found a URDF before, unchanged since
-            return urdf
-        with open(urdf, "rb") as f:
-            head = f.read(1 << 16)  # the root element is near the top
-    except (OSError, RuntimeError, ValueError) as exc:  # ENAMETOOLONG, a symlink loop, ...
-        if isinstance(exc, _Problem):
-            raise
-        fail(f"cannot read {_show(text)} ({getattr(exc, 'strerror', None) or exc})")
-    if b"<robot" not in head:
-        fail(f"{shown} is not a URDF (no <robot> element)")
-    if len(_URDF_SEEN) > 64:
-        _URDF_SEEN.clear()
-    _URDF_SEEN[urdf] = seen
-    return urdf
-
-
-#: URDF files found readable and holding a <robot>, by (device, inode, size, mtime): a file
-#: seen unchanged is not read again.
-_URDF_SEEN: dict[Path, tuple] = {}

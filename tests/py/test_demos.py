@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -220,20 +221,20 @@ def test_decimal_literals_read_as_float_reads_them(tmp_path, field):
     assert got == float(field.strip()) and np.signbit(got) == np.signbit(float(field.strip()))
 
 
-def test_the_fast_number_check_is_the_strict_grammar():
-    """_numbers' fast path (characters, then float()) accepts exactly what _NUMBER_RE does."""
-    from array import array
-
+def test_the_number_check_is_the_strict_grammar(tmp_path):
+    """The core's reading of a field accepts exactly the documented decimal literals (a
+    grammar stated here), and reads them as float() does."""
+    grammar = re.compile(r"[ \t]*[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?[ \t]*")
     rng = np.random.default_rng(26)
     alphabet = list("0123456789eE+-. \t") + ["_", "x", "n", "i", "\u0661", "\u00a0"]
+    path = tmp_path / "f.csv"
     for _ in range(3000):
         s = "".join(rng.choice(alphabet, size=rng.integers(0, 6)))
-        fields = ["0"] * 8
-        fields[3] = s
-        ok = demos._NUMBER_RE.fullmatch(s) is not None
+        path.write_text(f"{HEADER}0,0,0,{s},0,0,0,1\n1,0,0,0,0,0,0,1\n")
+        ok = grammar.fullmatch(s) is not None and abs(float(s)) <= 1e12
         try:
-            demos._numbers("f", fields, array("q", [2]), array("d"))
-            assert ok, repr(s)
+            got = demos.load_csv(path).positions[0][2]
+            assert ok and got == float(s), repr(s)
         except ValueError:
             assert not ok, repr(s)
 

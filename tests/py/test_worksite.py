@@ -178,9 +178,11 @@ def test_bounded_resources_before_parsing(tmp_path):
     path.write_bytes(text.encode() + b"# caf\xe9\n")
     assert f"{path}: line {text.count(chr(10)) + 1}: not UTF-8 (byte 0xe9" in _one_line_error(path)
     path.write_text("rows = " + "1" * 5000 + "\n" + text)
-    assert "an integer of more than" in _one_line_error(path)
+    assert "rows: not valid TOML: a number of more than 126 characters" in _one_line_error(path)
+    path.write_text("rows = " + "1" * 30 + "\n" + text)
+    assert "rows: not valid TOML: an integer of more than 64 bits" in _one_line_error(path)
     path.write_text(text.replace("rows = 7", "rows = 7\x00", 1))
-    assert f"{path}:{_line(path, '^rows = 7')}: not valid TOML" in _one_line_error(path)
+    assert f"{path}:{_line(path, '^rows = 7')}: grid.rows: not valid TOML" in _one_line_error(path)
     # a directory and a device are no scene files
     assert "not a regular file" in _one_line_error(tmp_path)
     with pytest.raises(ValueError, match="not a regular file"):
@@ -250,14 +252,15 @@ def test_what_loads_is_what_the_file_says(tmp_path):
     tables, dotted and quoted keys, a large seed) loads to exactly its values."""
     text = _variant(tmp_path, r"^plane_height = 2.80", "plane_height = 3").read_text()
     text = text.replace("[slab]\nheight = 3.60", "[slab]\n\"height\" = 3.60")
-    text = re.sub(r"^seed = 0", "seed = 18446744073709551615", text, flags=re.M)
+    # TOML's integers are 64-bit signed: the largest seed a TOML file can hold
+    text = re.sub(r"^seed = 0", "seed = 9223372036854775807", text, flags=re.M)
     text = text.replace("mass = 1.6 ", "mass = 2 ", 1)
     path = tmp_path / "crlf.toml"
     path.write_bytes(text.replace("\n", "\r\n").encode())
     ws = load_worksite(path)
     assert ws.plane_height == 3.0 and isinstance(ws.plane_height, float)
     assert ws.slab_height == 3.6 and ws.tile_mass == 2.0
-    assert ws.tolerance.seed == 2**64 - 1
+    assert ws.tolerance.seed == 2**63 - 1
     assert ws.rows == 7 and ws.target_cells[0] == (2, 5)
 
 
@@ -578,3 +581,33 @@ def test_the_fcl_scene_grows_building_services_by_the_clearance_and_nothing_else
     for bad in (-0.001, float("nan"), float("inf")):
         with pytest.raises(ValueError, match="clearance"):
             ws.fcl_scene(clearance=bad)
+
+
+def test_a_scene_extends_another_with_only_the_changed_keys(tmp_path):
+    """`extends` (one level): the base's values, the changed keys replaced, the base's relative
+    URDF still found from the base's directory; a cycle is one line naming the file's line."""
+    base = load_worksite(DEFAULT_SCENE)
+    path = tmp_path / "moved.toml"
+    path.write_text('extends = "gco:ceiling_t24.toml"\n[robot]\nbase_position = [0.3, 0.0, 0.60]\n')
+    ws = load_worksite(path)
+    assert np.array_equal(ws.base_pose, pose([0.3, 0.0, 0.60])) and ws.urdf == base.urdf
+    for name in ("rows", "cols", "plane_height", "target_cells", "demonstration_cells", "tool",
+                 "tolerance"):
+        assert repr(getattr(ws, name)) == repr(getattr(base, name)), name
+    assert ws.boxes()[0][0] == base.boxes()[0][0] and len(ws.boxes()) == len(base.boxes())
+    (tmp_path / "a.toml").write_text('extends = "b.toml"\n')
+    (tmp_path / "b.toml").write_text('# b\nextends = "a.toml"\n')
+    msg = _one_line_error(tmp_path / "a.toml")
+    assert f"{tmp_path / 'b.toml'}:2: extends: a cycle: {tmp_path / 'a.toml'} -> " in msg, msg
+
+
+def test_a_copied_scene_keeps_its_robot_through_a_gco_name(tmp_path):
+    text = DEFAULT_SCENE.read_text()
+    (tmp_path / "relative.toml").write_text(text)
+    assert "robot.urdf: file not found" in _one_line_error(tmp_path / "relative.toml")
+    path = tmp_path / "copy.toml"
+    path.write_text(text.replace('"../urdf/', '"gco:'))
+    assert load_worksite(path).urdf == load_worksite(DEFAULT_SCENE).urdf
+    path.write_text(text.replace('"../urdf/kuka_kr120r2500pro', '"gco:kuka_kr999'))
+    assert "robot.urdf: 'gco:kuka_kr999.urdf' is not a file of the package's assets" in \
+        _one_line_error(path)
