@@ -15,3 +15,5 @@ run(${CMAKE_COMMAND} -S ${GCO_SOURCE_DIR}/examples/cpp -B ${WORK_DIR}/build -G $
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build -j2)
 run(${WORK_DIR}/build/01_forward_kinematics ${prefix}/share/gco/urdf/kuka_kr120r2500pro.urdf)
 run(${WORK_DIR}/build/02_plan ${prefix}/share/gco/urdf/kuka_kr120r2500pro.urdf)
+# the scene and the demonstrations read by the C++ loaders from the installed share/gco
+run(${WORK_DIR}/build/03_from_files)
