@@ -183,9 +183,29 @@ def test_preview_plays_the_plan_in_the_gui(display, tmp_path):
     r = subprocess.run([*GCO, "plan", "--cell", "2,5", "--out", str(plan), "--approve", "yes"],
                        env=env, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
-    r = subprocess.run([*GCO, "preview", str(plan), "--out", str(tmp_path / "pv"), "--gui",
-                        "--speed", "8"],
-                       env=env, capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stdout + r.stderr
-    assert "gui: played (success)" in r.stdout
+    log = tmp_path / "preview.log"
+    with open(log, "w") as out:
+        proc = subprocess.Popen([*GCO, "preview", str(plan), "--out", str(tmp_path / "pv"),
+                                 "--gui", "--speed", "8"], env=env, stdout=out,
+                                stderr=subprocess.STDOUT)
+    try:
+        deadline = time.monotonic() + 240
+        while "q or closing the window finishes" not in log.read_text():
+            assert proc.poll() is None, f"exited early:\n{log.read_text()}"
+            assert time.monotonic() < deadline, log.read_text()
+            time.sleep(0.2)
+        window = subprocess.run(["xdotool", "search", "--sync", "--name", "Bullet"], env=env,
+                                capture_output=True, text=True, timeout=60).stdout.split()[0]
+        time.sleep(8.0)  # the cycle (~20 s) at speed 8 is over: the window stays for a look
+        assert proc.poll() is None, log.read_text()
+        subprocess.run(["xdotool", "keydown", "--window", window, "q"], env=env, timeout=30)
+        proc.wait(60)
+        subprocess.run(["xdotool", "keyup", "--window", window, "q"], env=env, timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(10)
+    text = log.read_text()
+    assert proc.returncode == 0, text
+    assert "gui: played (success)" in text
     assert (tmp_path / "pv" / "preview_cylinder.png").is_file()
