@@ -4,9 +4,11 @@
   :mod:`gco.teleop`); needs a display.
 - :class:`FileDemonstrator`: pre-recorded CSV or NPZ demonstrations, handed out in order.
 - :class:`ExpertDemonstrator`: the scripted expert made obstacle-aware
-  (:class:`gco.expert.ObstacleAwareExpert`): it varies its free choices from a seed and keeps
-  the first draw that is collision free in the obstacle scene's FCL scene (tile and robot
-  links, building services grown by the clearance) and seats the tile in PyBullet.
+  (:class:`gco.expert.ObstacleAwareExpert`): it searches its routes in turn and gives the
+  first that is collision free in the obstacle scene's FCL scene (tile and robot links,
+  building services grown by the clearance, the tile the start clearance from the robot) and
+  seats the tile in PyBullet; told where the plans of its earlier corrections failed, it
+  passes there farther.
 """
 
 from __future__ import annotations
@@ -33,7 +35,12 @@ class Demonstrator(Protocol):
 
 
 class NoDemonstration(RuntimeError):
-    """A demonstrator could not provide a demonstration (none left, none recorded, ...)."""
+    """A demonstrator could not provide a demonstration (none left, none recorded, ...);
+    `obstacle` names what blocked every way it tried, when it knows."""
+
+    def __init__(self, message: str, obstacle: str = ""):
+        super().__init__(message)
+        self.obstacle = obstacle
 
 
 def _to_demo(T: np.ndarray, P: np.ndarray) -> "_core.Demonstration":
@@ -114,17 +121,19 @@ class ExpertDemonstrator:
         Seed of its random stream (combined with the cell and a call counter).
     clearance : float
         Margin (m) it keeps from the building-services obstacles (see gco.worksite.Worksite.fcl_scene).
-    max_attempts : int
-        Draws tried per demonstration before :class:`NoDemonstration`.
+    max_attempts : int, optional
+        Routes tried per demonstration before :class:`NoDemonstration` (default: every route
+        of :meth:`gco.expert.ObstacleAwareExpert.routes`).
     """
 
-    def __init__(self, seed: int = 0, max_attempts: int = 40,
+    def __init__(self, seed: int = 0, max_attempts: int | None = None,
                  clearance: float = DEFAULT_CLEARANCE):
         self.seed = int(seed)
         self.clearance = float(clearance)
-        self.max_attempts = int(max_attempts)
+        self.max_attempts = None if max_attempts is None else int(max_attempts)
         self.calls = 0
         self._experts: dict[str, ObstacleAwareExpert] = {}
+        self._given: dict = {}   # the corrections given per refinement (scene, cell, start)
         self.last_attempts = 0
 
     def _expert(self, worksite: Worksite) -> ObstacleAwareExpert:
@@ -139,12 +148,21 @@ class ExpertDemonstrator:
         self._experts.clear()
 
     def demonstrate(self, worksite, cell, start_pose, collision):
+        """`collision` a gco.refine.Refusal (or a plain description): the expert learns from
+        its history where the plans guided by its earlier corrections of this start failed
+        (:meth:`gco.expert.ObstacleAwareExpert.learn`)."""
         expert = self._expert(worksite)
         rng = expert_rng(self.seed * 7919 + self.calls, tuple(cell))
         self.calls += 1
+        history = tuple(getattr(collision, "history", ()))
+        key = (str(worksite.path), tuple(cell), np.asarray(start_pose, float).round(6).tobytes())
+        if len(history) <= 1 or key not in self._given:  # a new refinement
+            self._given[key] = []
         try:
-            T, P, _out, tried = expert.demonstrate_from(cell, start_pose, rng, self.max_attempts)
+            T, P, _out, tried = expert.demonstrate_from(cell, start_pose, rng, self.max_attempts,
+                                                        history, self._given[key])
         except DemonstrationFailed as exc:
-            raise NoDemonstration(str(exc)) from None
+            raise NoDemonstration(str(exc), exc.obstacle) from None
+        self._given[key].append(expert.last)
         self.last_attempts = tried
         return _to_demo(T, P)

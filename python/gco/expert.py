@@ -39,9 +39,13 @@ links, through IK) and (2) executed in PyBullet to a seated success; otherwise t
 draw is tried.
 
 :class:`ObstacleAwareExpert` is the expert made obstacle-aware, for corrective demonstrations
-(:class:`gco.demonstrators.ExpertDemonstrator`): from a given start it varies its free choices
-(via points of the approach, band, twist, tilt, hover, timing) and keeps the first draw that is
-collision free in the obstacle scene grown by a clearance and seats the tile in PyBullet.
+(:class:`gco.demonstrators.ExpertDemonstrator`): from a given start it searches its routes in
+turn (:class:`Route`: lower or higher passes, either side, a later or earlier rise, the other
+twist sign), each with a draw of its other choices, and gives the first that is collision free
+in the obstacle scene grown by a clearance, keeps the tile the start clearance from the robot
+and seats the tile in PyBullet; told where the plans of its earlier corrections were refused,
+it passes there farther; when no route clears, it names the obstacle that blocks them and how
+close the best came.
 """
 
 from __future__ import annotations
@@ -90,6 +94,7 @@ class ExpertParams:
     jitter: float         # hand jitter amplitude (m)
     orientation_noise: float  # recording noise (rad)
     roll: float = 0.0     # roll about the tile's length (rad): rectangular tiles slid lengthwise
+    route: "Route | None" = None  # a correction's way from its start (ObstacleAwareExpert)
 
 
 def expert_rng(seed: int, cell: tuple[int, int]) -> np.random.Generator:
@@ -372,12 +377,23 @@ class Attempt:
     """What happened to one random draw (kept for the report of generate_demos)."""
 
     params: ExpertParams
-    stage: str        # "fcl_tile", "ik", "fcl_robot", "pybullet", "kept"
+    stage: str        # "fcl_tile", "ik", "fcl_robot", "clearance", "keep_out", "pybullet", "kept"
     detail: str = ""
+    obstacle: str = ""                 # what it hit, when something did
+    body: str = ""
+    poses: np.ndarray | None = None    # the refused path (tool poses), for how close it came
+    joints: np.ndarray | None = None   # ... and its joint path when IK had solved it
 
 
 class DemonstrationFailed(RuntimeError):
-    pass
+    """A demonstration refused by a check; `obstacle` and `body` name what collided, when
+    something did."""
+
+    def __init__(self, message: str, obstacle: str = "", body: str = "", joints=None):
+        super().__init__(message)
+        self.obstacle = obstacle
+        self.body = body
+        self.joints = joints
 
 
 _AT_WAYPOINT = re.compile(r" at waypoint (\d+)$")
@@ -451,7 +467,8 @@ class VerifiedExpert(Expert):
         rep = self.tile_scene.sweep_poses(P, True, False)
         if not rep.collision_free:
             f = rep.first
-            raise DemonstrationFailed(f"fcl_tile: tile hits {f.obstacle} at waypoint {f.waypoint}")
+            raise DemonstrationFailed(f"fcl_tile: tile hits {f.obstacle} at waypoint {f.waypoint}",
+                                      f.obstacle, f.body)
         q_seed = self.seed_configuration(P[0], seed)
         ik = self.robot.inverse_kinematics_path(P, q_seed, options=_ik_options(seed))
         if not ik.ok():
@@ -462,11 +479,17 @@ class VerifiedExpert(Expert):
         rep = self.scene.sweep_joints(q, True, False)
         if not rep.collision_free:
             f = rep.first
-            raise DemonstrationFailed(f"fcl_robot: {f.body} hits {f.obstacle} at waypoint {f.waypoint}")
+            raise DemonstrationFailed(f"fcl_robot: {f.body} hits {f.obstacle} at waypoint {f.waypoint}",
+                                      f.obstacle, f.body, q)
+        self.check_joints(q, P)
         out = self.world.execute(q, cell, robot=self.robot)
         if not out.success:
             raise DemonstrationFailed(f"pybullet: {out.status}: {out.message}")
         return q, out
+
+    def check_joints(self, q: np.ndarray, P: np.ndarray) -> None:
+        """Checks of the joint path beyond the sweep, before PyBullet (none here; see
+        ObstacleAwareExpert): raises DemonstrationFailed."""
 
     def demonstrate(self, cell: tuple[int, int], rng: np.random.Generator, max_attempts: int = 25,
                     human=None):
@@ -511,22 +534,26 @@ class VerifiedExpert(Expert):
         that passes check(), or None; every rejection is recorded in self.attempts."""
         for tried, (prm, T, P) in enumerate(candidates, start=1):
             try:
-                _, out = self.check(cell, T, P, seed=int(rng.integers(0, 2**31)))
+                q, out = self.check(cell, T, P, seed=int(rng.integers(0, 2**31)))
             except DemonstrationFailed as exc:
                 stage, _, detail = str(exc).partition(": ")
-                self.attempts.append(Attempt(prm, stage, detail))
+                self.attempts.append(Attempt(prm, stage, detail, exc.obstacle, exc.body,
+                                             P if exc.obstacle else None, exc.joints))
                 continue
+            self.last_joints = q
             return prm, T, P, out, tried
         return None
 
 
 def generate_demos(worksite: Worksite, seed: int, cells=None, per_cell: int = 4, out_dir=None,
-                   log=print, human: str = "ideal"):
+                   log=print, human: str = "ideal", verified: list | None = None):
     """The bundled set: `per_cell` verified demonstrations for each demonstration cell, by the
     human model `human` (gco.human: ideal, typical, poor).
 
     Returns (demos, cells, names). With out_dir, writes one CSV per demonstration and
-    demos.npz (atomically). Reproducible byte for byte from `seed`."""
+    demos.npz (atomically). Reproducible byte for byte from `seed`. `verified`, a list, gets
+    each demonstration's verified joint path: the motion the checks passed, which the
+    recording (with the tracker's noise) only approximates."""
     from .human import human_model
 
     model = human_model(human)
@@ -541,6 +568,8 @@ def generate_demos(worksite: Worksite, seed: int, cells=None, per_cell: int = 4,
             for i in range(per_cell):
                 before = len(expert.attempts)
                 T, P, out = expert.demonstrate(cell, rng, human=model)
+                if verified is not None:
+                    verified.append(expert.last_joints)
                 rejected = [a for a in expert.attempts[before:] if a.stage != "kept"]
                 name = f"cell_{cell[0]}_{cell[1]}_demo_{i}"
                 log(f"{name}: {len(P)} samples, {T[-1]:.1f} s, volumetric difference "
@@ -558,69 +587,259 @@ def generate_demos(worksite: Worksite, seed: int, cells=None, per_cell: int = 4,
 
 
 # ------------------------------------------------------------------------------- obstacles
+@dataclass(frozen=True)
+class Route:
+    """One way from a correction's start to the cell, as a worker tries them in turn.
+
+    altitude: "straight" (no change of height on the way), "low" (down first, across under
+    everything) or "high" (up first, across just under the grid); side: 0 the direct line,
+    +1 / -1 a detour to its left / right (seen from above, looking from the start to the
+    cell); twist: +1 the habit's twist sign, -1 the other; rise: "late" (across at the
+    route's height, then up under the cell) or "early" (up on the way).
+
+    Routes made for one obstacle (`clear_of`, an obstacle name) take their heights and sides
+    from its box: altitude "under" (the tile's top under its bottom), "over" (the tile's
+    underside over its top) or "around" (level, round its end on `side`, the tile's half
+    diagonal clear of it); "insert" (an obstacle in the plenum) the direct line. Each takes
+    the insertion (twist, tilt, band) that passes the obstacle farthest."""
+
+    altitude: str = "straight"
+    side: int = 0
+    twist: int = 1
+    rise: str = "late"
+    clear_of: str = ""
+
+    def __str__(self) -> str:
+        parts = [f"{self.altitude} {self.clear_of}" if self.clear_of else self.altitude]
+        if self.side:
+            parts.append("detour " + ("left" if self.side > 0 else "right"))
+        parts.append(f"rise {self.rise}")
+        if self.twist < 0:
+            parts.append("other twist")
+        return ", ".join(parts)
+
+
+@dataclass
+class Given:
+    """A correction the expert gave: its route and its verified joint path."""
+
+    route: Route
+    joints: np.ndarray
+    poses: np.ndarray
+
+
 class ObstacleAwareExpert(VerifiedExpert):
     """The scripted expert, checked in an obstacle scene, starting from a given pose.
 
-    On top of the expert's own variation it may route the approach through up to two via
-    points (below the grid, the tile level), and it widens the twist, the insertion tilt and
-    where the band sits in the opening."""
+    A correction is searched route by route (:meth:`routes`), not redrawn at random: lower or
+    higher passes, the other side of an obstacle, a later or earlier rise, and last the other
+    twist sign (it disagrees with the other demonstrations, whose average it then pulls toward
+    no twist at all); each route with its own draw of the expert's free choices, widened
+    (twist, insertion tilt, band). Every candidate is checked with the honest model before it
+    is given: the FCL scene with the building services grown by the clearance (tile, robot
+    links, the tile inside a link, self-collision), the tile kept the start clearance
+    (PlannerOptions.start_clearance) from every link but the holding ones along the whole path
+    (Scene.check_robot_clearance, the start check's own rule), then PyBullet.
 
-    #: depth (m) of the tool under the grid plane when the approach goes low, and the
-    #: sideways offset (m) of a detour
+    Refusals of the plans guided by earlier corrections (:meth:`demonstrate_from`'s
+    `refusals`) make the next one differ where the plan failed: an obstacle the plan hit must
+    be passed farther than the refused correction passed it where the plan failed (by
+    KEEP_OUT_STEP, over the samples within NEAR of the plan's failing tool position, measured
+    with FCL's distance to that obstacle alone), the tile kept ROBOT_STEP farther from the robot
+    per refusal against a link, and the routes already given are tried last. When no route
+    keeps all that room, the search is repeated with new draws asking for half of it (RELAX),
+    then none (a new route still comes first): a worker gives the best correction there is
+    rather than none."""
+
+    #: depth (m) of the tool under the lower end of the approach when it goes low, and how far
+    #: under the grid plane (m) the tile's top stays when it goes high
     TRANSIT_DEPTH = (0.0, 0.08)
+    HIGH_GAP = (0.06, 0.12)
+    #: sideways offset (m) of a detour's middle
     DETOUR = 0.35
     #: twist and insertion tilt (degrees) of a correction: wider than the expert's habit
     TWIST = (36.0, 50.0)
     TILT = (38.0, 50.0)
-    #: the order the draws cycle through the routes (0 straight, 1 low, 2 low with a detour),
-    #: for a scene with building services below the grid. Low first: a person told that the
-    #: plan hits something below the grid goes under it on purpose. A straight route that
-    #: happens to pass (in sprinkler_pipe.toml it scrapes under the pipe by millimetres) is a
-    #: poor guide: the re-planned trajectory loses that margin (measured with the paper's
-    #: first-waypoint shift, seeds 0-2: sprinkler 25/30 refined straight first, 30/30 low first).
-    ROUTES = (1, 1, 2, 0)
-    #: ... and with everything in the plenum: a detour below the grid avoids nothing there and
-    #: adds path the other demonstrations lack, which DTW compresses into jumps of the aligned
-    #: correction (duct_over_cell.toml, seeds 0-2: 28/30 refined low first, 30/30 straight first).
-    ROUTES_PLENUM = (0, 1, 1, 2)
+    #: how much farther (m) than the refused correction the next one keeps from what the plan
+    #: hit: a building-services obstacle, a tee of the grid (the tile passes those with about
+    #: 1 cm to spare), and the robot's own links (added to the start clearance per refusal)
+    KEEP_OUT_STEP = {"obstacle": 0.015, "grid": 0.002}
+    #: ... there: within this distance (m) of the refused plan's tool where it failed
+    NEAR = 0.20
+    ROBOT_STEP = 0.008
+    #: the fractions of the learnt room asked for, in turn
+    RELAX = (1.0, 0.5, 0.0)
+    #: the heights in the order tried. Low first where something hangs below the grid: a
+    #: person told the plan hits something there goes under it on purpose (measured with the
+    #: paper's first-waypoint shift, seeds 0-2: sprinkler 25/30 refined straight first, 30/30
+    #: low first). Straight first with everything in the plenum: a detour below the grid
+    #: avoids nothing there and adds path the other demonstrations lack, which DTW compresses
+    #: into jumps of the aligned correction (duct_over_cell.toml: 28/30 low first, 30/30
+    #: straight first).
+    ALTITUDES = ("low", "straight", "high")
+    ALTITUDES_PLENUM = ("straight", "low", "high")
 
     def __init__(self, worksite: Worksite, world=None, clearance: float = DEFAULT_CLEARANCE):
+        from . import _core
+
         super().__init__(worksite, world)
         # a person keeps some distance from pipes and ducts: check with them grown
+        self.clearance = float(clearance)
         self.scene = worksite.fcl_scene(self.robot, clearance=clearance)
         self.tile_scene = worksite.fcl_scene(clearance=clearance)
-        below = any(_lowest_z(size, at) < worksite.plane_height
-                    for _, size, at in worksite.obstacles)
-        self.routes = self.ROUTES if below else self.ROUTES_PLENUM
+        self.below = any(_lowest_z(size, at) < worksite.plane_height
+                         for _, size, at in worksite.obstacles)
+        self.altitudes = self.ALTITUDES if self.below else self.ALTITUDES_PLENUM
+        self.start_clearance = float(_core.PlannerOptions().start_clearance)
+        self.robot_clearance = self.start_clearance
+        #: (obstacle, tool position or None, least distance (m)): where refused plans hit
+        #: something, the room the next correction keeps there (see learn)
+        self.keep_out: list[tuple[str, np.ndarray | None, float]] = []
+        self._alone: dict[str, object] = {}
+        self.last: Given | None = None
+
+    # --- the routes -------------------------------------------------------------------------
+    def routes(self, away: int = 1, given=()) -> list[Route]:
+        """Every route in the order tried: the habit's twist over the heights (ALTITUDES or
+        ALTITUDES_PLENUM), the direct line then a detour to the `away` side then the other,
+        rise late then early; the same again with new draws; then the other twist. Routes in
+        `given` (corrections refused already) go last."""
+        habit = [Route(a, side, 1, rise) for a in self.altitudes for side in (0, away, -away)
+                 for rise in ("late", "early")]
+        order = habit + habit + [Route(r.altitude, r.side, -1, r.rise) for r in habit]
+        given = set(given)
+        return [r for r in order if r not in given] + [r for r in order if r in given]
+
+    def routes_clear_of(self, names, away: int = 1) -> list[Route]:
+        """Routes made for each obstacle in `names` (the latest named first): below the grid,
+        under it, round either end (the `away` side first), over it, rising late then early,
+        then all that with the other twist; in the plenum, the direct line (rise late, early,
+        and the other twist). Each takes the insertion that passes the obstacle farthest (see
+        draw_from)."""
+        out: list[Route] = []
+        mine = {n: _lowest_z(size, at) < self.ws.plane_height for n, size, at in self.ws.obstacles}
+        for name in dict.fromkeys(reversed(list(names))):
+            if name not in mine:
+                continue
+            if not mine[name]:  # in the plenum: only the insertion meets it
+                out += [Route("insert", 0, 1, "late", name), Route("insert", 0, 1, "early", name),
+                        Route("insert", 0, -1, "late", name)]
+                continue
+            below = [Route(alt, side, 1, rise, name)
+                     for alt, side in (("under", 0), ("around", away), ("around", -away), ("over", 0))
+                     for rise in ("late", "early")]
+            # the other twist swings the tile's low corner to the other side under the cell
+            out += below + [Route(r.altitude, r.side, -1, r.rise, name) for r in below]
+        return out
+
+    def _box(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """(lowest, highest) corner of obstacle `name`'s axis-aligned bounds."""
+        from itertools import product
+
+        from ._pose import quat_rotate
+
+        size, at = next((s, a) for n, s, a in self.ws.obstacles if n == name)
+        half = np.asarray(size, float) / 2
+        pts = np.array([at[:3] + quat_rotate(at[3:], half * np.array(c, float))
+                        for c in product((-1, 1), repeat=3)])
+        return pts.min(axis=0), pts.max(axis=0)
+
+    def _vias_clear_of(self, route: Route, a: np.ndarray, b: np.ndarray, rng) -> list[np.ndarray]:
+        """Via points of a route made for one obstacle (see Route)."""
+        lo, hi = self._box(route.clear_of)
+        t = float(self.ws.tile_size[2])
+        room = self.clearance + rng.uniform(0.02, 0.06)
+        d = b - a
+        d[2] = 0.0
+        length = max(float(np.linalg.norm(d)), 1e-9)
+        u = d / length
+        left = np.array([-u[1], u[0], 0.0])
+        corners = np.array([[x, y] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])]) - a[:2]
+        along = corners @ u[:2]
+        # past the obstacle along the way: its far side plus the tile's half diagonal
+        reach = float(np.linalg.norm(self.ws.tile_size[:2])) / 2 + room
+        f_past = float(np.clip((along.max() + reach) / length, 0.0, 1.0))
+        if route.altitude in ("under", "over"):
+            h = lo[2] - t - room if route.altitude == "under" else hi[2] + room
+            vias = [np.array([a[0], a[1], h])]
+            if route.rise == "early" and f_past < 1.0:
+                p = a + f_past * (b - a)
+                vias.append(np.array([p[0], p[1], h]))
+            else:
+                vias.append(np.array([b[0], b[1], h]))
+            return vias
+        # around: level, beside the obstacle's extreme on that side, the tile clear of it
+        across = corners @ left[:2]
+        off = (across.max() if route.side > 0 else -across.min()) + reach
+        f_mid = float(np.clip(along.mean() / length, 0.0, 1.0))
+        mid = a + f_mid * (b - a) + route.side * off * left
+        mid[2] = a[2] if route.rise == "late" else b[2]
+        vias = [mid]
+        if route.rise == "late":
+            vias.append(np.array([b[0], b[1], a[2]]))
+        return vias
+
+    #: draws of the insertion compared for a route made for one obstacle
+    INSERTION_DRAWS = 6
+
+    def insertion_room(self, cell, prm: ExpertParams, name: str) -> float:
+        """FCL distance (m) from obstacle `name` to the tile along the insertion of `prm`:
+        from the level pose under the cell to the level tile over it (no approach, no noise)."""
+        frames = self.keyframes(cell, prm)[1:-3]
+        _, P = self.nominal_path(cell, prm, noise=False, frames=frames)
+        return float(self.alone(name).sweep_poses(P[::2], False, True).min_distance)
 
     def draw_from(self, rng: np.random.Generator, cell, start_pose: np.ndarray,
-                  route: int) -> tuple[ExpertParams, list[np.ndarray]]:
-        """A draw of the expert's choices from `start_pose`, and the via points of its approach:
-        route 0 straight to the cell, 1 low (down first, across under everything, then up under
-        the cell), 2 low with a sideways detour."""
+                  route: Route) -> tuple[ExpertParams, list[np.ndarray]]:
+        """A draw of the expert's choices from `start_pose` along `route`, and the via points
+        of its approach. For a route made for one obstacle, the best of INSERTION_DRAWS draws:
+        the one whose insertion passes the obstacle farthest (as a worker looks at it first)."""
+        if not route.clear_of:
+            return self._draw_one(rng, cell, start_pose, route)
+        draws = [self._draw_one(rng, cell, start_pose, route) for _ in range(self.INSERTION_DRAWS)]
+        return max(draws, key=lambda d: self.insertion_room(cell, d[0], route.clear_of))
+
+    def _draw_one(self, rng, cell, start_pose, route: Route):
         prm = self.draw(rng, cell)
+        prm.route = route
         prm.start = np.asarray(start_pose[:3], float).copy()
         # More twist and a flatter tilt keep the tile lower over the robot's side of the cell
-        # (under a duct); the check below decides whether a draw still passes the opening.
+        # (under a duct); the checks decide whether a draw still passes the opening.
         if not self.rolls(cell):  # (a rolled tile keeps its draw: see Expert.rolls)
             prm.psi = self.twist_sign * math.radians(rng.uniform(*self.TWIST))
             prm.theta0 = math.radians(rng.uniform(*self.TILT))
             prm.band = np.array([rng.uniform(-0.055, -0.035), rng.uniform(-0.026, -0.010)])
+        if route.twist < 0:  # mirrored: band and rise follow the sign (see keyframes)
+            prm.psi, prm.roll = -prm.psi, -prm.roll
         prm.hover = rng.uniform(0.012, 0.028)
-        if route == 0:
-            return prm, []
         frames = self.keyframes(cell, prm)
         a = np.asarray(start_pose[:3], float)
         b = np.asarray(frames[1][0][:3], float)  # the level pose under the tilted one
-        low = min(a[2], b[2]) - rng.uniform(*self.TRANSIT_DEPTH)
-        vias = [np.array([a[0], a[1], low])]
-        if route == 2:
+        if route.clear_of and route.altitude != "insert":
+            return prm, self._vias_clear_of(route, a, b, rng)
+        if route.altitude == "low":
+            h = min(a[2], b[2]) - rng.uniform(*self.TRANSIT_DEPTH)
+        elif route.altitude == "high":
+            top = self.ws.plane_height - float(self.ws.tile_size[2]) - rng.uniform(*self.HIGH_GAP)
+            h = max(a[2], b[2], top)
+        else:
+            h = None
+        early = route.rise == "early"
+        if h is None:  # straight: the direct line (late), or up first and then across (early)
+            vias = [np.array([a[0], a[1], b[2]])] if early else []
+            h_mid = b[2] if early else (a[2] + b[2]) / 2
+        else:  # to the route's height, across, then up under the cell (late) or on the way
+            vias = [np.array([a[0], a[1], h])]
+            h_mid = h
+        if route.side:
             d = b - a
-            side = np.array([-d[1], d[0], 0.0])
-            side /= max(np.linalg.norm(side), 1e-9)
-            mid = (a + b) / 2 + side * rng.choice([-1.0, 1.0]) * rng.uniform(0.5, 1.0) * self.DETOUR
-            vias.append(np.array([mid[0], mid[1], low]))
-        vias.append(np.array([b[0], b[1], low]))
+            left = np.array([-d[1], d[0], 0.0])
+            left /= max(np.linalg.norm(left), 1e-9)
+            mid = (a + b) / 2 + left * route.side * rng.uniform(0.5, 1.0) * self.DETOUR
+            mid[2] = h_mid
+            vias.append(mid)
+        if h is not None and not early:
+            vias.append(np.array([b[0], b[1], h]))
         return prm, vias
 
     def path_from(self, cell, prm: ExpertParams, start_pose: np.ndarray, vias, rng):
@@ -636,25 +855,181 @@ class ObstacleAwareExpert(VerifiedExpert):
         P[0] = np.asarray(start_pose, float)
         return T, P
 
+    # --- the checks -------------------------------------------------------------------------
+    def alone(self, name: str):
+        """The FCL scene of obstacle `name` alone (obstacle_scene), the tile and the robot:
+        distances to that one obstacle."""
+        if name not in self._alone:
+            self._alone[name] = obstacle_scene(self.ws, name, self.robot)
+        return self._alone[name]
+
+    def distance_to(self, name: str, joints: np.ndarray | None, poses: np.ndarray,
+                    near: np.ndarray | None = None) -> float:
+        """Least distance (m, negative: penetration) of the path to obstacle `name`: robot and
+        tile along `joints` when given, else the tile along `poses`; for the grid, before the
+        tile is lowered into its seat (it rests on the flanges at the end). With `near` (a tool
+        position), over the samples whose tool is within NEAR of it only (inf when none is)."""
+        from .worksite import is_structure
+
+        poses = np.asarray(poses)
+        keep = np.ones(len(poses), bool)
+        if is_structure(name):
+            z = poses[:, 2]
+            keep[max(2, int(np.argmax(z >= z.max() - 1e-3))):] = False
+        if near is not None:
+            keep &= np.linalg.norm(poses[:, :3] - np.asarray(near)[:3], axis=1) < self.NEAR
+        if not keep.any():
+            return math.inf
+        sc = self.alone(name)
+        if joints is not None:
+            return float(sc.sweep_joints(np.asarray(joints)[keep], False, True).min_distance)
+        return float(sc.sweep_poses(poses[keep], False, True).min_distance)
+
+    def check_joints(self, q: np.ndarray, P: np.ndarray) -> None:
+        """The tile the start clearance (more after refusals) from the robot at every sample,
+        and farther than the keep-outs from the obstacles refused plans hit."""
+        for i in range(len(q)):
+            c = self.scene.check_robot_clearance(q[i], self.robot_clearance)
+            if c is not None:
+                raise DemonstrationFailed(
+                    f"clearance: {c.body} within {self.robot_clearance * 1e3:.0f} mm of "
+                    f"{c.obstacle} at waypoint {i}", c.obstacle, c.body, q)
+        for name, near, least in self.keep_out:
+            d = self.distance_to(name, q, P, near)
+            if d < least:
+                raise DemonstrationFailed(
+                    f"keep_out: {d * 1e3:.0f} mm from {name} where a refused plan hit it, "
+                    f"{least * 1e3:.0f} mm needed", name, "", q)
+
+    def learn(self, refusals=(), given: "list[Given]" = (), share: float = 1.0) -> None:
+        """Sets the checks from what validation refused: `refusals` (gco.refine.Refusal, in
+        order) and `given`, the corrections given so far; a refusal of round k >= 1 is of a
+        plan guided by given[k - 1]. `share` scales the room learnt (RELAX)."""
+        from .worksite import is_structure
+
+        self.robot_clearance = self.start_clearance
+        self.keep_out = []
+        for r in refusals if share > 0 else ():
+            # the unrefined plan's refusal (round 0) asks for a correction, not for more room:
+            # the corrections' own plans teach that
+            if r.round < 1 or r.round > len(given):
+                continue
+            if r.kind in ("robot", "self"):
+                self.robot_clearance += share * self.ROBOT_STEP
+                continue
+            if r.kind not in ("obstacle", "grid") or not r.obstacle:
+                continue
+            g = given[r.round - 1]
+            step = self.KEEP_OUT_STEP["grid" if is_structure(r.obstacle) else "obstacle"]
+            near = None if r.pose is None else np.asarray(r.pose, float)[:3]
+            d = self.distance_to(r.obstacle, g.joints, g.poses, near)
+            if math.isfinite(d):  # (the correction was not there at all: nothing to move)
+                self.keep_out.append((r.obstacle, near, d + share * step))
+
+    def away_side(self, cell, start_pose, refusals=()) -> int:
+        """+1 or -1: the detour side away from the last obstacle a plan hit (left first when
+        none is known)."""
+        names = [r.obstacle for r in refusals if getattr(r, "obstacle", "")]
+        boxes = {n: p for n, _, p in self.ws.boxes()}
+        if not names or names[-1] not in boxes:
+            return 1
+        a = np.asarray(start_pose[:3], float)
+        d = self.ws.cell_center(*cell)[:2] - a[:2]
+        o = np.asarray(boxes[names[-1]][:2], float) - a[:2]
+        return -1 if d[0] * o[1] - d[1] * o[0] > 0 else 1
+
+    # --- the search -------------------------------------------------------------------------
     def demonstrate_from(self, cell, start_pose, rng: np.random.Generator,
-                         max_attempts: int = 40):
-        """(times, poses, outcome, attempts) of the first draw that passes every check. Draws
-        cycle through the routes in ROUTES or ROUTES_PLENUM order (see there)."""
+                         max_attempts: int | None = None, refusals=(), given=()):
+        """(times, poses, outcome, attempts) of the first route (:meth:`routes`) whose draw
+        passes every check, after learning from `refusals` and `given` (:meth:`learn`);
+        self.last is then the correction given. DemonstrationFailed when none does, naming
+        what blocks the routes and how close the best came."""
         start_pose = np.asarray(start_pose, float)
+        given = list(given)
+        away = self.away_side(cell, start_pose, refusals)
+        named = [r.obstacle for r in refusals if getattr(r, "obstacle", "")]
+        order = self.routes_clear_of(named, away) + self.routes(away)
+        done = {g.route for g in given}  # corrections refused already: tried last
+        order = [r for r in order if r not in done] + [r for r in order if r in done]
+        if max_attempts is not None:
+            order = order[:max_attempts]
 
         def candidates():
-            for k in range(max_attempts):
-                prm, vp = self.draw_from(rng, cell, start_pose, self.routes[k % len(self.routes)])
+            for route in order:
+                prm, vp = self.draw_from(rng, cell, start_pose, route)
                 yield (prm, *self.path_from(cell, prm, start_pose, vp, rng))
 
         before = len(self.attempts)
-        found = self.first_verified(cell, candidates(), rng)
-        if found is not None:
-            _, T, P, out, tried = found
-            return T, P, out, tried
+        count = 0
+        for share in self.RELAX:
+            self.learn(refusals, given, share)
+            found = self.first_verified(cell, candidates(), rng)
+            if found is not None:
+                prm, T, P, out, tried = found
+                self.last = Given(prm.route, self.last_joints, P)
+                return T, P, out, count + tried
+            count += len(order)  # (nothing learnt to relax: the routes again, new draws)
+        tried = self.attempts[before:]
         raise DemonstrationFailed(f"no collision-free demonstration for cell {tuple(cell)} from "
-                                  f"{np.round(start_pose[:3], 3).tolist()} in {max_attempts} draws: "
-                                  + rejection_summary(self.attempts[before:]))
+                                  f"{np.round(start_pose[:3], 3).tolist()} in {len(tried)} draws "
+                                  f"over {len({a.params.route for a in tried})} routes: "
+                                  f"{self.blocking(tried)}" + rejection_summary(tried),
+                                  *self.blocker(tried))
+
+    def blocker(self, attempts) -> tuple[str, str]:
+        """(obstacle, body) refusing the most routes ("", "" when none hit anything)."""
+        hits: dict[str, set] = {}
+        for a in attempts:
+            if a.obstacle:
+                hits.setdefault(a.obstacle, set()).add(a.params.route)
+        if not hits:
+            return "", ""
+        name = max(hits, key=lambda n: len(hits[n]))
+        body = next(a.body for a in attempts if a.obstacle == name)
+        return name, body
+
+    def blocking(self, attempts) -> str:
+        """Which obstacle blocks every route (or the most), and how close the best of those
+        came to it (FCL distance to that obstacle alone, its real shape): "" when no route hit
+        anything."""
+        from .worksite import is_structure
+
+        name, _ = self.blocker(attempts)
+        if not name:
+            return ""
+        routes = {a.params.route for a in attempts}
+        mine = [a for a in attempts if a.obstacle == name]
+        blocked = {a.params.route for a in mine}
+        best, how = -math.inf, None
+        for a in mine:
+            d = self.distance_to(name, a.joints, a.poses)
+            if d > best:
+                best, how = d, a.params.route
+        near = (f"comes within {best * 1e3:.1f} mm of it" if best >= 0
+                else f"reaches {-best * 1e3:.1f} mm into it")
+        which = "every route" if blocked == routes else f"{len(blocked)} of {len(routes)} routes"
+        keep = max([least for n, _, least in self.keep_out if n == name],
+                   default=0.0 if is_structure(name) else self.clearance)
+        return (f"{name} blocks {which}; the closest ({how}) {near}"
+                f"{'' if best < 0 else f' (the expert keeps {keep * 1e3:.0f} mm)'}; ")
+
+
+def obstacle_scene(ws: Worksite, name: str, robot=None):
+    """An FCL scene of the worksite's box `name` alone (its real shape), with the carried tile
+    and, given, the robot: distances to that one obstacle. ValueError for an unknown name."""
+    from . import _core
+
+    boxes = [b for b in ws.boxes() if b[0] == name]
+    if not boxes:
+        raise ValueError(f"no obstacle '{name}' in {ws.path.name}")
+    one = _core.Scene()
+    one.add_obstacle(_core.OrientedBox(name, np.asarray(boxes[0][1], float),
+                                       np.asarray(boxes[0][2], float)))
+    one.set_carried(ws.fcl_scene().carried)
+    if robot is not None:
+        one.set_robot(robot)
+    return one
 
 
 def _lowest_z(size, at) -> float:

@@ -236,11 +236,207 @@ def test_follow_guide_keeps_the_refined_plan_by_the_correction(default_site):
 def test_the_expert_goes_low_first_only_where_something_hangs_below_the_grid():
     from gco.expert import ObstacleAwareExpert
 
-    for scene, routes in (("duct_over_cell.toml", ObstacleAwareExpert.ROUTES_PLENUM),
-                          ("sprinkler_pipe.toml", ObstacleAwareExpert.ROUTES),
-                          ("cable_tray.toml", ObstacleAwareExpert.ROUTES)):
+    for scene, first in (("duct_over_cell.toml", "straight"), ("sprinkler_pipe.toml", "low"),
+                         ("cable_tray.toml", "low")):
         expert = ObstacleAwareExpert(load_worksite(SCENES_DIR / scene))
         try:
-            assert expert.routes == routes, scene
+            routes = expert.routes()
+            assert routes[0].altitude == first, scene
+            # every way a worker tries: heights, both sides, both rises, then the other twist
+            assert {r.altitude for r in routes} == {"straight", "low", "high"}
+            assert {r.side for r in routes} == {-1, 0, 1} and {r.rise for r in routes} == {"late", "early"}
+            twists = [r.twist for r in routes]
+            assert twists.index(-1) > len(routes) // 2 and set(twists[twists.index(-1):]) == {-1}
+            # routes given already go last
+            assert expert.routes(given=[routes[0]])[-1] == routes[0]
         finally:
             expert.world.close()
+
+
+# ------------------------------------------------------------------------------- route search
+def _scene_with(tmp_path, base, name, size, position):
+    """`base` scene with one more box obstacle (gco.obstacles' writer)."""
+    from gco.obstacles import scene_text
+
+    out = tmp_path / f"{name}.toml"
+    out.write_text(scene_text(base, out, CELL, name, size, position, "test"))
+    return load_worksite(out)
+
+
+def _first_route_path(ws, start, rng):
+    """The path of the first route an expert with something below the grid tries, from a copy
+    of `rng` (the search draws the same)."""
+    import copy
+
+    from gco.expert import ObstacleAwareExpert
+
+    e = ObstacleAwareExpert(ws)
+    try:
+        e.altitudes = e.ALTITUDES  # as in a scene with an obstacle below the grid
+        r = copy.deepcopy(rng)
+        route = e.routes()[0]
+        prm, vias = e.draw_from(r, CELL, start, route)
+        return route, e.path_from(CELL, prm, start, vias, r)[1]
+    finally:
+        e.world.close()
+
+
+def test_the_route_search_finds_a_way_where_the_first_route_collides(tmp_path):
+    """A box put on the first route's way under the grid: that route is refused on it, a later
+    one clears it, and the correction given is clear in a scene built anew (FCL) and kept the
+    expert's clearance from the box (FCL distance)."""
+    from gco.expert import ObstacleAwareExpert, expert_rng
+
+    base = load_worksite()
+    start = clear_starts(base, CELL, 1, seed=0)[0]
+    rng = expert_rng(5, CELL)
+    from gco.obstacles import _tile_points
+
+    route0, P0 = _first_route_path(base, start, rng)
+    assert route0.altitude == "low"
+    i = int(np.argmin(P0[:, 2]))  # in the low transit
+    assert P0[i, 2] < start[2] - 0.03  # (the construction: that route dips well under the start)
+    corners = _tile_points(base, P0[i:i + 1])[0, 1:]
+    far = corners[np.argmax(np.linalg.norm(corners[:, :2] - base.base_pose[:2], axis=1))]
+    # a small box on the tile's corner farthest from the robot, there: out of the arm's way
+    ws = _scene_with(tmp_path, base.path, "blocker", [0.05, 0.05, 0.05], far - [0, 0, 0.01])
+    e = ObstacleAwareExpert(ws)
+    try:
+        T, P, out, tried = e.demonstrate_from(CELL, start, rng)
+        first = e.attempts[0]
+        assert first.params.route == route0 and first.obstacle == "blocker"
+        assert tried > 1 and e.last.route != route0 and out.success
+        robot = ws.robot()
+        assert ws.fcl_scene().sweep_poses(P, True, False).collision_free
+        assert ws.fcl_scene(robot).sweep_joints(e.last.joints, True, False).collision_free
+        assert e.distance_to("blocker", e.last.joints, P) >= DEFAULT_CLEARANCE - 1e-4
+    finally:
+        e.world.close()
+
+
+def test_a_refused_plan_makes_the_next_correction_differ_where_it_failed(tmp_path):
+    """The plan guided by the first correction is refused on an obstacle (a Refusal of round 1):
+    the next correction passes that obstacle KEEP_OUT_STEP farther than the first did, and
+    differs from it where the plan failed."""
+    from gco.expert import ObstacleAwareExpert, expert_rng
+    from gco.refine import Refusal
+
+    ws = load_worksite(SCENES_DIR / "cable_tray.toml")
+    start = clear_starts(ws, CELL, 1, seed=0)[0]
+    e = ObstacleAwareExpert(ws)
+    try:
+        e.demonstrate_from(CELL, start, expert_rng(1, CELL))
+        c1 = e.last
+        # where the first correction comes closest to the tray: the refused plan failed there
+        tile = e.alone("cable_tray")
+        near = [tile.sweep_poses(c1.poses[i:i + 1], False, True).min_distance
+                for i in range(len(c1.poses))]
+        k = int(np.argmin(near))
+        at = c1.poses[k, :3]
+        d1 = e.distance_to("cable_tray", c1.joints, c1.poses, at)
+        r0 = Refusal("obstacle", "tile hits cable_tray", "cable_tray", "tile", 300, round=0)
+        r1 = Refusal("obstacle", "tile hits cable_tray", "cable_tray", "tile", k,
+                     c1.poses[k], 0.9, round=1)
+        e.demonstrate_from(CELL, start, expert_rng(2, CELL), refusals=[r0, r1], given=[c1])
+        c2 = e.last
+        d2 = e.distance_to("cable_tray", c2.joints, c2.poses, at)
+        step = ObstacleAwareExpert.KEEP_OUT_STEP["obstacle"]
+        [(name, where, least)] = e.keep_out
+        assert name == "cable_tray" and least == pytest.approx(d1 + step)
+        np.testing.assert_allclose(where, at)
+        assert d2 >= d1 + step - 1e-6, (d1, d2)  # (inf: nowhere near that place any more)
+        # at the failing place, the new correction is elsewhere
+        gap = np.min(np.linalg.norm(c2.poses[:, :3] - c1.poses[k, :3], axis=1))
+        assert gap > 0.5 * step, gap
+    finally:
+        e.world.close()
+
+
+def test_learning_from_refusals():
+    """Round-0 refusals (the unrefined plan) teach nothing; a refusal against a robot link adds
+    ROBOT_STEP to the tile's clearance from the robot; relaxed (share 0) nothing is asked."""
+    from gco.expert import ObstacleAwareExpert
+    from gco.refine import Refusal
+
+    e = ObstacleAwareExpert(load_worksite())
+    try:
+        e.learn([Refusal("robot", "tile hits link_3", "link_3", "tile", 5, round=0)], [])
+        assert e.robot_clearance == e.start_clearance and e.keep_out == []
+        given = [None, None]
+        refusals = [Refusal("robot", "x", "link_3", "tile", 5, round=1),
+                    Refusal("self", "x", "link_2", "link_5", 9, round=2)]
+        e.learn(refusals, given)
+        assert e.robot_clearance == pytest.approx(e.start_clearance + 2 * e.ROBOT_STEP)
+        e.learn(refusals, given, share=0.0)
+        assert e.robot_clearance == e.start_clearance
+    finally:
+        e.world.close()
+
+
+def test_a_blocked_cell_names_what_blocks_every_route(tmp_path):
+    """A box filling the space under the target cell: no route clears it, and the expert, then
+    refine, name it (and how close the best route came)."""
+    from gco.demonstrators import ExpertDemonstrator
+    from gco.expert import DemonstrationFailed, ObstacleAwareExpert, expert_rng
+
+    base = load_worksite()
+    c = base.cell_center(*CELL)
+    ws = _scene_with(tmp_path, base.path, "blocker", [1.6, 1.6, 0.12],
+                     [c[0], c[1], base.plane_height - 0.09])
+    start = clear_starts(ws, CELL, 1, seed=0)[0]
+    e = ObstacleAwareExpert(ws)
+    try:
+        with pytest.raises(DemonstrationFailed, match="blocker blocks every route") as exc:
+            e.demonstrate_from(CELL, start, expert_rng(0, CELL), max_attempts=6)
+        assert exc.value.obstacle == "blocker" and "closest" in str(exc.value)
+    finally:
+        e.world.close()
+    robot = ws.robot()
+    planner = gco.Planner(robot, ws.fcl_scene(robot, clearance=DEFAULT_CLEARANCE))
+    d = ExpertDemonstrator(max_attempts=6)
+    try:
+        res = refine(planner, ws, RAW[(3, 5)], CELL, start, d, max_rounds=2)
+    finally:
+        d.close()
+    assert not res.collision_free and res.blocked_by == "blocker"
+    assert "blocker blocks every route" in res.rounds[-1].collision
+
+
+class _Recording(FileDemonstrator):
+    """A FileDemonstrator that keeps what it was told."""
+
+    def demonstrate(self, worksite, cell, start_pose, collision):
+        self.told.append(collision)
+        return super().demonstrate(worksite, cell, start_pose, collision)
+
+
+def test_refine_tells_the_demonstrator_where_each_plan_failed_and_searches_rho(default_site):
+    """Each call gets a Refusal: kind, obstacle, waypoint, pose, and the history of the
+    refinement; after a correction every rho of the search is tried until one validates, and
+    the round says which were tried and which was kept."""
+    from gco.refine import SHIFT_RATIOS, Refusal
+
+    ws = load_worksite(SCENES_DIR / "cable_tray.toml")
+    robot = ws.robot()
+    planner = gco.Planner(robot, ws.fcl_scene(robot, clearance=DEFAULT_CLEARANCE))
+    start = clear_starts(ws, CELL, 1, seed=0)[0]
+    fd = _Recording.__new__(_Recording)
+    # the skill's own demonstrations as corrections: they pass where the others do, into the tray
+    fd.demos, fd.next, fd.told = [_in_target_cell(ws, d) for d in RAW[(3, 5)][:2]], 0, []
+    res = refine(planner, ws, RAW[(3, 5)], CELL, start, fd, max_rounds=2)
+    assert isinstance(fd.told[0], Refusal) and fd.told[0].round == 0
+    assert fd.told[0].kind == "obstacle" and fd.told[0].obstacle == "cable_tray"
+    assert str(fd.told[0]) == res.rounds[0].collision.split(" (")[0]
+    assert fd.told[0].pose.shape == (7,) and fd.told[0].waypoint >= 0
+    r1 = res.rounds[1]
+    assert r1.shift_ratios_tried[0] == 0.9
+    if r1.plan_status == "Collision":  # every rho tried, the history grows by them all
+        assert r1.shift_ratios_tried == [0.9, *SHIFT_RATIOS]
+        assert len(fd.told[1].history) == 1 + len(r1.shift_ratios_tried)
+        assert {r.round for r in fd.told[1].history} == {0, 1}
+    else:
+        assert r1.shift_ratio == r1.shift_ratios_tried[-1]
+    # the paper's reading keeps rho fixed
+    fd.next, fd.told = 0, []
+    paper = refine(planner, ws, RAW[(3, 5)], CELL, start, fd, max_rounds=1, follow_guide=False)
+    assert paper.rounds[1].shift_ratios_tried == [0.9]
