@@ -183,28 +183,11 @@ def plan_cycle(worksite, robot, skill_q: np.ndarray, cell, seed: int = 0, instal
     opts = options if options is not None else _core.TransferOptions()
     opts.seed = int(seed)
     seat_tile, seat_tool = worksite.cell_target(*cell)
-    grip = feed.grip_pose(worksite.base_pose)
-    up = compose(grip, pose([0, 0, 1.0]))[:3] - grip[:3]
-
     holding = cycle_scene(worksite, robot, True, installed=installed)
-    empty_in = cycle_scene(worksite, robot, False, feed_tile=True, installed=installed)
     # the tile seated, the next one on the rails
     empty_out = cycle_scene(worksite, robot, False, seated=seat_tile, feed_tile=True,
                             installed=installed)
-
-    # the grip, in the skill's configuration (the signs of a3 and a5, as KUKA's Status): then
-    # the transfers need no configuration change (a wrist flip through a5 = 0)
-    q_grip = grip_configuration(robot, grip, skill_q[0])
-    # approach: from `approach` below the grip straight up into contact (no tile on the tool)
-    # in and out through the presenter's open side: up (down) by lift (approach), then
-    # horizontally toward the robot by slide, so that no transfer starts or ends by its rails
-    inward = compose(grip, pose([-1.0, 0, 0]))[:3] - grip[:3]
-    down = _straight(grip, -up, feed.approach)
-    down = np.vstack([down, _straight(down[-1], inward, feed.slide)[1:]])
-    approach = _line(robot, empty_in, q_grip, down, "approach")[::-1]
-    rise = _straight(grip, up, feed.lift)
-    rise = np.vstack([rise, _straight(rise[-1], inward, feed.slide)[1:]])
-    lift = _line(robot, holding, q_grip, rise, "lift")
+    approach, lift = feed_lines(worksite, robot, skill_q[0], installed, holding)
 
     parts, transfers = {"approach": approach, "lift": lift}, {}
     t_in = _core.plan_transfer(holding, robot, lift[-1], skill_q[0], opts)
@@ -228,6 +211,33 @@ def plan_cycle(worksite, robot, skill_q: np.ndarray, cell, seed: int = 0, instal
     stops = {"approach": tool.grip, "lift": tool.stop, "transfer_in": tool.stop,
              "skill": tool.settle, "retract": tool.stop}
     return CyclePlan({k: parts[k] for k in MOTIONS}, stops, transfers)
+
+
+def feed_lines(worksite, robot, like: np.ndarray, installed=(), holding=None):
+    """The cycle's two straight lines at the feed, (approach, lift) joint paths, in the
+    configuration of `like` (the skill's start): the tool into contact from under the tile,
+    and the tile lifted off the rails, each also slid out of the presenter's open side.
+    CycleFailed names what stops them (a wall or a column by the feed, in a room)."""
+    feed = worksite.feed
+    grip = feed.grip_pose(worksite.base_pose)
+    up = compose(grip, pose([0, 0, 1.0]))[:3] - grip[:3]
+    if holding is None:
+        holding = cycle_scene(worksite, robot, True, installed=installed)
+    empty_in = cycle_scene(worksite, robot, False, feed_tile=True, installed=installed)
+    # the grip, in the skill's configuration (the signs of a3 and a5, as KUKA's Status): then
+    # the transfers need no configuration change (a wrist flip through a5 = 0)
+    q_grip = grip_configuration(robot, grip, np.asarray(like, float))
+    # approach: from `approach` below the grip straight up into contact (no tile on the tool)
+    # in and out through the presenter's open side: up (down) by lift (approach), then
+    # horizontally toward the robot by slide, so that no transfer starts or ends by its rails
+    inward = compose(grip, pose([-1.0, 0, 0]))[:3] - grip[:3]
+    down = _straight(grip, -up, feed.approach)
+    down = np.vstack([down, _straight(down[-1], inward, feed.slide)[1:]])
+    approach = _line(robot, empty_in, q_grip, down, "approach")[::-1]
+    rise = _straight(grip, up, feed.lift)
+    rise = np.vstack([rise, _straight(rise[-1], inward, feed.slide)[1:]])
+    lift = _line(robot, holding, q_grip, rise, "lift")
+    return approach, lift
 
 
 def same_configuration(a: np.ndarray, b: np.ndarray) -> bool:

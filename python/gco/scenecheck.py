@@ -53,6 +53,10 @@ class CellCheck:
     #: What the check saw that does not fail the cell (an obstacle on the expert's typical
     #: way in, which a plan must go round).
     notes: list[str] = field(default_factory=list)
+    #: The joints the check found: the seat's, and the expert's typical demonstration's
+    #: (what a caller checks against more obstacles, gco.stations); None where IK failed.
+    seat_joints: np.ndarray | None = field(default=None, repr=False)
+    path_joints: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def ok(self) -> bool:
@@ -109,6 +113,7 @@ class SceneChecker:
     def _check(self, cell: tuple[int, int], out: CellCheck) -> None:
         _, seat = self.ws.cell_target(*cell)
         q = self._stand(seat, "the seat", out, carry=False)
+        out.seat_joints = q
         if q is not None:
             out.manipulability = float(self.robot.manipulability(q, self.robot.reach))
             if out.manipulability < self.min_manipulability:
@@ -177,6 +182,8 @@ class SceneChecker:
             return
         ik = self.robot.inverse_kinematics_path(P, q0, options=_core.IkOptions())
         q = np.asarray(ik.q)
+        if ik.ok():
+            out.path_joints = q
         if not ik.ok():
             k = int(ik.first_failure)
             where = "on the approach" if k < approach else "through the opening or seating"
