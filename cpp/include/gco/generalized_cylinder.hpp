@@ -60,6 +60,7 @@ class GeneralizedCylinder {
   /// (then the orientation constraint is unavailable).
   static GeneralizedCylinder encode(const AlignedSet& aligned, const CylinderOptions& options = {});
 
+  /// Number of cross-sections (the resampled length n).
   Eigen::Index sections() const { return axis_.rows(); }
   const Positions& axis() const { return axis_; }  ///< Γ, n × 3, mean of the aligned positions
   /// Columns: tangent, ν, ξ. These are rotation-minimizing frames (double reflection, Wang et
@@ -74,6 +75,7 @@ class GeneralizedCylinder {
   Eigen::Vector3d boundary_point(Eigen::Index s, double angle) const;
   /// Eq. 6, ½∮(x dy − y dx), evaluated exactly on the spline (Gauss–Legendre per knot interval).
   double area(Eigen::Index s) const;
+  /// The area of every cross-section (m², Eq. 6).
   Eigen::VectorXd areas() const { return area_; }
   /// True when p lies inside the tube: on some section's slab and inside its curve.
   bool contains(const Eigen::Vector3d& p) const { return section_of(p).has_value(); }
@@ -96,7 +98,9 @@ class GeneralizedCylinder {
   /// No boundary point of section s lies farther than this from Γ(s) (a bound from the
   /// spline's knot values and slopes, not a maximum).
   double radius_bound(Eigen::Index s) const;
+  /// The aligned demonstrations it was encoded from.
   const AlignedSet& demonstrations() const { return aligned_; }
+  /// The options it was encoded with.
   const CylinderOptions& options() const { return options_; }
   bool degenerate(Eigen::Index s) const;  ///< true when section s is the minimum-radius circle
   /// (x, y) of p in the (ν, ξ) plane of section s, relative to Γ(s).
@@ -125,6 +129,7 @@ class GeneralizedCylinder {
 struct Reproduction {
   Positions positions;          ///< sections − start_section rows, from section start_section on
   double similarity_ratio = 0;  ///< η = |p0 Γ| / |g Γ| (> 1 when p0 is outside the section)
+  /// the section of the first reproduced waypoint
   Eigen::Index start_section = 0;
 };
 

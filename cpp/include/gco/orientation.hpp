@@ -40,6 +40,7 @@ struct InsertionWindow {
 /// one on ties. Throws std::invalid_argument on a window outside [0, 1] or with begin >= end.
 Eigen::Index insertion_point(const GeneralizedCylinder& gc, const InsertionWindow& window = {});
 
+/// Which waypoints get a critical orientation (the paper's Table 2 and our extension).
 enum class CriticalPolicy {
   Single,       ///< the paper's single critical orientation at the insertion point
   NearPlane,    ///< Table 2: every waypoint within component_half_diagonal of the plane
@@ -52,15 +53,19 @@ enum class Spread {
   Adaptive,  ///< greedily where the slerp between the keys departs most from the demos' mean
 };
 
+/// How critical_orientations chooses its waypoints and where the installation plane is.
 struct CriticalOptions {
+  /// Single, NearPlane or EverySection
   CriticalPolicy policy = CriticalPolicy::Single;
   /// NearPlane: 0 = all near-plane waypoints, else k spread among them (10, 100, 204); in
   /// [0, kMaxWaypoints] (a k above the near-plane count takes them all).
   Eigen::Index k = 0;
+  /// NearPlane with k > 0: how the k are placed
   Spread spread = Spread::Even;
   /// Adaptive spread: the orientation profile's first and last keys (the start orientation and
   /// the final one, which orientation_profile is given); the planner fills them in.
   Eigen::Quaterniond profile_start = Eigen::Quaterniond::Identity();
+  /// the final key (see profile_start)
   Eigen::Quaterniond profile_final = Eigen::Quaterniond::Identity();
   /// Adaptive spread: rows from here on are the goal anchoring's (their orientation is slerped
   /// to the seat whatever the keys say), so no key is spent there; -1: none. The planner fills it in.
@@ -75,6 +80,7 @@ struct CriticalOptions {
   void check() const;
 };
 
+/// The critical orientations of a cylinder: where they are and what they are.
 struct CriticalOrientations {
   /// Waypoint indices, strictly increasing: indices into `trajectory` when one was given (its r
   /// rows cover the last r sections, as a Reproduction does), else section indices.

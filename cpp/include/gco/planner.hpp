@@ -17,12 +17,14 @@
 
 namespace gco {
 
+/// The planning method of the paper's experiments (Tables 1-3).
 enum class Method {
   GC,    ///< positions from the cylinder, position-only IK (the paper's baseline)
   GCO,   ///< GC with the critical-orientation constraint
   GCT,   ///< GC with trajectory adaptation to a new start and target
   GCOT,  ///< GCO with trajectory adaptation
 };
+/// "GC", "GCO", "GCT" or "GCOT".
 const char* to_string(Method method);
 
 /// How the start relates to the (adapted) cylinder, as the paper's Fig. 15.
@@ -31,19 +33,27 @@ enum class StartCase {
   Coplanar,        ///< outside, on the plane of section 0: connect, then follow the GC (Fig. 15b)
   Outside,         ///< outside and off that plane: lines to every demo start, re-encode (Fig. 15c)
 };
+/// "InsideCylinder", "Coplanar" or "Outside".
 const char* to_string(StartCase start_case);
 
+/// What a plan came to: the caller sends `joints` only when Ok.
 enum class PlanStatus {
   Ok,         ///< every waypoint solved and the sweep is collision free
   IkFailed,   ///< some waypoint has no IK solution (see Plan::ik_status)
   Collision,  ///< the sweep through the scene hit something (see Plan::collision)
 };
+/// "Ok", "IkFailed" or "Collision".
 const char* to_string(PlanStatus status);
 
+/// Everything Planner::plan takes besides the demonstrations, the start and the target; each
+/// default lives here once (the Python binding reads them).
 struct PlannerOptions {
+  /// GC, GCO, GCT or GCOT (the experiments' methods).
   Method method = Method::GCO;
   CriticalOptions critical;  ///< policy, k, installation plane, component half diagonal
+  /// how the demonstrations are encoded (GeneralizedCylinder::encode)
   CylinderOptions cylinder;
+  /// the inverse kinematics of every waypoint (full pose for GCO/GCOT, position for GC/GCT)
   IkOptions ik;
   /// Search the insertion point only before the axis first reaches the installation plane
   /// (critical.plane_*): the component must pass the opening there, while past it the demos
@@ -118,20 +128,29 @@ constexpr Eigen::Index kMaxConnectionSamples = 10000;
 /// Milliseconds spent per stage; plan_ms() is the paper's computation time (encoding to IK).
 /// validation_ms is the whole validation: the tube check (tube_ms, before IK) plus the sweep.
 struct StageTimes {
+  /// Milliseconds of each stage, wall clock.
+  ///@{
   double encode_ms = 0, reproduce_ms = 0, orientation_ms = 0, ik_ms = 0, validation_ms = 0;
   double tube_ms = 0;
+  ///@}
+  /// The paper's computation time: encoding to IK, validation excluded.
   double plan_ms() const { return encode_ms + reproduce_ms + orientation_ms + ik_ms; }
   /// The time to a validated plan.
   double total_ms() const { return plan_ms() + validation_ms; }
 };
 
+/// A planned (and, when asked, validated) path: what Planner::plan returns, whatever its status.
 struct Plan {
+  /// Ok, IkFailed or Collision
   PlanStatus status = PlanStatus::Ok;
+  /// the method it was planned with
   Method method = Method::GCO;
+  /// how the start related to the cylinder (Fig. 15)
   StartCase start_case = StartCase::InsideCylinder;
   std::vector<Pose> poses;                ///< tcp waypoints, world frame
   Eigen::MatrixXd joints;                 ///< waypoints × dof
   std::vector<IkStatus> ik_status;        ///< per waypoint
+  /// the first waypoint without an IK solution (−1: none)
   Eigen::Index first_ik_failure = -1;
   Eigen::Index insertion = -1;            ///< waypoint index of the insertion point ŝ (−1: none)
   std::vector<Eigen::Index> critical_indices;  ///< waypoint indices given a critical orientation
@@ -142,6 +161,7 @@ struct Plan {
   /// The tube check of `cylinder` against the obstacles, run before IK when validating: an early
   /// word that the demonstrated corridor is blocked. Reported only; `collision` decides status.
   TubeReport tube;
+  /// what each stage took
   StageTimes times;
   std::optional<GeneralizedCylinder> cylinder;  ///< the (adapted) GC the plan was sampled from
 };
@@ -152,15 +172,19 @@ struct StartCheck {
   /// The carried component closer than options.start_clearance to the robot, or the robot
   /// inside itself, at ik.q (kind Robot or Self); obstacles are left to the plan's validation.
   std::optional<Collision> robot_contact;
+  /// The robot can stand there: IK converged and nothing touches it.
   bool possible() const { return ik.ok() && !robot_contact; }
 };
 
 /// Plans for one robot in one scene. Stateless between calls; const calls may run concurrently.
 class Planner {
  public:
+  /// The planner of `robot` in `scene` (both copied: the planner owns them).
   Planner(Robot robot, Scene scene);
 
+  /// The robot it plans for.
   const Robot& robot() const { return robot_; }
+  /// The scene it validates in.
   const Scene& scene() const { return scene_; }
 
   /// Plans from a start tool pose (world frame) to a target tool pose. GC and GCO use the

@@ -51,10 +51,12 @@ struct IkOptions {
 /// One solve: the best joint vector found (always within limits), its status and residuals.
 struct IkResult {
   Eigen::VectorXd q;                       ///< dof joint values, within limits
+  /// Converged, or why not
   IkStatus status = IkStatus::MaxIterations;
   double position_error = 0.0;             ///< m
   double orientation_error = 0.0;          ///< rad (reported even in position-only mode)
   int iterations = 0;                      ///< over all attempts
+  /// The solve converged (q reaches the target within the tolerances).
   bool ok() const { return status == IkStatus::Converged; }
 };
 
@@ -66,6 +68,7 @@ struct PathIkResult {
   Eigen::VectorXd orientation_error;    ///< per waypoint, rad
   Eigen::Index first_failure = -1;      ///< first waypoint whose status is not Converged, −1 if none
   double max_joint_step = 0.0;          ///< largest |Δq_j| between consecutive waypoints, rad
+  /// Every waypoint converged.
   bool ok() const { return first_failure < 0; }
 };
 
@@ -80,15 +83,20 @@ class Robot {
   /// that loads has its warnings logged as before. Parses are serialised (the log is global).
   static Robot from_urdf_file(const std::string& path, const std::string& base_link = "base_link",
                               const std::string& tip_link = "tcp");
+  /// The same, from the URDF's text.
   static Robot from_urdf_string(const std::string& xml, const std::string& base_link = "base_link",
                                 const std::string& tip_link = "tcp");
 
+  /// Number of movable joints of the chain.
   int dof() const;
   std::string name() const;                 ///< the URDF robot name
+  /// The chain's root link (the URDF name).
   std::string base_link() const;
+  /// The chain's tip link, the frame FK and IK work in (tcp).
   std::string tip_link() const;
   std::vector<std::string> joint_names() const;  ///< movable joints, base to tip
   Eigen::VectorXd lower_limits() const;     ///< rad (m for prismatic); −inf for continuous joints
+  /// rad (m for prismatic); +inf for continuous joints
   Eigen::VectorXd upper_limits() const;
   Eigen::VectorXd velocity_limits() const;  ///< rad/s from the URDF; +inf when absent
   /// The default IK seed: the middle of each joint's limits (a finite limit if only one is,
@@ -100,6 +108,7 @@ class Robot {
   /// prismatic joints): targets beyond it are reported Unreachable without restarts.
   double reach() const;
 
+  /// The base link's pose in the world (identity unless set).
   Pose base_pose() const;
   void set_base_pose(const Pose& world_T_base);  ///< throws on non-finite values / non-unit quaternion
 
@@ -162,6 +171,7 @@ class Robot {
 /// link, or a chain that passes a movable joint (the message names it and its links).
 Pose fixed_transform_from_urdf_file(const std::string& path, const std::string& from,
                                     const std::string& to);
+/// The same, from the URDF's text.
 Pose fixed_transform_from_urdf_string(const std::string& xml, const std::string& from,
                                       const std::string& to);
 
@@ -198,6 +208,7 @@ Trajectory timed_trajectory(const Eigen::MatrixXd& q, const Eigen::VectorXd& vel
 /// Where a recorded trajectory (a plan file's, part by part) departs from timed_trajectory's
 /// rule or from its limits: what a reader checks before anything is sent.
 struct RateCheck {
+  /// What departs (Ok: nothing).
   enum class Kind {
     Ok,                 ///< the rates are those of the rule, within the limits
     SegmentVelocity,    ///< a segment moves faster than its limit (got, want = the limit)
@@ -206,10 +217,15 @@ struct RateCheck {
     VelocityLimit,      ///< a recorded velocity over its limit (got, want = the limit)
     AccelerationLimit,  ///< a recorded acceleration over its limit (got, want = the limit)
   };
+  /// what departs
   Kind kind = Kind::Ok;
   Eigen::Index sample = -1;  ///< the waypoint (the segment's first for SegmentVelocity)
+  /// the joint (column) that departs
   Eigen::Index joint = -1;
+  /// The recorded value and the rule's (or the limit), rad/s or rad/s².
+  ///@{
   double got = 0.0, want = 0.0;
+  ///@}
 };
 /// The first departure, in that order of kinds, of velocities and accelerations (N × dof) from
 /// what `time` (strictly increasing) and `positions` give by timed_trajectory's rule (at rest at

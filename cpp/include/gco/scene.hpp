@@ -77,6 +77,7 @@ struct Collision {
   std::string body;            ///< the carried component's name ("tile" when unnamed) or a robot link
   /// OrientedBox::name of the obstacle, or the robot link that `body` is inside (kind != Obstacle)
   std::string obstacle;
+  /// an obstacle, the robot, or the robot in itself
   CollisionKind kind = CollisionKind::Obstacle;
 };
 
@@ -88,12 +89,14 @@ struct TubeCollision {
 
 /// The tube check of a generalized cylinder against the obstacles.
 struct TubeReport {
+  /// no slab meets an obstacle
   bool collision_free = true;
   std::vector<TubeCollision> collisions;  ///< every (slab, obstacle) that meets, by section
 };
 
 /// The result of checking a whole path.
 struct SweepReport {
+  /// nothing collides along the path
   bool collision_free = true;
   Collision first;  ///< the earliest collision along the path (waypoint −1 when collision free)
   /// Sorted waypoints i whose pose collides or (continuous sweeps) whose motion to i + 1 does.
@@ -110,43 +113,56 @@ class Scene {
  public:
   Scene();
   ~Scene();
+  /// A deep copy: the obstacles are rebuilt, the robot model is shared.
   Scene(const Scene& other);
+  /// A deep copy: the obstacles are rebuilt, the robot model is shared.
   Scene& operator=(const Scene& other);
+  /// Moves; the moved-from scene may only be assigned to or destroyed.
   Scene(Scene&&) noexcept;
+  /// Moves; the moved-from scene may only be assigned to or destroyed.
   Scene& operator=(Scene&&) noexcept;
 
   /// Adds a static world box. Throws std::invalid_argument for an empty or duplicate name, a
   /// non-positive or non-finite size, a non-finite pose or a non-unit quaternion.
   void add_obstacle(const OrientedBox& box);
+  /// Adds every box as add_obstacle does.
   void add_obstacles(const std::vector<OrientedBox>& boxes);
+  /// The obstacles, in the order added.
   const std::vector<OrientedBox>& obstacles() const;
 
   /// The carried component (the tile) with its pose relative to the tool frame (the tip, tcp).
   void set_carried(const OrientedBox& component_in_tool_frame);
+  /// The carried component in the tool frame (none before set_carried).
   const std::optional<OrientedBox>& carried() const;
+  /// Nothing carried from now on.
   void clear_carried();
 
   /// Takes the robot's collision shapes (box, cylinder, sphere from the URDF) and keeps a copy of
   /// the robot for forward kinematics (copies share the model; the base pose is taken as is).
   /// The holding links become the default (the last collision link).
   void set_robot(const Robot& robot);
+  /// Whether a robot is set (set_robot, and no clear_robot since).
   bool has_robot() const;
+  /// Forgets the robot: its links are no longer checked.
   void clear_robot();
 
   /// Links whose shapes the carried component may touch (it is held by them). Throws
   /// std::invalid_argument for a name that is not among the robot's collision links, and
   /// std::runtime_error without a robot.
   void set_holding_links(const std::vector<std::string>& links);
+  /// The links the carried component may touch (set_holding_links).
   const std::vector<std::string>& holding_links() const;
   /// On (the default): the carried component against the robot and robot self-collision are
   /// checked in check_configuration and sweep_joints. Off: obstacles only (the old pair set,
   /// kept for comparison in bench/worksite.py).
   void set_robot_checks(bool enabled);
+  /// Whether the component against the robot and self-collision are checked (set_robot_checks).
   bool robot_checks() const;
 
   /// Contacts shallower than this are not collisions (m, default 5e-4). Throws for a negative or
   /// non-finite value.
   void set_contact_tolerance(double tolerance);
+  /// Contacts shallower than this (m) are not collisions (set_contact_tolerance).
   double contact_tolerance() const;
   /// Smallest motion resolution (m): a continuous sweep bisects a segment until its motion
   /// bound is below the resolution, so the checks per segment grow as motion / resolution.
@@ -154,6 +170,7 @@ class Scene {
   /// Motion resolution of continuous sweeps (m, default 1e-4). Throws std::invalid_argument
   /// unless finite and >= kMinResolution (1 µm).
   void set_resolution(double resolution);
+  /// The motion resolution of continuous sweeps, m (set_resolution).
   double resolution() const;
 
   /// Single-pose checks report waypoint 0.

@@ -43,6 +43,7 @@ struct TransferOptions {
   void check() const;
 };
 
+/// What a transfer came to.
 enum class TransferStatus {
   Ok,                ///< path found, simplified and proven by the continuous sweep
   StartInCollision,  ///< `from` is not a valid configuration of the scene
@@ -55,6 +56,7 @@ const char* to_string(TransferStatus status);
 
 /// A planned transfer.
 struct TransferResult {
+  /// Ok, or why there is no path
   TransferStatus status = TransferStatus::NoPath;
   Eigen::MatrixXd path;        ///< N × dof joint path from `from` to `to` (empty unless Ok)
   double planning_ms = 0.0;    ///< RRT-Connect, all attempts

@@ -28,9 +28,12 @@ constexpr std::size_t kMaxDemonstrations = 200;
 
 /// A 6-DOF pose: position in metres, unit quaternion.
 struct Pose {
+  /// metres
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  /// unit quaternion (x, y, z, w in Eigen's coefficients)
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
 
+  /// The pose as a rigid transform.
   Eigen::Isometry3d isometry() const {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = orientation.toRotationMatrix();
@@ -55,6 +58,7 @@ struct Demonstration {
   Positions positions;       ///< metres
   Quaternions orientations;  ///< unit quaternions (x, y, z, w)
 
+  /// Number of samples.
   Eigen::Index size() const { return positions.rows(); }
 
   /// Throws std::invalid_argument naming the first problem: fewer than 2 samples, mismatched
@@ -67,7 +71,9 @@ struct AlignedSet {
   std::vector<Positions> positions;       ///< m matrices, each n × 3
   std::vector<Quaternions> orientations;  ///< m matrices, each n × 4, following the positions
 
+  /// Number of demonstrations (m).
   std::size_t demonstrations() const { return positions.size(); }
+  /// Samples per demonstration (n).
   Eigen::Index samples() const { return positions.empty() ? 0 : positions.front().rows(); }
 };
 
