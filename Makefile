@@ -9,12 +9,12 @@ EXTRAS ?= test,cluster
 APT_PACKAGES := g++ cmake ninja-build libeigen3-dev libfcl-dev libccd-dev liborocos-kdl-dev \
                 liburdfdom-dev libompl-dev libboost-serialization-dev libboost-filesystem-dev \
                 libboost-system-dev libgtest-dev xvfb xdotool \
-                libgl1-mesa-dri
+                libgl1-mesa-dri libtomlplusplus-dev chromium
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)
 
 .PHONY: setup system-deps venv install test test-fast test-cpp test-py test-stubs stubs demo sanitize \
-        bench clean
+        bench docs clean
 
 setup: system-deps venv install
 
@@ -71,7 +71,7 @@ stubs: install
 
 # The quick loop while working: no physics-heavy, subprocess or GUI tests (under a minute).
 test-fast: setup
-	$(PY) -m pytest -q -m "not slow and not gui"
+	$(PY) -m pytest -q -m "not slow and not gui and not browser"
 
 demo: setup
 	$(VENV)/bin/gco demo --out out
@@ -90,6 +90,22 @@ bench: setup
 	  { $(SUDO) apt-get update && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y $(BENCH_APT); }
 	$(MAKE) install EXTRAS=test,cluster,bench
 	for b in bench/*.py; do $(PY) $$b || exit 1; done
+
+# The API reference in build/docs: pdoc for the package's public modules (python/), Doxygen for
+# cpp/include/gco/*.hpp (docs/Doxyfile). A warning of either fails it; CI runs it after make test.
+DOCS_APT := doxygen
+DOCS_MODULES = gco $(patsubst python/gco/%.py,gco.%,$(wildcard python/gco/[!_]*.py)) \
+               $(patsubst python/gco/%/__init__.py,gco.%,$(wildcard python/gco/*/__init__.py))
+docs: setup
+	@dpkg-query -W -f='$${Status}' $(DOCS_APT) 2>/dev/null | grep -q "ok installed" || \
+	  { $(SUDO) apt-get update && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y $(DOCS_APT); }
+	$(PY) -c "import pdoc" 2>/dev/null || $(MAKE) install EXTRAS=$(EXTRAS),docs
+	rm -rf build/docs && mkdir -p build/docs
+	$(PY) -m pdoc --docformat numpy -o build/docs/python $(DOCS_MODULES) 2> build/docs/pdoc.log; \
+	  rc=$$?; cat build/docs/pdoc.log >&2; \
+	  if [ $$rc != 0 ] || [ -s build/docs/pdoc.log ]; then echo "make docs: pdoc warned (above)" >&2; exit 1; fi
+	doxygen docs/Doxyfile
+	@echo "API reference: build/docs/python/index.html, build/docs/cpp/index.html"
 
 clean:
 	rm -rf build out

@@ -6,9 +6,11 @@ The workflow, in order:
   gco generate-demos / gco record    demonstrations (the scripted expert, or a person)
   gco plan --cell R,C --out P.json   learn, plan the cell's cycle, validate, preview and approve
   gco preview P.json                 the plan rendered again
+  gco review P.json                  the plan in a browser, to approve or reject
   gco execute P.json                 the approved plan in PyBullet
   gco export P.json --format F       the approved plan for a controller (KRL, ROS 2, CSV)
   gco demo                           all of it once on the bundled defaults
+  gco room ROOM.toml --out DIR       a whole room: stations, order, every cell, executed
   gco experiment NAME                the paper's tables and ours
 
 Exit codes, for every command: 0 success; 1 a failed outcome or check (the job ran); 2 bad
@@ -40,15 +42,16 @@ def _generate_demos(args) -> int:
     ws = load_worksite(args.scene)
     cells = args.cells if args.cells else None
     _warn_failing(ws, cells or ws.demonstration_cells, "demonstration")
+    verified: list = []
     try:
         demos, cells, names = generate_demos(ws, args.seed, cells=cells, per_cell=args.per_cell,
-                                             out_dir=args.out, human=args.human)
+                                             out_dir=args.out, human=args.human, verified=verified)
     except DemonstrationFailed as exc:
         print(f"gco generate-demos: {exc}", file=sys.stderr)
         return 1
     print(f"wrote {len(demos)} demonstrations ({len(set(cells))} cells) to {args.out}")
     if args.strip:
-        _strip(ws, demos[0], cells[0], args.strip)
+        _strip(ws, verified[0], cells[0], args.strip)
     return 0
 
 
@@ -63,16 +66,13 @@ def _warn_failing(ws, cells, role: str) -> None:
             print(f"warning: {c} (gco check-scene)", file=sys.stderr)
 
 
-def _strip(ws, demo, cell, path) -> None:
-    """Executes one demonstration through IK and writes the Fig. 24-style strip."""
-    import numpy as np
+def _strip(ws, joints, cell, path) -> None:
+    """Executes a demonstration's verified joint path again and writes the Fig. 24-style strip.
+    The verified motion, not the recording: IK on the recorded poses, the tracker's noise in
+    them, is another motion, which may collide."""
+    from .sim import render_execution
 
-    from .sim import render_execution, seed_configuration
-
-    robot = ws.robot()
-    P = np.column_stack([demo.positions, demo.orientations])
-    ik = robot.inverse_kinematics_path(P, seed_configuration(robot, ws, P[0]))
-    out = render_execution(ws, np.asarray(ik.q), cell, path, frames=6, robot=robot)
+    out = render_execution(ws, joints, cell, path, frames=6, robot=ws.robot())
     print(f"strip of the first demonstration ({out.status}) written to {path}")
 
 
@@ -170,11 +170,13 @@ def _experiment(args) -> int:
         if args.methods:
             raise ValueError("--methods does not apply to hitl (it runs GCOT with and without "
                              "refinement)")
+        output_dir(args.generated_dir, "--generated-dir")
         run_hitl(starts=args.starts, seed=args.seed, jobs=args.jobs, bundle_dir=args.demos,
                  out=args.out, scenes=args.scenes, quiet=args.quiet, max_rounds=args.max_rounds,
                  clearance=args.clearance, expert_clearance=args.expert_clearance,
                  shift_ratio=args.shift_ratio, follow_guide=args.follow_guide,
-                 executor=args.executor, address=args.address)
+                 search_shift_ratio=args.shift_ratio_search, generated=args.generated,
+                 generated_dir=args.generated_dir, executor=args.executor, address=args.address)
         return 0
     if args.name == "robustness":
         from .experiments.robustness import run_robustness
@@ -245,6 +247,42 @@ def _joints(text: str):
     if not all(np.isfinite(vals)):
         raise argparse.ArgumentTypeError(f"expected finite joint values, got {text!r}")
     return np.asarray(vals)
+
+
+def _room(args) -> int:
+    from .room import DEFAULT_ROOM, load_room
+    from .roomrun import run_room
+
+    from .stations import require_stand
+
+    rooms = list(args.rooms) or [DEFAULT_ROOM]
+    loaded = [load_room(r) for r in rooms]  # every room file is checked before any is planned
+    for room in loaded:
+        require_stand(room)
+    names = [r.name for r in loaded]
+    if len(set(names)) != len(names):
+        raise ValueError(f"two rooms are named {next(n for n in names if names.count(n) > 1)!r}: "
+                         "each room writes DIR/<room.name>")
+    output_dir(args.out, "--out")
+    ok = True
+    for path, room in zip(rooms, loaded):
+        out = args.out if len(rooms) == 1 else f"{args.out}/{room.name}"
+        rec = run_room(path, out, bundle_dir=args.demos, seed=args.seed, jobs=args.jobs,
+                       executor=args.executor, address=args.address, quiet=args.quiet)
+        s = rec["summary"]
+        print(f"room {room.name}: {s['installed']}/{s['installable']} installable cells "
+              f"installed ({s['success_rate']:g} %), {s['cells'] - s['installable']} skipped; "
+              f"{s['stations']} stations (optimum {'proven' if s['stations_optimal'] else 'not proven'},"
+              f" bound {s['stations_lower_bound']}, {s['candidates']} candidates); "
+              f"{s['tiles_per_hour']:g} tiles/h ({s['cycles_s']:g} s of cycles, "
+              f"{s['platform_moves_s']:g} s of platform moves at {s['platform_speed']:g} m/s); "
+              f"planned in {s['plan_s']:g} s, executed in {s['execute_s']:g} s")
+        for e in rec["cells"]:
+            if e["status"] == "failed":
+                print(f"  cell {tuple(e['cell'])}: not installed: {e['reason']}")
+        print(f"wrote {out}/room.json, {out}/room.png, {out}/plans/")
+        ok = ok and s["installed"] == s["installable"]
+    return 0 if ok else 1
 
 
 def _plan_path(text: str) -> str:
@@ -328,6 +366,7 @@ def _plan(args) -> int:
                      max_rounds=args.max_rounds if args.refine else 0, options=options,
                      skill_cell=skill_cell, shift_ratio=args.shift_ratio,
                      follow_guide=args.follow_guide, seed=args.seed,
+                     search_shift_ratio=args.shift_ratio_search,
                      approve=decide if ask_in_loop else None)
     finally:
         if demonstrator is not None and hasattr(demonstrator, "close"):
@@ -372,11 +411,15 @@ def _plan(args) -> int:
                                  refinement=res.as_dict(),
                                  **({} if choice is None else {"skill_choice": choice.as_dict()})))
     save_plan(args.out, rec)
+    from .review import record_page
+
+    page = record_page(args.out, rec, ws)  # the record of what was approved, beside the plan
     if rec.cycle is not None:
         print(f"cycle: {rec.cycle['cycle_s']:.1f} s (" + ", ".join(
             f"{k} {v:.2f}" for k, v in rec.cycle["durations"].items()
             if not k.startswith("stop_")) + ")")
-    print(f"wrote {args.out} (approved: {'yes' if approved else 'no'})")
+    print(f"wrote {args.out} (approved: {'yes' if approved else 'no'})"
+          + (f" and its review page {page}" if page else ""))
     return 0 if (plan.status == _core.PlanStatus.Ok and approved) else 1
 
 
@@ -394,6 +437,16 @@ def _preview(args) -> int:
     print(f"preview of {args.plan}: {', '.join(f'{k}: {v}' for k, v in info['files'].items())}; "
           f"simulated outcome: {info['simulated']}")
     return 0
+
+
+def _review(args) -> int:
+    from pathlib import Path
+
+    from .review import serve
+
+    if not str(args.plan).lower().endswith((".json", ".npz")) and not Path(args.plan).is_dir():
+        raise ValueError(f"plan files end in .json or .npz, got {args.plan!r}")
+    return serve(args.plan, args.scene, args.host, args.port, open_browser=not args.no_open)
 
 
 def _execute(args) -> int:
@@ -438,6 +491,10 @@ def _refinement_arguments(p: argparse.ArgumentParser, scope: str = "") -> None:
                    help=f"{scope}keep the whole plan rho of the way toward the corrective "
                    "demonstration, positions and critical orientations (our extension of Eq. 10, "
                    "the default); --no-follow-guide shifts the first waypoint only, as the paper")
+    p.add_argument("--shift-ratio-search", action=argparse.BooleanOptionalAction, default=None,
+                   help=f"{scope}after --shift-ratio, try rho = 1.0, 0.8, 0.7, 0.6 and keep the "
+                   "first plan that validates (default: with --follow-guide; the paper's reading, "
+                   "--no-follow-guide, keeps rho fixed)")
     p.add_argument("--clearance", type=bounded_float(0, 1), default=DEFAULT_CLEARANCE,
                    help=f"{scope}validation margin (m) kept from building-services obstacles "
                    f"(not the grid; default {DEFAULT_CLEARANCE})")
@@ -475,6 +532,27 @@ def main(argv: list[str] | None = None) -> int:
     d.add_argument("--seed", type=seed, default=0, help="seed of the start sampler (default 0)")
     d.set_defaults(func=_demo)
 
+    rm = sub.add_parser("room", help="install whole rooms: stations (the fewest, an exact set "
+                        "cover), an order that keeps every cell installable, every cell's "
+                        "validated cycle, the room executed in one PyBullet world; writes "
+                        "DIR/room.json, DIR/room.png and a plan file per cell")
+    rm.add_argument("rooms", nargs="*", type=path_arg, metavar="ROOM", help="room TOML files "
+                    "(default assets/rooms/office.toml); several: a floor, one job, each room "
+                    "in DIR/<its name>")
+    rm.add_argument("--out", required=True, help="output directory")
+    rm.add_argument("--demos", type=path_arg, default=None, help="demonstration bundle "
+                    "(default data/demos)")
+    rm.add_argument("--jobs", type=bounded_int(1, MAX_JOBS), default=1,
+                    help=f"parallel processes for the cells' plans, or CPUs of a local Ray "
+                    f"instance, at most {MAX_JOBS} (default 1)")
+    rm.add_argument("--executor", choices=("local", "ray"), default="local",
+                    help="where the cells are planned: local processes (default) or Ray tasks")
+    rm.add_argument("--address", default=None, help="--executor ray: address of a Ray cluster")
+    rm.add_argument("--seed", type=seed, default=0, help="seed of the starts and transfers "
+                    "(default 0)")
+    rm.add_argument("--quiet", action="store_true", help="no progress bars")
+    rm.set_defaults(func=_room)
+
     e = sub.add_parser("experiment", help="reproduce the paper's Tables 1-3 (phase1, table2, "
                        "phase2)")
     e.add_argument("name", choices=("phase1", "table2", "phase2", "hitl", "robustness", "asbuilt"),
@@ -502,7 +580,14 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--demos", type=path_arg, default=None, help="demonstration bundle (default data/demos)")
     e.add_argument("--quiet", action="store_true", help="no progress bar or table")
     e.add_argument("--scenes", nargs="+", default=None, help="hitl: obstacle scene files "
-                   "(default: duct_over_cell, sprinkler_pipe and cable_tray in assets/scenes)")
+                   "(default: duct_over_cell, sprinkler_pipe and cable_tray in assets/scenes, "
+                   "unless --generated is given)")
+    e.add_argument("--generated", type=bounded_int(0, MAX_STARTS), default=0, metavar="N",
+                   help="hitl: also N obstacle scenes generated from --seed (gco.obstacles: a "
+                   "duct drop, pipe, tray or sprinkler head across a random target cell's "
+                   "approach), one case each")
+    e.add_argument("--generated-dir", type=path_arg, default=None, help="hitl: write the "
+                   "generated scenes there (default: a temporary directory, removed after)")
     _refinement_arguments(e, "hitl: ")
     e.add_argument("--expert-clearance", type=bounded_float(0, 1), default=e.get_default("clearance"),
                    help="hitl: margin (m) the expert demonstrator keeps from them (default "
@@ -622,6 +707,18 @@ def main(argv: list[str] | None = None) -> int:
     pv.add_argument("--speed", type=float, default=1.0, help="GUI replay speed, x real time "
                     "(default 1)")
     pv.set_defaults(func=_preview)
+
+    rv = sub.add_parser("review", help="review a plan in a browser: serve a local 3D page "
+                        "(scene, robot and tile animated, phases, closest approach) with "
+                        "Approve / Reject, written into the plan file")
+    rv.add_argument("plan", help="plan file (.json or .npz)")
+    rv.add_argument("--scene", default=None, help="worksite TOML (default: the plan's scene)")
+    rv.add_argument("--port", type=bounded_int(0, 65535), default=8080,
+                    help="port to serve on (default 8080; 0: a free one)")
+    rv.add_argument("--host", default="127.0.0.1", help="address to serve on (default "
+                    "127.0.0.1; 0.0.0.0 for a tablet on the site's network)")
+    rv.add_argument("--no-open", action="store_true", help="do not open a browser")
+    rv.set_defaults(func=_review)
 
     ex = sub.add_parser("execute", help="execute an approved plan file in PyBullet; exit 0 on "
                         "success, 1 on a failed outcome, 2 on bad input or a refusal")

@@ -11,8 +11,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 ENV = dict(os.environ, PYTHONPATH=str(ROOT / "python"))
-SUBCOMMANDS = ("generate-demos", "record", "plan", "preview", "execute", "export", "experiment",
-               "demo", "check-scene")
+SUBCOMMANDS = ("generate-demos", "record", "plan", "preview", "review", "execute", "export",
+               "experiment", "demo", "check-scene")
 
 
 def gco(*args, stdin=None, timeout=120):
