@@ -533,9 +533,9 @@ def main(argv: list[str] | None = None) -> int:
     d.set_defaults(func=_demo)
 
     rm = sub.add_parser("room", help="install whole rooms: stations (the fewest, an exact set "
-                        "cover), an order that keeps every cell installable, every cell's "
-                        "validated cycle, the room executed in one PyBullet world; writes "
-                        "DIR/room.json, DIR/room.png and a plan file per cell")
+                        "cover), an order, each cell's cycle validated against the tiles before "
+                        "it, the room executed in one PyBullet world, every cell not installed "
+                        "named; writes DIR/room.json, DIR/room.png and a plan file per cell")
     rm.add_argument("rooms", nargs="*", type=path_arg, metavar="ROOM", help="room TOML files "
                     "(default assets/rooms/office.toml); several: a floor, one job, each room "
                     "in DIR/<its name>")
