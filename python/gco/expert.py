@@ -659,7 +659,7 @@ class ObstacleAwareExpert(VerifiedExpert):
     DETOUR = 0.35
     #: twist and insertion tilt (degrees) of a correction: wider than the expert's habit
     TWIST = (36.0, 50.0)
-    TILT = (38.0, 50.0)
+    TILT = (30.0, 66.0)
     #: how much farther (m) than the refused correction the next one keeps from what the plan
     #: hit: a building-services obstacle, a tee of the grid (the tile passes those with about
     #: 1 cm to spare), and the robot's own links (added to the start clearance per refusal)
