@@ -36,13 +36,13 @@ import dataclasses
 import difflib
 import math
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ._pose import compose, pose, quat_axis_angle, quat_rpy
+from ._pose import pose, quat_axis_angle, quat_rpy
 from .worksite import MAX_SCENE_BYTES, Box, Worksite, load_worksite, parse_worksite
 
 if sys.version_info >= (3, 11):

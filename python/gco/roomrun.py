@@ -69,7 +69,9 @@ class CellPlan:
 def rotated(demonstration, quarter_turns: int, about_xy):
     """A demonstration turned by quarter_turns x 90 degrees about the vertical through
     `about_xy` (positions and orientations). Exact for the robot that made it turned with it
-    on a square grid, which maps onto itself: the same motion, seen at another bearing."""
+    on a square grid, which maps onto itself: the same motion, seen at another bearing. The
+    positions turn by exact integer cosines and sines (not gco._pose.compose_rows, whose
+    quaternion rotation leaves a 1e-16 m error), so a quarter turn of a position is exact."""
     from . import _core
     from ._pose import quat_axis_angle, quat_mul
 

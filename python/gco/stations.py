@@ -158,9 +158,7 @@ class _Reference:
 
     def __init__(self, room: Room):
         self.room = room
-        own = {n for n, _, _ in room.scene.obstacles}
         self.bare = dataclasses.replace(room.scene, obstacles=[], feed=None)
-        self.extra = own
         self.cache: dict = {}
         self.runs = 0
 
